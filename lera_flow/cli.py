@@ -1,0 +1,160 @@
+"""The ``lera-flow`` command: argument parsing and dispatch, nothing else.
+
+Every subcommand's work lives in ``lera_flow.commands.<name>.main(args)``,
+imported only when that subcommand runs, so ``--help`` stays fast and never
+imports litellm or pybullet. A ``LeraFlowError`` becomes one readable line on
+stderr and its exit code (2 for user/config errors); anything else is a bug
+and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+from typing import Sequence
+
+CACHE_MODES = ("live", "record", "replay", "off")
+
+
+def _add_common(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--search-path",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="extra directory with pipelines/, stages/, action_schemas/ "
+        "(repeatable; also LERA_FLOW_PATH, ':'-separated)",
+    )
+
+
+def _add_model_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--cache-mode",
+        choices=CACHE_MODES,
+        default=os.environ.get("LERA_FLOW_CACHE", "record"),
+        help="response cache mode (default: $LERA_FLOW_CACHE or 'record')",
+    )
+    p.add_argument("--cache-dir", default=os.environ.get("LERA_FLOW_CACHE_DIR", ".lera_cache"))
+    p.add_argument("--api-base", default=None, help="base URL of an OpenAI-compatible server")
+    p.add_argument("--timeout", type=float, default=60.0, help="seconds per model call")
+    p.add_argument("--retries", type=int, default=3, help="retries per model call")
+    p.add_argument("--max-concurrency", type=int, default=4, help="parallel calls per provider")
+    p.add_argument("--budget", type=float, default=None, help="stop new calls past this cost (USD)")
+    p.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a pipeline field, e.g. stages.look.model=openai/gpt-4o",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="lera-flow",
+        description="Replanning with visual feedback: LERa pipelines as YAML graphs of prompt stages.",
+    )
+    parser.add_argument("--version", action="store_true", help="print the version and exit")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("validate", help="check pipeline, stage and action-schema files")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    _add_common(p)
+
+    p = sub.add_parser("schema", help="print JSON Schema for editors")
+    p.add_argument("kind", nargs="?", default="pipeline", choices=("pipeline", "stage", "action-schema"))
+    _add_common(p)
+
+    p = sub.add_parser("show", help="print a pipeline's stages, wiring and models")
+    p.add_argument("pipeline", help="pipeline name or file")
+    p.add_argument("--model", default="reference", help="the run's default model")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    _add_common(p)
+
+    p = sub.add_parser("render", help="show the exact messages a stage would send (no call)")
+    p.add_argument("pipeline", help="pipeline name or file")
+    p.add_argument("--stage", required=True, help="stage id in the pipeline")
+    p.add_argument("--example", action="store_true", help="fill inputs with a built-in example")
+    p.add_argument("--env", default="tabletop", help="environment whose example is used")
+    _add_common(p)
+
+    p = sub.add_parser("replan", help="one-off replan: instruction, image, plan -> new plan")
+    p.add_argument("--pipeline", default="lera")
+    p.add_argument("--model", default="reference")
+    p.add_argument("--instruction", required=True)
+    p.add_argument("--image", help="camera image file (PNG or JPEG)")
+    p.add_argument("--plan", required=True, help="the current plan, e.g. \"locate('a'), pick('a')\"")
+    p.add_argument("--executed", default="", help="actions already executed")
+    p.add_argument("--failed", type=int, default=1, help="1-based index of the failed action in --plan")
+    p.add_argument("--objects", default=None, help="comma-separated object vocabulary")
+    p.add_argument("--action-schema", default=None)
+    p.add_argument("--json", action="store_true", help="print the whole result as JSON")
+    _add_common(p)
+    _add_model_options(p)
+
+    p = sub.add_parser("run", help="benchmark pipelines x models over an environment's scenarios")
+    p.add_argument("--env", default="tabletop")
+    p.add_argument("--pipeline", nargs="+", default=["lera"], help="pipeline names; 'none' = oracle")
+    p.add_argument("--model", nargs="+", default=["reference"])
+    p.add_argument("--tasks", default="all", help="'all' or a comma-separated list of task ids")
+    p.add_argument("--runs", type=int, default=10)
+    p.add_argument("--jobs", type=int, default=1)
+    p.add_argument("--out", default=None, help="run directory (default: runs/<timestamp>)")
+    p.add_argument("--resume", action="store_true")
+    p.add_argument("--checker-flip-p", type=float, default=0.0)
+    p.add_argument("--save-frames", action="store_true")
+    p.add_argument("--max-replans", type=int, default=5)
+    p.add_argument("--no-progress", action="store_true")
+    _add_common(p)
+    _add_model_options(p)
+
+    p = sub.add_parser("compare", help="side-by-side summary of run directories")
+    p.add_argument("runs", nargs="+", metavar="RUN_DIR")
+
+    p = sub.add_parser("tasks", help="list an environment's tasks")
+    p.add_argument("--env", default="tabletop")
+
+    p = sub.add_parser("cache", help="inspect or move the response cache")
+    cache_sub = p.add_subparsers(dest="cache_command", metavar="ACTION", required=True)
+    for name, help_text in (
+        ("stats", "entries, size, hits"),
+        ("clear", "delete every entry"),
+        ("export", "write entries to a JSONL cassette"),
+        ("import", "read a JSONL cassette into the cache"),
+    ):
+        cp = cache_sub.add_parser(name, help=help_text)
+        cp.add_argument("--cache-dir", default=os.environ.get("LERA_FLOW_CACHE_DIR", ".lera_cache"))
+        if name in ("export", "import"):
+            cp.add_argument("file", metavar="FILE")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.version:
+        from lera_flow import __version__
+
+        print(f"lera-flow {__version__}")
+        return 0
+    if not args.command:
+        parser.print_help()
+        return 2
+    module = importlib.import_module(f"lera_flow.commands.{args.command}")
+    from lera_flow.errors import LeraFlowError
+
+    try:
+        return int(module.main(args) or 0)
+    except LeraFlowError as exc:
+        print(f"lera-flow {args.command}: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print(f"lera-flow {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

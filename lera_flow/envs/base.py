@@ -1,0 +1,92 @@
+"""The environment protocol every simulator adapter implements.
+
+An environment owns its tasks, resets to a scenario (task, run), executes one
+plan action and reports the *true* verdict, evaluates goal conditions, renders
+observations on demand and produces privileged ``ReferenceHints`` for the
+``reference`` provider. The agent loop (``lera_flow.agent``) only talks to this
+protocol; checker noise (verdict flips) is the agent's job, not the env's.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, Sequence, runtime_checkable
+
+from pydantic import BaseModel, ConfigDict
+
+from lera_flow.messages import Image, ReferenceHints
+from lera_flow.schemas.plan import Action, Plan
+
+
+class Task(BaseModel):
+    """One task of an environment's suite."""
+
+    model_config = ConfigDict(frozen=True)
+
+    task_id: int
+    instruction: str
+    objects: tuple[str, ...]
+    """The object vocabulary the plan parser accepts for this task."""
+    plan: Plan
+    """Ground-truth plan; succeeds when nothing goes wrong."""
+    goals: tuple[str, ...]
+    """Goal conditions in words, e.g. ``"cyan block on red bowl"``."""
+    family: str = ""
+    """Group used for per-task tables (tabletop: the task number; VirtualHome: task type)."""
+    info: dict[str, Any] = {}
+
+
+class StepOutcome(BaseModel):
+    """The true result of executing one action."""
+
+    model_config = ConfigDict(frozen=True)
+
+    success: bool
+    message: str = ""
+    """Why it failed (or a short note of what happened), for records and reports."""
+
+
+class GoalStatus(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    goal: str
+    satisfied: bool
+
+
+class Observation(BaseModel):
+    """What a model may be shown: a text description and, if asked, an image."""
+
+    model_config = ConfigDict(frozen=True)
+
+    text: str = ""
+    image: Image | None = None
+
+
+@runtime_checkable
+class Environment(Protocol):
+    """An adapter around one simulator. Instances are used by one process."""
+
+    name: str
+    action_schema: str
+    """Name of the action schema (file in ``action_schemas/``) its plans use."""
+
+    def tasks(self) -> Sequence[Task]: ...
+
+    def reset(self, task_id: int, run: int) -> Task:
+        """Start scenario (task_id, run); all randomness is seeded from them."""
+        ...
+
+    def execute(self, action: Action) -> StepOutcome:
+        """Execute one action; never raises for an impossible action."""
+        ...
+
+    def goal_status(self) -> tuple[GoalStatus, ...]: ...
+
+    def observe(self, *, image: bool) -> Observation:
+        """Describe the current state; render an image only when ``image``."""
+        ...
+
+    def reference_hints(self, failed_action: Action | None, remaining_plan: Plan) -> ReferenceHints:
+        """Privileged truth for the ``reference`` provider (never shown to a VLM)."""
+        ...
+
+    def close(self) -> None: ...

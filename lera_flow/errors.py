@@ -1,0 +1,227 @@
+"""Every exception lera-flow raises on purpose, in one tree.
+
+Catch ``LeraFlowError`` to catch them all. The tree::
+
+    LeraFlowError
+    ├── UserError                 the user must change something (a file, a flag)
+    │   ├── ConfigError           a pipeline/stage/schema file is wrong; carries
+    │   │   │                     ``location`` (file:line:column), ``expected``
+    │   │   │                     and a did-you-mean ``suggestion``
+    │   │   ├── PipelineError     pipeline YAML: keys, wiring, cycles, types
+    │   │   ├── StageSpecError    stage spec YAML
+    │   │   ├── ActionSchemaError action schema YAML
+    │   │   └── TemplateError     Jinja2 syntax error, missing variable, or an
+    │   │                         attempt to escape the sandbox
+    │   ├── UsageError            a bad command-line argument or API argument
+    │   └── RunConfigMismatch     ``--resume`` against a run made with another config
+    ├── PlanError                 model output that is not a valid plan; carries
+    │                             ``step`` (0-based index or None) and ``reason``
+    ├── ProviderError             a model provider failed; carries ``provider``,
+    │   │                         ``model`` and ``retryable`` (never an API key)
+    │   ├── AuthenticationError   bad or missing credentials
+    │   ├── RateLimitError        429 after the configured retries
+    │   ├── ProviderTimeout       no answer within the call timeout
+    │   ├── ProviderUnavailable   connection refused/reset, 5xx after retries
+    │   ├── BadResponseError      an answer that is not a usable completion
+    │   └── BudgetExceeded        the run's cost/call budget is spent
+    ├── CacheError                the response store failed
+    │   └── CacheMiss             ``replay`` mode found no stored response;
+    │                             carries ``stage`` and ``key``
+    └── SimulationError           an environment could not be built or stepped
+
+The CLI prints a ``LeraFlowError`` as one readable message and exits 2 (user
+and config errors) or 1 (a run that had failures); anything else is a bug and
+keeps its traceback.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class SourceLocation:
+    """A position in a source file, 1-based like editors show it."""
+
+    path: str
+    line: int | None = None
+    column: int | None = None
+
+    def __str__(self) -> str:
+        if self.line is None:
+            return self.path
+        if self.column is None:
+            return f"{self.path}:{self.line}"
+        return f"{self.path}:{self.line}:{self.column}"
+
+
+class LeraFlowError(Exception):
+    """Root of every error lera-flow raises on purpose."""
+
+    exit_code: int = 2
+
+
+class UserError(LeraFlowError):
+    """The user must change an input: a file, a flag, an argument."""
+
+
+class ConfigError(UserError):
+    """A configuration file is wrong at a known place.
+
+    The message reads ``file:line:col: problem (got X; expected Y). Did you mean Z?``.
+    """
+
+    def __init__(
+        self,
+        problem: str,
+        *,
+        location: SourceLocation | None = None,
+        got: str | None = None,
+        expected: str | None = None,
+        suggestion: str | None = None,
+    ) -> None:
+        self.problem = problem
+        self.location = location
+        self.got = got
+        self.expected = expected
+        self.suggestion = suggestion
+        super().__init__(self._format())
+
+    def _format(self) -> str:
+        head = f"{self.location}: " if self.location else ""
+        details = []
+        if self.got is not None:
+            details.append(f"got {self.got}")
+        if self.expected is not None:
+            details.append(f"expected {self.expected}")
+        text = head + self.problem
+        if details:
+            text += f" ({'; '.join(details)})"
+        if self.suggestion:
+            text += f". Did you mean {self.suggestion!r}?"
+        return text
+
+
+class PipelineError(ConfigError):
+    """A pipeline file is wrong: unknown key, dangling reference, cycle, type."""
+
+
+class StageSpecError(ConfigError):
+    """A stage spec file is wrong."""
+
+
+class ActionSchemaError(ConfigError):
+    """An action schema file is wrong."""
+
+
+class TemplateError(ConfigError):
+    """A stage template failed to compile or render."""
+
+    def __init__(
+        self,
+        problem: str,
+        *,
+        stage: str,
+        template: str,
+        variable: str | None = None,
+        location: SourceLocation | None = None,
+    ) -> None:
+        self.stage = stage
+        self.template = template
+        self.variable = variable
+        super().__init__(
+            f"stage {stage!r}, template {template}: {problem}", location=location
+        )
+
+
+class UsageError(UserError):
+    """A bad command-line or API argument."""
+
+
+class RunConfigMismatch(UserError):
+    """``--resume`` was asked of a run directory made with a different config."""
+
+
+class PlanError(LeraFlowError):
+    """Model output that cannot be turned into a valid plan.
+
+    ``step`` is the 0-based index of the offending action (None when the text
+    as a whole is unusable, e.g. empty).
+    """
+
+    exit_code = 1
+
+    def __init__(self, reason: str, *, step: int | None = None, text: str | None = None) -> None:
+        self.reason = reason
+        self.step = step
+        self.text = text
+        where = f"step {step + 1}: " if step is not None else ""
+        super().__init__(f"invalid plan: {where}{reason}")
+
+
+class ProviderError(LeraFlowError):
+    """A model provider failed. Never carries credentials."""
+
+    exit_code = 1
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        provider: str,
+        model: str,
+        retryable: bool = False,
+    ) -> None:
+        self.provider = provider
+        self.model = model
+        self.retryable = retryable
+        hint = "a retry may help" if retryable else "a retry will not help"
+        super().__init__(f"{provider} ({model}): {message} [{hint}]")
+
+
+class AuthenticationError(ProviderError):
+    """Credentials are missing or rejected."""
+
+
+class RateLimitError(ProviderError):
+    """The provider kept answering 429 after the configured retries."""
+
+
+class ProviderTimeout(ProviderError):
+    """No answer within the per-call timeout."""
+
+
+class ProviderUnavailable(ProviderError):
+    """Connection refused or reset, or server errors after the retries."""
+
+
+class BadResponseError(ProviderError):
+    """The provider answered with something that is not a usable completion."""
+
+
+class BudgetExceeded(ProviderError):
+    """The run's budget is spent; no new calls are made."""
+
+
+class CacheError(LeraFlowError):
+    """The response store failed."""
+
+
+class CacheMiss(CacheError):
+    """``replay`` mode found no stored response for a request."""
+
+    def __init__(self, *, stage: str, key: str, model: str | None = None) -> None:
+        self.stage = stage
+        self.key = key
+        self.model = model
+        on = f" for model {model!r}" if model else ""
+        super().__init__(
+            f"replay cache miss in stage {stage!r}{on} (key {key}); record it with "
+            "--cache-mode record, or run live"
+        )
+
+
+class SimulationError(LeraFlowError):
+    """An environment could not be built, reset or stepped."""
+
+    exit_code = 1

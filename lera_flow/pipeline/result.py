@@ -1,0 +1,86 @@
+"""What goes into a pipeline run and what comes out of it.
+
+``ReplanInputs`` is what the agent (or a robot integrator) hands the runner
+when an action failed; ``ReplanResult`` is the new plan plus a record of every
+stage call. Both are plain pydantic values, JSON-serialisable for episode
+records. Executing a pipeline is ``lera_flow.pipeline.runner``.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from lera_flow.messages import Image, ReferenceHints
+from lera_flow.schemas.plan import Action, Plan
+
+
+class ReplanInputs(BaseModel):
+    """The agent's side of a replan request (``input.*`` in pipeline YAML)."""
+
+    model_config = ConfigDict(frozen=True)
+
+    instruction: str
+    image: Image | None = None
+    images: tuple[Image, ...] = ()
+    observation: str = ""
+    executed_actions: Plan = Plan()
+    failed_action: Action | None = None
+    remaining_plan: Plan = Plan()
+    """The plan from the failed action on (the failed action first)."""
+    plan: Plan = Plan()
+    """The whole current plan (executed + remaining)."""
+    objects: tuple[str, ...] = ()
+    """Object vocabulary for the plan parser."""
+    hints: ReferenceHints | None = Field(None, exclude=True)
+    """Privileged truth for the ``reference`` provider; never rendered, never stored."""
+
+
+FailureKind = Literal["invalid_plan", "provider_error", "budget_exceeded"]
+
+
+class StageRecord(BaseModel):
+    """One stage's call(s): what was sent (by hash), what came back, what it cost."""
+
+    model_config = ConfigDict(frozen=True)
+
+    stage: str
+    uses: str
+    model: str
+    messages_sha256: str
+    """Hash of the rendered messages (images by hash) of the first attempt."""
+    prompt_text: str = ""
+    """The rendered text of the first attempt (images replaced by a placeholder)."""
+    raw_output: str = ""
+    """The model's text of the last attempt."""
+    attempts: int = 1
+    parse_errors: tuple[str, ...] = ()
+    latency_s: float = 0.0
+    prompt_tokens: int | None = None
+    completion_tokens: int | None = None
+    cost_usd: float | None = None
+    """None means unknown (not free)."""
+    cache_hit: bool = False
+
+
+class ReplanFailure(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    kind: FailureKind
+    message: str
+
+
+class ReplanResult(BaseModel):
+    """A new plan (or why there is none) and the record of how it was made."""
+
+    model_config = ConfigDict(frozen=True)
+
+    pipeline: str
+    plan: Plan | None = None
+    failure: ReplanFailure | None = None
+    stages: tuple[StageRecord, ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        return self.plan is not None

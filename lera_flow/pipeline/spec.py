@@ -1,0 +1,103 @@
+"""Pipeline values: a named graph of stage nodes wired to agent inputs.
+
+These pydantic models are what a pipeline YAML file parses into. Loading with
+source locations and graph validation is ``lera_flow.pipeline.loader``;
+executing a loaded pipeline is ``lera_flow.pipeline.runner``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from lera_flow.stages.spec import InputKind, StageSpec
+from lera_flow.messages import Decoding
+
+AGENT_INPUTS: dict[str, InputKind] = {
+    "instruction": "text",
+    "image": "image",
+    "images": "images",
+    "observation": "text",
+    "executed_actions": "plan",
+    "failed_action": "action",
+    "remaining_plan": "plan",
+    "plan": "plan",
+    "available_actions": "text",
+    "key_facts": "text",
+    "examples": "text",
+}
+"""Values a pipeline can wire as ``input.<name>``. The agent provides the first
+eight; the runner renders ``available_actions``, ``key_facts`` and ``examples``
+from the action schema."""
+
+
+class DecodingOverride(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    temperature: float | None = Field(None, ge=0.0, le=2.0)
+    max_tokens: int | None = Field(None, ge=1, le=32768)
+    top_p: float | None = Field(None, gt=0.0, le=1.0)
+    seed: int | None = None
+
+
+class StageNode(BaseModel):
+    """One stage in a pipeline: which spec it uses and where its inputs come from."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    uses: str
+    model: str | None = Field(None, description="litellm model string; default: the run's model")
+    decoding: DecodingOverride = DecodingOverride()
+    reasks: int | None = Field(None, ge=0, le=10)
+    inputs: dict[str, str] = Field(
+        default_factory=dict, description="slot -> 'input.<name>' or '<stage>.output'"
+    )
+
+
+class PipelineSpec(BaseModel):
+    """A pipeline file as written."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    name: str
+    description: str = ""
+    action_schema: str = "tabletop"
+    stages: dict[str, StageNode]
+    output: str = Field(description="'<stage>.output' of the stage whose plan is the result")
+
+
+class ResolvedStage(BaseModel):
+    """A stage node with its spec loaded and its settings merged."""
+
+    model_config = ConfigDict(frozen=True)
+
+    id: str
+    node: StageNode
+    spec: StageSpec
+    decoding: Decoding
+    reasks: int
+
+
+class Pipeline(BaseModel):
+    """A loaded, validated pipeline: stages in execution order."""
+
+    model_config = ConfigDict(frozen=True)
+
+    spec: PipelineSpec
+    stages: tuple[ResolvedStage, ...]
+    """Topologically sorted: every stage comes after the stages it reads."""
+    output_stage: str
+    source: Path | None = None
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def uses_image(self) -> bool:
+        return any(
+            ref in ("input.image", "input.images")
+            for s in self.stages
+            for ref in s.node.inputs.values()
+        )

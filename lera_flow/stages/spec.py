@@ -1,0 +1,43 @@
+"""Stage spec values: what a prompt stage takes, what it returns, how it decodes.
+
+A stage spec is a YAML file under ``stages/`` plus a Jinja2 template. This
+module only defines the pydantic models; loading with source locations is
+``lera_flow.stages.loader`` and rendering is ``lera_flow.stages.render``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from lera_flow.messages import Decoding
+
+InputKind = Literal["text", "plan", "action", "image", "images"]
+"""Kinds of values a stage input accepts (and a pipeline input provides)."""
+
+OutputKind = Literal["text", "plan"]
+
+
+class StageInput(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    kind: InputKind
+    description: str = ""
+    required: bool = True
+
+
+class StageSpec(BaseModel):
+    """A prompt stage: typed inputs, one output kind, a template, decoding."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    name: str
+    description: str = ""
+    inputs: dict[str, StageInput]
+    output: OutputKind
+    template: str = Field(description="Jinja2 template file, relative to the spec file")
+    decoding: Decoding = Decoding()
+    reasks: int = Field(2, ge=0, le=10, description="re-asks when a plan fails to parse")
+    source: Path | None = Field(None, exclude=True, description="where the spec was loaded from")
