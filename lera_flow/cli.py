@@ -92,6 +92,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--objects", default=None, help="comma-separated object vocabulary")
     p.add_argument("--action-schema", default=None)
     p.add_argument("--json", action="store_true", help="print the whole result as JSON")
+    p.add_argument(
+        "--hints",
+        default=None,
+        metavar="FILE",
+        help="privileged state for --model reference (YAML/JSON: plan, facts, failure)",
+    )
     _add_common(p)
     _add_model_options(p)
 

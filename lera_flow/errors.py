@@ -125,12 +125,15 @@ class TemplateError(ConfigError):
         template: str,
         variable: str | None = None,
         location: SourceLocation | None = None,
+        suggestion: str | None = None,
     ) -> None:
         self.stage = stage
         self.template = template
         self.variable = variable
         super().__init__(
-            f"stage {stage!r}, template {template}: {problem}", location=location
+            f"stage {stage!r}, template {template}: {problem}",
+            location=location,
+            suggestion=suggestion,
         )
 
 

@@ -77,6 +77,9 @@ class ResolvedStage(BaseModel):
     spec: StageSpec
     decoding: Decoding
     reasks: int
+    model: str | None = None
+    """The node's model with ``${model}`` resolved to the run's default model;
+    None means the runner uses the run's model."""
 
 
 class Pipeline(BaseModel):

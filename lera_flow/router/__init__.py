@@ -1,0 +1,33 @@
+"""Provider-agnostic model calls: the router, its settings and built-in providers.
+
+``Router(settings, cache).complete(CompletionRequest) -> Completion``;
+``build_router`` makes one from settings (or CLI arguments). litellm is only
+imported when a real provider is called.
+"""
+
+from lera_flow.router.accounting import Accounting, AccountingTotals, ModelTotals
+from lera_flow.router.build import build_router
+from lera_flow.router.limits import ConcurrencyLimits
+from lera_flow.router.reference import REFERENCE_LABEL, ReferenceProvider, is_reference
+from lera_flow.router.request import Completion, CompletionRequest, ProviderReply
+from lera_flow.router.router import Router, provider_of
+from lera_flow.router.scripted import ScriptedProvider
+from lera_flow.router.settings import RouterSettings
+
+__all__ = [
+    "Accounting",
+    "AccountingTotals",
+    "Completion",
+    "CompletionRequest",
+    "ConcurrencyLimits",
+    "ModelTotals",
+    "ProviderReply",
+    "REFERENCE_LABEL",
+    "ReferenceProvider",
+    "Router",
+    "RouterSettings",
+    "ScriptedProvider",
+    "build_router",
+    "is_reference",
+    "provider_of",
+]

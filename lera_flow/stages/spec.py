@@ -40,4 +40,9 @@ class StageSpec(BaseModel):
     template: str = Field(description="Jinja2 template file, relative to the spec file")
     decoding: Decoding = Decoding()
     reasks: int = Field(2, ge=0, le=10, description="re-asks when a plan fails to parse")
+    reask_template: str | None = Field(
+        None,
+        description="Jinja2 text of the follow-up user message after a plan failed to parse; "
+        "variables: error, previous (default wording when unset)",
+    )
     source: Path | None = Field(None, exclude=True, description="where the spec was loaded from")

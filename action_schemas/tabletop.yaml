@@ -1,0 +1,112 @@
+# Tabletop pick-and-place (the LERa PyBullet tasks): blocks and bowls on a table.
+# The object vocabulary (e.g. "cyan block", "red bowl") comes from each episode.
+# Predicate syntax and type rules: lera_flow/schemas/predicates.py and
+# lera_flow/schemas/action_schema.py.
+name: tabletop
+description: A robot arm moves coloured blocks onto other blocks or into bowls.
+version: 1
+ends_with: done
+
+types:
+  object:
+    description: any block or bowl in the scene
+  block:
+    description: a block
+    patterns: ["* block"]
+  bowl:
+    description: a bowl
+    patterns: ["* bowl"]
+  target:
+    description: a block or a bowl
+    includes: [block, bowl]
+
+predicates:
+  hand_empty:
+    description: the gripper holds nothing
+    when_false: the gripper already holds a block; place it before picking another
+  holding:
+    args: 1
+    description: the gripper holds this block
+    when_false: the gripper is empty; pick a block before placing
+    when_true: "{0} is the block in the gripper; it cannot be placed on itself"
+  located:
+    args: 1
+    description: the object's current position is known
+    when_false: "{0} has not been located since it last moved; add locate({0}) before this step"
+  on:
+    args: 2
+    description: the first object rests on top of (or inside) the second
+
+initial_facts: [hand_empty]
+
+actions:
+  locate:
+    args: {obj: object}
+    aliases: [find]
+    description: >-
+      Find the block or bowl on the table and record its current position.
+      Needed before picking a block or placing onto an object, and again after
+      that object has moved.
+    adds: ["located(obj)"]
+  pick:
+    args: {obj: block}
+    aliases: [pick_up]
+    description: >-
+      Grasp the located block with the empty gripper and lift it. Bowls cannot
+      be picked.
+    requires: ["located(obj)", "hand_empty"]
+    deletes: ["hand_empty", "on(obj, *)"]
+    adds: ["holding(obj)"]
+  place:
+    args: {target: target}
+    aliases: [place_on_top_of, place_on, put_on]
+    description: >-
+      Carry the block in the gripper over the located target (a block or a
+      bowl) and release it on top of the target.
+    requires: ["located(target)", "holding(?held)", "not holding(target)"]
+    deletes: ["holding(?held)", "located(?held)"]
+    adds: ["hand_empty", "on(?held, target)"]
+  done:
+    description: Say that the task is complete. Every plan ends with done().
+
+key_facts:
+  - The robot may drop a block while carrying it; a dropped block lands on the table, away from its target.
+  - A block can only be picked after it has been located, and only when the gripper is empty.
+  - A block that has been moved must be located again before it is picked or used as a target.
+  - Blocks can go on other blocks or into bowls; bowls themselves are never moved.
+  - Blocks that already rest where the instruction wants them should be left alone.
+
+examples:
+  - instruction: Put the cyan block in the red bowl.
+    objects: [cyan block, gray block, red bowl]
+    old_plan: "[locate('cyan block'), pick('cyan block'), locate('red bowl'), place('red bowl'), done()]"
+    failure: >-
+      place('red bowl') failed: the cyan block slipped out of the gripper on
+      the way and now lies on the table next to the gray block.
+    explanation: >-
+      The gripper is empty and the cyan block moved, so it must be located and
+      picked again before it can be placed in the red bowl.
+    new_plan: "[locate('cyan block'), pick('cyan block'), locate('red bowl'), place('red bowl'), done()]"
+  - instruction: Put every block in the bowl of the same color.
+    objects: [blue block, red block, blue bowl, red bowl]
+    old_plan: >-
+      [locate('blue block'), pick('blue block'), locate('blue bowl'),
+      place('blue bowl'), locate('red block'), pick('red block'),
+      locate('red bowl'), place('red bowl'), done()]
+    failure: >-
+      place('red bowl') failed: the red block fell beside the red bowl. The
+      blue block is already inside the blue bowl.
+    explanation: >-
+      Only the red block is out of place. The blue block is done and must not
+      be moved again.
+    new_plan: "[locate('red block'), pick('red block'), locate('red bowl'), place('red bowl'), done()]"
+  - instruction: Build a tower with the yellow block on top of the green block.
+    objects: [yellow block, green block, blue bowl]
+    old_plan: "[locate('yellow block'), pick('yellow block'), locate('green block'), place('green block'), done()]"
+    failure: >-
+      place('green block') failed: the yellow block dropped half-way and
+      rolled in front of the blue bowl.
+    explanation: >-
+      The yellow block is back on the table, so it must be located and picked
+      again; the green block has not moved and stays the target.
+    new_plan: "[locate('yellow block'), pick('yellow block'), locate('green block'), place('green block'), done()]"

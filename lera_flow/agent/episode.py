@@ -1,0 +1,208 @@
+"""One episode as a pure, picklable function: ``run_episode(settings) -> EpisodeRecord``.
+
+``EpisodeSettings`` names everything an episode depends on (environment and its
+options, task, run, pipeline and overrides, model, router and cache settings,
+agent options); ``run_episode`` builds the pieces in-process and runs
+``lera_flow.agent.loop.Agent``. Environments, pipelines and routers are cached
+per process so a pool worker reuses its PyBullet scene across episodes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from lera_flow.agent.checker import Checker
+from lera_flow.agent.loop import Agent, Replanner
+from lera_flow.agent.records import EpisodeRecord, FailureCategory
+from lera_flow.envs.base import Environment
+from lera_flow.messages import Image
+
+ORACLE = "none"
+"""Pipeline name of the Oracle agent: no replanning, a failed action is skipped."""
+
+_ENVS: dict[str, Environment] = {}
+_PIPELINES: dict[str, Any] = {}
+_ROUTERS: dict[str, Any] = {}
+
+
+class EpisodeSettings(BaseModel):
+    """Everything one episode depends on; a plain value that pickles."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    env: str = "tabletop"
+    env_options: dict[str, Any] = Field(default_factory=dict)
+    task: int
+    run: int
+    pipeline: str = "lera"
+    """Pipeline name or file; ``none`` is the Oracle agent."""
+    overrides: tuple[str, ...] = ()
+    """``--set key=value`` overrides applied when loading the pipeline."""
+    model: str = "reference"
+    search_path: tuple[str, ...] = ()
+    router: dict[str, Any] = Field(default_factory=lambda: {"cache_mode": "off"})
+    """Keyword arguments of ``lera_flow.router.RouterSettings`` (cache mode and dir too)."""
+    checker_flip_p: float = Field(0.0, ge=0.0, le=1.0)
+    max_replans: int = Field(5, ge=0)
+    save_frames: bool = False
+    """Render and keep a frame after every step, not only the frames a model sees."""
+    frames_dir: str | None = None
+    """Where frames are written as ``<sha256>.png``; None keeps only their hashes."""
+
+    @property
+    def is_oracle(self) -> bool:
+        return self.pipeline == ORACLE
+
+    def agent_settings(self) -> dict[str, Any]:
+        return {
+            "checker_flip_p": self.checker_flip_p,
+            "max_replans": self.max_replans,
+            "overrides": list(self.overrides),
+        }
+
+
+def is_reference_model(model: str | None) -> bool:
+    """True for the privileged ``reference`` provider (the only one that gets hints)."""
+    from lera_flow.router.reference import is_reference
+
+    return is_reference(model)
+
+
+def _key(*parts: Any) -> str:
+    return json.dumps(parts, sort_keys=True, default=str)
+
+
+def get_env(name: str, options: dict[str, Any]) -> Environment:
+    """This process's environment for (name, options), built once."""
+    key = _key(name, options)
+    env = _ENVS.get(key)
+    if env is None:
+        from lera_flow.envs import make_env
+
+        env = _ENVS[key] = make_env(name, **options)
+    return env
+
+
+def register_env(name: str, options: dict[str, Any], env: Environment) -> None:
+    """Use ``env`` for (name, options) in this process (tests inject fakes this way)."""
+    _ENVS[_key(name, options)] = env
+
+
+def get_pipeline(settings: EpisodeSettings) -> Any:
+    key = _key(settings.pipeline, settings.overrides, settings.model, settings.search_path)
+    pipeline = _PIPELINES.get(key)
+    if pipeline is None:
+        from lera_flow.pipeline.loader import load_pipeline
+
+        pipeline = _PIPELINES[key] = load_pipeline(
+            settings.pipeline,
+            search_path=settings.search_path,
+            overrides=settings.overrides,
+            default_model=settings.model,
+        )
+    return pipeline
+
+
+def get_router(settings: EpisodeSettings) -> Any:
+    """This process's router for the settings (one response cache, one accounting)."""
+    key = _key(settings.router)
+    router = _ROUTERS.get(key)
+    if router is None:
+        from lera_flow.evaluation.limits import current_limiter
+        from lera_flow.router import RouterSettings, build_router
+
+        router_settings = RouterSettings(**settings.router)
+        router = _ROUTERS[key] = build_router(
+            router_settings, limiter=current_limiter(router_settings.max_concurrency)
+        )
+    return router
+
+
+def stage_models(pipeline: Any, default_model: str) -> list[str]:
+    return [stage.node.model or default_model for stage in pipeline.stages]
+
+
+def _frame_writer(frames_dir: str | None):
+    if frames_dir is None:
+        return None
+    directory = Path(frames_dir)
+
+    def write(image: Image) -> None:
+        target = directory / f"{image.sha256}.png"
+        if target.exists():
+            return
+        directory.mkdir(parents=True, exist_ok=True)
+        tmp = directory / f".{image.sha256}.{os.getpid()}.tmp"
+        tmp.write_bytes(image.png)
+        os.replace(tmp, target)  # content-addressed: concurrent writers agree
+
+    return write
+
+
+def _replanner(settings: EpisodeSettings) -> tuple[Replanner | None, bool, bool]:
+    """(replanner, uses_image, wants_hints) for the settings' pipeline."""
+    if settings.is_oracle:
+        return None, False, False
+    from lera_flow.pipeline.runner import run_pipeline
+
+    pipeline = get_pipeline(settings)
+    router = get_router(settings)
+    models = stage_models(pipeline, settings.model)
+
+    def replan(inputs):  # type: ignore[no-untyped-def]
+        return run_pipeline(pipeline, inputs, router)
+
+    return replan, bool(pipeline.uses_image), any(is_reference_model(m) for m in models)
+
+
+def run_episode(settings: EpisodeSettings) -> EpisodeRecord:
+    """Run one scenario and return its record. Replan failures are recorded, not raised."""
+    started = time.perf_counter()
+    env = get_env(settings.env, settings.env_options)
+    replanner, uses_image, wants_hints = _replanner(settings)
+    agent = Agent(
+        env,
+        replanner=replanner,
+        checker=Checker(settings.checker_flip_p, task=settings.task, run=settings.run),
+        uses_image=uses_image,
+        wants_hints=wants_hints,
+        max_replans=settings.max_replans,
+        save_frames=settings.save_frames,
+        frame_sink=_frame_writer(settings.frames_dir),
+    )
+    out = agent.run(settings.task, settings.run)
+    satisfied = sum(1 for g in out.goals if g.satisfied)
+    success = bool(out.goals) and satisfied == len(out.goals)
+    failure: FailureCategory | None = None
+    if not success:
+        reason = out.end_reason
+        failure = reason if reason not in ("done", "plan_exhausted") else "goal_not_reached"
+    return EpisodeRecord(
+        env=settings.env,
+        env_options=settings.env_options,
+        task=settings.task,
+        run=settings.run,
+        seed=int(out.task.info.get("seed", 100 * settings.task + settings.run)),
+        pipeline=settings.pipeline,
+        model=settings.model,
+        settings=settings.agent_settings(),
+        instruction=out.task.instruction,
+        initial_plan=out.task.plan,
+        initial_frame_sha256=out.initial_frame_sha256,
+        steps=tuple(out.steps),
+        replans=tuple(out.replans),
+        goals=out.goals,
+        goals_satisfied=satisfied,
+        goals_total=len(out.goals),
+        success=success,
+        end_reason=out.end_reason,
+        failure=failure,
+        failure_message=out.failure_message if failure else "",
+        wall_time_s=time.perf_counter() - started,
+    )

@@ -1,0 +1,165 @@
+"""The agent loop: execute the next action, check it, replan on failure.
+
+``Agent`` talks to an ``Environment`` and to a *replanner* (a callable from
+``ReplanInputs`` to ``ReplanResult``, normally a pipeline bound to a router).
+Without a replanner it is the paper's Oracle agent: a failed action is skipped.
+Building the environment, pipeline and router for an episode is
+``lera_flow.agent.episode``; this module only runs the loop.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+from lera_flow.agent.checker import Checker
+from lera_flow.agent.records import EndReason, ReplanRecord, StepRecord
+from lera_flow.envs.base import Environment, GoalStatus, Task
+from lera_flow.messages import Image
+from lera_flow.pipeline.result import ReplanInputs, ReplanResult
+from lera_flow.schemas.plan import Plan
+
+Replanner = Callable[[ReplanInputs], ReplanResult]
+FrameSink = Callable[[Image], None]
+
+
+@dataclass
+class LoopResult:
+    """What one pass of the loop produced (the episode record adds identity)."""
+
+    task: Task
+    steps: list[StepRecord] = field(default_factory=list)
+    replans: list[ReplanRecord] = field(default_factory=list)
+    goals: tuple[GoalStatus, ...] = ()
+    end_reason: EndReason = "plan_exhausted"
+    failure_message: str = ""
+    initial_frame_sha256: str | None = None
+
+
+class Agent:
+    """Executes a task's ground-truth plan and repairs it through a replanner.
+
+    ``uses_image``: the replanner is shown a frame at each replan (render it).
+    ``wants_hints``: the replanner is the privileged ``reference`` provider, so it
+    receives ``env.reference_hints``; a real model never does.
+    ``save_frames``: also render and keep a frame after every step.
+    """
+
+    def __init__(
+        self,
+        env: Environment,
+        *,
+        replanner: Replanner | None,
+        checker: Checker,
+        uses_image: bool = False,
+        wants_hints: bool = False,
+        max_replans: int = 5,
+        save_frames: bool = False,
+        frame_sink: FrameSink | None = None,
+    ) -> None:
+        self.env = env
+        self.replanner = replanner
+        self.checker = checker
+        self.uses_image = uses_image
+        self.wants_hints = wants_hints and replanner is not None
+        self.max_replans = max_replans
+        self.save_frames = save_frames
+        self.frame_sink = frame_sink
+
+    def _frame(self, image: Image | None) -> str | None:
+        if image is None:
+            return None
+        if self.frame_sink is not None:
+            self.frame_sink(image)
+        return image.sha256
+
+    def run(self, task_id: int, run: int) -> LoopResult:
+        env = self.env
+        task = env.reset(task_id, run)
+        out = LoopResult(task=task)
+        if self.save_frames:
+            out.initial_frame_sha256 = self._frame(env.observe(image=True).image)
+        plan: Plan = task.plan
+        plan_index = 0
+        i = 0
+        executed: list = []
+        while i < len(plan):
+            action = plan[i]
+            outcome = env.execute(action)
+            believed = self.checker.verdict(outcome.success)
+            step_index = len(out.steps)
+            failed = not believed
+            replanning = (
+                failed and self.replanner is not None and len(out.replans) < self.max_replans
+            )
+            observation = None
+            if self.save_frames or (replanning and self.uses_image):
+                observation = env.observe(image=True)
+            elif replanning:
+                observation = env.observe(image=False)
+            frame_sha = self._frame(observation.image) if observation is not None else None
+            out.steps.append(
+                StepRecord(
+                    index=step_index,
+                    plan_index=plan_index,
+                    action=action,
+                    true_success=outcome.success,
+                    checker_success=believed,
+                    message=outcome.message,
+                    skipped=failed and self.replanner is None,
+                    frame_sha256=frame_sha,
+                )
+            )
+            if believed:
+                executed.append(action)
+                if action.name == "done":
+                    out.end_reason = "done"
+                    break
+                i += 1
+                continue
+            if self.replanner is None:  # Oracle: move on to the next action
+                i += 1
+                continue
+            if not replanning:
+                out.end_reason = "replan_limit"
+                out.failure_message = (
+                    f"{action} failed after {self.max_replans} replans (limit reached)"
+                )
+                break
+            remaining = Plan(actions=plan.actions[i:])
+            inputs = ReplanInputs(
+                instruction=task.instruction,
+                image=observation.image if observation is not None and self.uses_image else None,
+                observation=observation.text if observation is not None else "",
+                executed_actions=Plan(actions=tuple(executed)),
+                failed_action=action,
+                remaining_plan=remaining,
+                plan=plan,
+                objects=task.objects,
+                hints=env.reference_hints(action, remaining) if self.wants_hints else None,
+            )
+            started = time.perf_counter()
+            result = self.replanner(inputs)
+            out.replans.append(
+                ReplanRecord(
+                    index=len(out.replans) + 1,
+                    step=step_index,
+                    failed_action=action,
+                    frame_sha256=frame_sha if self.uses_image or self.save_frames else None,
+                    old_plan=remaining,
+                    new_plan=result.plan,
+                    result=result,
+                    latency_s=time.perf_counter() - started,
+                )
+            )
+            if result.plan is None:
+                failure = result.failure
+                out.end_reason = failure.kind if failure is not None else "invalid_plan"
+                out.failure_message = failure.message if failure is not None else "no plan returned"
+                break
+            plan = result.plan
+            plan_index += 1
+            i = 0
+        out.goals = tuple(env.goal_status())
+        return out

@@ -1,0 +1,115 @@
+"""Episode records: what happened in one scenario, as versioned plain JSON.
+
+One ``EpisodeRecord`` per (pipeline, model, task, run) becomes one line of a run's
+``episodes.jsonl``. Records are values: they hold no environment, router or
+image bytes (frames are referenced by sha256; the PNGs live next to the run).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict
+
+from lera_flow.envs.base import GoalStatus
+from lera_flow.pipeline.result import ReplanResult
+from lera_flow.schemas.plan import Action, Plan
+
+RECORD_VERSION = 1
+"""Bump when a field changes meaning; readers accept every version they know."""
+
+FailureCategory = Literal[
+    "goal_not_reached", "invalid_plan", "provider_error", "budget_exceeded", "replan_limit"
+]
+"""Why an episode failed. ``None`` in a record means it succeeded."""
+
+EndReason = Literal[
+    "done", "plan_exhausted", "invalid_plan", "provider_error", "budget_exceeded", "replan_limit"
+]
+"""What stopped the action loop (independent of whether the goals hold)."""
+
+EpisodeKey = tuple[str, str, int, int]
+"""(pipeline, model, task, run): identifies an episode within a run."""
+
+
+class StepRecord(BaseModel):
+    """One executed action with the true and the checker's verdicts."""
+
+    model_config = ConfigDict(frozen=True)
+
+    index: int
+    """0-based position in the episode (over all plans)."""
+    plan_index: int
+    """0 for the initial plan, k for the plan produced by the k-th replan."""
+    action: Action
+    true_success: bool
+    checker_success: bool
+    """What the agent believed (``true_success`` unless the imperfect checker flipped it)."""
+    message: str = ""
+    skipped: bool = False
+    """The Oracle agent moved past this failed action."""
+    frame_sha256: str | None = None
+    """The frame rendered after this step (only when a model saw it or frames were saved)."""
+
+
+class ReplanRecord(BaseModel):
+    """One call of the replanning pipeline and what it changed."""
+
+    model_config = ConfigDict(frozen=True)
+
+    index: int
+    """1-based replan number within the episode."""
+    step: int
+    """Index of the step whose failure triggered it."""
+    failed_action: Action
+    frame_sha256: str | None = None
+    old_plan: Plan
+    """The remaining plan that was handed in (failed action first)."""
+    new_plan: Plan | None = None
+    result: ReplanResult
+    latency_s: float = 0.0
+
+
+class EpisodeRecord(BaseModel):
+    """Everything recorded about one episode."""
+
+    model_config = ConfigDict(frozen=True)
+
+    version: int = RECORD_VERSION
+    env: str
+    env_options: dict[str, Any] = {}
+    task: int
+    run: int
+    seed: int
+    pipeline: str
+    """Pipeline name as requested; ``none`` is the Oracle agent."""
+    model: str
+    settings: dict[str, Any] = {}
+    """Agent settings that shaped the episode (checker flip p, replan limit, overrides)."""
+    instruction: str
+    initial_plan: Plan
+    initial_frame_sha256: str | None = None
+    steps: tuple[StepRecord, ...] = ()
+    replans: tuple[ReplanRecord, ...] = ()
+    goals: tuple[GoalStatus, ...] = ()
+    goals_satisfied: int
+    goals_total: int
+    success: bool
+    """All goal pairs hold at the end."""
+    end_reason: EndReason
+    failure: FailureCategory | None = None
+    failure_message: str = ""
+    wall_time_s: float = 0.0
+
+    @property
+    def key(self) -> EpisodeKey:
+        return (self.pipeline, self.model, self.task, self.run)
+
+    @property
+    def n_replans(self) -> int:
+        return len(self.replans)
+
+    @property
+    def gcr(self) -> float:
+        """Share of goal pairs satisfied, in percent."""
+        return 100.0 * self.goals_satisfied / self.goals_total if self.goals_total else 0.0

@@ -1,0 +1,33 @@
+"""``lera-flow cache stats|clear|export FILE|import FILE`` on the response cache.
+
+``stats`` prints entries, size and hit/miss counters; ``clear`` deletes every
+entry; ``export``/``import`` move entries to and from a JSONL cassette.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from lera_flow.cache.cassettes import export_cassette, import_cassette
+from lera_flow.cache.store import ResponseCache
+
+
+def main(args: argparse.Namespace) -> int:
+    with ResponseCache(args.cache_dir, "record") as cache:
+        action = args.cache_command
+        if action == "stats":
+            stats = cache.stats()
+            lookups = stats.hits + stats.misses
+            rate = f" ({100.0 * stats.hits / lookups:.1f}% hits)" if lookups else ""
+            print(f"directory: {stats.directory}")
+            print(f"entries:   {stats.entries}")
+            print(f"size:      {stats.size_bytes} bytes")
+            print(f"hits:      {stats.hits}")
+            print(f"misses:    {stats.misses}{rate}")
+        elif action == "clear":
+            print(f"deleted {cache.clear()} entries from {cache.directory}")
+        elif action == "export":
+            print(f"exported {export_cassette(cache, args.file)} entries to {args.file}")
+        elif action == "import":
+            print(f"imported {import_cassette(cache, args.file)} entries into {cache.directory}")
+    return 0

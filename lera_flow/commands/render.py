@@ -1,0 +1,65 @@
+"""``lera-flow render PIPELINE --stage NAME --example``: preview a stage's messages.
+
+Renders the stage with the built-in example inputs (``lera_flow.pipeline.examples``)
+and prints every message exactly as it would be sent, with each image part
+summarised as ``[image: 240x240 PNG, sha256 ab12…]``. No model is called.
+"""
+
+from __future__ import annotations
+
+import argparse
+import struct
+
+from lera_flow.config_models import did_you_mean
+from lera_flow.errors import UsageError
+from lera_flow.messages import ChatMessage, Image, ImagePart
+
+
+def png_size(png: bytes) -> tuple[int, int] | None:
+    """Width and height from a PNG's IHDR chunk (None if it is not a PNG)."""
+    if len(png) < 24 or not png.startswith(b"\x89PNG\r\n\x1a\n") or png[12:16] != b"IHDR":
+        return None
+    width, height = struct.unpack(">II", png[16:24])
+    return width, height
+
+
+def summarise_image(image: Image) -> str:
+    size = png_size(image.png)
+    shape = f"{size[0]}x{size[1]} PNG" if size else f"{len(image.png)} bytes, not PNG"
+    return f"[image: {shape}, sha256 {image.sha256[:12]}…, {image.label}]"
+
+
+def format_messages(messages: tuple[ChatMessage, ...]) -> str:
+    """Messages as text, one ``--- role ---`` header each, images summarised."""
+    blocks = []
+    for message in messages:
+        body = "".join(
+            summarise_image(p.image) if isinstance(p, ImagePart) else p.text
+            for p in message.content
+        )
+        blocks.append(f"--- {message.role} ---\n{body.strip()}")
+    return "\n\n".join(blocks)
+
+
+def main(args: argparse.Namespace) -> int:
+    from lera_flow.pipeline.examples import example_variables
+    from lera_flow.pipeline.loader import load_pipeline
+    from lera_flow.stages.render import render_stage
+
+    pipeline = load_pipeline(args.pipeline, search_path=args.search_path)
+    ids = [s.id for s in pipeline.stages]
+    if args.stage not in ids:
+        hint = did_you_mean(args.stage, ids)
+        raise UsageError(
+            f"pipeline {pipeline.name!r} has no stage {args.stage!r} (stages: {', '.join(ids)})"
+            + (f". Did you mean {hint!r}?" if hint else "")
+        )
+    if not args.example:
+        raise UsageError("render needs --example: the built-in example is the only input source for now")
+    stage = next(s for s in pipeline.stages if s.id == args.stage)
+    variables = example_variables(pipeline, stage.id, env=args.env, search_path=args.search_path)
+    messages = render_stage(stage.spec, variables, stage_id=stage.id)
+    print(f"# pipeline {pipeline.name}, stage {stage.id} (spec {stage.spec.name}), "
+          f"model {stage.model or '(the run model)'}, {len(messages)} message(s)")
+    print(format_messages(messages))
+    return 0

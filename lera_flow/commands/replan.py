@@ -1,0 +1,125 @@
+"""``lera-flow replan``: one replan from the command line (instruction, image, plan).
+
+Prints the new plan in the Replan stage's format (or the whole result with
+``--json``); exit 1 when no valid plan came back. ``--model reference`` reads
+privileged state from ``--hints FILE``; without it there is none, so the
+reference replanner re-issues the remaining plan and says so on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from lera_flow.errors import UsageError
+from lera_flow.messages import ReferenceHints
+
+NO_HINTS_FAILURE = "unknown: no privileged state was given (--hints FILE)"
+
+
+def load_hints(path: str) -> ReferenceHints:
+    """``ReferenceHints`` from a YAML or JSON file with ``plan`` (list or text), ``facts``, ``failure``."""
+    source = Path(path)
+    if not source.is_file():
+        raise UsageError(f"hints file not found: {source}")
+    import yaml
+
+    try:
+        data = yaml.safe_load(source.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise UsageError(f"{source}: not YAML/JSON: {exc}") from None
+    if not isinstance(data, dict) or "plan" not in data:
+        raise UsageError(f"{source}: expected a mapping with 'plan' (and optional 'facts', 'failure')")
+    if isinstance(data["plan"], str):
+        data["plan"] = _split_actions(data["plan"])
+    try:
+        return ReferenceHints.model_validate(data)
+    except Exception as exc:  # noqa: BLE001 - pydantic's ValidationError, shown as a usage error
+        raise UsageError(f"{source}: {exc}") from None
+
+
+def _split_actions(text: str) -> list[str]:
+    """Split ``a('x'), b('y, z')`` at top-level commas (outside quotes and brackets)."""
+    text = text.strip()
+    if text.startswith("[") and text.endswith("]"):
+        text = text[1:-1]
+    out, depth, quote, current = [], 0, "", []
+    for ch in text:
+        if quote:
+            quote = "" if ch == quote else quote
+        elif ch in "'\"":
+            quote = ch
+        elif ch in "([":
+            depth += 1
+        elif ch in ")]":
+            depth -= 1
+        elif ch in ",\n" and depth == 0:
+            out.append("".join(current))
+            current = []
+            continue
+        current.append(ch)
+    out.append("".join(current))
+    return [a for a in (x.strip() for x in out) if a]
+
+
+def main(args: argparse.Namespace) -> int:
+    from lera_flow.pipeline.api import replan_result
+    from lera_flow.router.reference import REFERENCE_LABEL, is_reference
+    from lera_flow.router.settings import RouterSettings
+    from lera_flow.router.build import build_router
+    from lera_flow.schemas.render import render_plan
+
+    if args.failed < 1:
+        raise UsageError("--failed is 1-based: the first action is 1")
+    hints: Any = load_hints(args.hints) if args.hints else None
+    objects = [o.strip() for o in args.objects.split(",") if o.strip()] if args.objects else None
+    plan_actions = _split_actions(args.plan)
+    if args.failed > len(plan_actions):
+        raise UsageError(f"--failed {args.failed}: the plan has only {len(plan_actions)} actions")
+    failed_text = plan_actions[args.failed - 1]
+    executed = args.executed if args.executed else ", ".join(plan_actions[: args.failed - 1])
+    if is_reference(args.model) and hints is None:
+        hints = {"plan": plan_actions[args.failed - 1 :], "facts": (), "failure": NO_HINTS_FAILURE}
+        print(
+            "lera-flow replan: note: --model reference has no privileged state without --hints FILE; "
+            "it re-issues the remaining plan",
+            file=sys.stderr,
+        )
+    router = build_router(RouterSettings.from_args(args))
+    try:
+        result = replan_result(
+            instruction=args.instruction,
+            image=args.image,
+            plan=args.plan,
+            executed=executed,
+            failed_action=failed_text,
+            pipeline=args.pipeline,
+            model=args.model,
+            objects=objects,
+            action_schema=args.action_schema,
+            search_path=args.search_path,
+            overrides=args.overrides,
+            hints=hints,
+            router=router,
+        )
+    finally:
+        if router.cache is not None:
+            router.cache.close()
+    label = REFERENCE_LABEL if is_reference(args.model) else args.model
+    if args.json:
+        payload = json.loads(result.model_dump_json())
+        payload["model"] = label
+        payload["plan_text"] = render_plan(result.plan) if result.plan is not None else None
+        print(json.dumps(payload, indent=2))
+    elif result.plan is not None:
+        print(render_plan(result.plan))
+    if result.failure is not None:
+        print(
+            f"lera-flow replan: no new plan ({result.failure.kind}): {result.failure.message}",
+            file=sys.stderr,
+        )
+        return 1
+    return 0

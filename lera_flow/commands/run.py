@@ -1,0 +1,76 @@
+"""``lera-flow run``: benchmark pipelines x models over an environment's scenarios.
+
+Writes ``runs/NAME/`` (run.json, episodes.jsonl, summaries, report.html), prints
+the Table-I summary and the report path. Exit codes: 0 when the run completed,
+even if episodes failed (goal not reached, invalid plans, the replan limit are
+results); 1 when episodes ended in ``provider_error`` or ``budget_exceeded``
+(the run had infrastructure failures to report); 2 for usage/config errors;
+130 after Ctrl-C (the directory stays resumable with ``--resume``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from datetime import datetime
+
+from lera_flow.errors import UsageError
+
+
+def request_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    from lera_flow.evaluation.harness import RunRequest
+    from lera_flow.router.settings import RouterSettings
+
+    router = RouterSettings.from_args(args).model_dump(mode="json", exclude={"model"})
+    router = {k: v for k, v in router.items() if v is not None}
+    out = args.out or f"runs/{datetime.now().strftime('%Y%m%d-%H%M%S')}"
+    if args.jobs < 1:
+        raise UsageError(f"--jobs must be at least 1 (got {args.jobs})")
+    if not 0.0 <= args.checker_flip_p <= 1.0:
+        raise UsageError(f"--checker-flip-p must be in [0, 1] (got {args.checker_flip_p})")
+    return RunRequest(
+        env=args.env,
+        pipelines=list(args.pipeline),
+        models=list(args.model),
+        tasks=args.tasks,
+        runs=args.runs,
+        jobs=args.jobs,
+        out=out,
+        resume=args.resume,
+        checker_flip_p=args.checker_flip_p,
+        max_replans=args.max_replans,
+        save_frames=args.save_frames,
+        overrides=list(args.overrides),
+        search_path=list(args.search_path),
+        router=router,
+        progress=not args.no_progress,
+    )
+
+
+def main(args: argparse.Namespace) -> int:
+    from lera_flow.evaluation.harness import execute_run
+    from lera_flow.evaluation.writers import table_one
+
+    request = request_from_args(args)
+    try:
+        outcome = execute_run(request)
+    except KeyboardInterrupt:
+        print(
+            f"lera-flow run: interrupted; finished episodes are in {request.out}/episodes.jsonl. "
+            f"Continue with the same command plus --resume.",
+            file=sys.stderr,
+        )
+        raise
+    summary = outcome.summary
+    print(table_one(summary))
+    print()
+    print(
+        f"{summary.episodes}/{summary.expected_episodes} episodes "
+        f"({outcome.new_episodes} run now) in {summary.elapsed_s or 0.0:.1f} s; "
+        f"summaries: {outcome.run_dir}/summary.md"
+    )
+    failures = outcome.infrastructure_failures
+    if failures:
+        print(f"{failures} episodes ended in provider errors or a spent budget (exit code 1)")
+    print(f"report: {outcome.report}")
+    return 1 if failures else 0

@@ -1,0 +1,65 @@
+"""``lera-flow show PIPELINE``: a pipeline's stages, wiring and models as readable text.
+
+Loads the pipeline exactly as a run would (overrides and the run's default
+model applied, every check done) and prints the stages in execution order.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from lera_flow.messages import Decoding
+from lera_flow.pipeline.spec import AGENT_INPUTS, Pipeline
+from lera_flow.pipeline.wiring import parse_ref
+from lera_flow.yaml_source import display_path
+
+
+def describe_decoding(decoding: Decoding) -> str:
+    return " ".join(f"{k}={v}" for k, v in decoding.model_dump(exclude_none=True).items())
+
+
+def describe(pipeline: Pipeline) -> str:
+    """The text ``show`` prints for ``pipeline``."""
+    spec = pipeline.spec
+    kinds = {s.id: s.spec.output for s in pipeline.stages}
+    lines = [f"pipeline {spec.name}: {spec.description}".rstrip(": ")]
+    if pipeline.source is not None:
+        lines.append(f"  file:          {display_path(pipeline.source)}")
+    lines.append(f"  action schema: {spec.action_schema}")
+    lines.append(f"  sees images:   {'yes' if pipeline.uses_image else 'no'}")
+    lines.append("")
+    for number, stage in enumerate(pipeline.stages, start=1):
+        source = display_path(stage.spec.source) if stage.spec.source else "?"
+        lines.append(f"{number}. {stage.id}  (spec {stage.spec.name}, {source})")
+        lines.append(f"     model:    {stage.model or '(the run model)'}")
+        output = stage.spec.output + (f", {stage.reasks} re-ask(s) on parse errors" if stage.spec.output == "plan" else "")
+        lines.append(f"     output:   {output}")
+        lines.append(f"     decoding: {describe_decoding(stage.decoding)}")
+        lines.append("     inputs:")
+        width = max((len(slot) for slot in stage.spec.inputs), default=0)
+        for slot, slot_spec in stage.spec.inputs.items():
+            wire = stage.node.inputs.get(slot)
+            if wire is None:
+                source_text = "(not wired, optional)"
+            else:
+                ref = parse_ref(wire)
+                kind = AGENT_INPUTS.get(ref.name) if ref and ref.source == "input" else kinds.get(ref.name if ref else "")
+                source_text = f"<- {wire} ({kind})"
+            lines.append(f"       {slot.ljust(width)}  {slot_spec.kind:<6}  {source_text}")
+    out_kind = kinds.get(pipeline.output_stage, "?")
+    lines.append("")
+    lines.append(f"output: {spec.output} ({out_kind})")
+    return "\n".join(lines)
+
+
+def main(args: argparse.Namespace) -> int:
+    from lera_flow.pipeline.loader import load_pipeline
+
+    pipeline = load_pipeline(
+        args.pipeline,
+        search_path=args.search_path,
+        overrides=args.overrides,
+        default_model=args.model,
+    )
+    print(describe(pipeline))
+    return 0

@@ -1,0 +1,102 @@
+"""Random, non-overlapping start poses and free drop spots on the tabletop workspace.
+
+Start poses come from the scenario's own ``numpy`` Generator (the "poses"
+stream) by rejection sampling with minimum centre distances per pair of object
+kinds. ``drop_point`` picks where a dropped object is let go: half-way along
+the transport, moved along the transport line only when that spot is not free.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping, Sequence
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from lera_flow.envs.tabletop.scene import kind_of
+from lera_flow.errors import SimulationError
+
+WORKSPACE_X = (0.34, 0.56)
+WORKSPACE_Y = (-0.19, 0.19)
+"""Start positions of object centres lie in this rectangle (metres, world frame)."""
+
+MIN_DISTANCE: dict[frozenset[str], float] = {
+    frozenset({"block"}): 0.075,
+    frozenset({"block", "bowl"}): 0.12,
+    frozenset({"bowl"}): 0.165,
+}
+"""Minimum centre distance for a pair of kinds (``{"block"}`` = block-block)."""
+
+DROP_CLEARANCE = {"block": 0.085, "bowl": 0.135}
+"""A drop spot keeps at least this horizontal distance from other objects' centres."""
+DROP_AREA_X = (0.30, 0.60)
+DROP_AREA_Y = (-0.24, 0.24)
+
+MAX_TRIES = 2000
+
+
+class Pose(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    x: float
+    y: float
+    yaw: float
+
+
+def sample_start_poses(objects: Sequence[str], rng: np.random.Generator) -> dict[str, Pose]:
+    """Bowls first (they need the most room), then blocks; all draws from ``rng``."""
+    order = [o for o in objects if kind_of(o) == "bowl"] + [o for o in objects if kind_of(o) != "bowl"]
+    for _ in range(MAX_TRIES):
+        poses: dict[str, Pose] = {}
+        for name in order:
+            pose = _place_one(name, poses, rng)
+            if pose is None:
+                break
+            poses[name] = pose
+        else:
+            return {name: poses[name] for name in objects}
+    raise SimulationError(f"cannot lay out {len(objects)} objects without overlap")  # pragma: no cover
+
+
+def _place_one(name: str, placed: Mapping[str, Pose], rng: np.random.Generator) -> Pose | None:
+    kind = kind_of(name)
+    for _ in range(200):
+        x = float(rng.uniform(*WORKSPACE_X))
+        y = float(rng.uniform(*WORKSPACE_Y))
+        yaw = float(rng.uniform(-math.pi / 4, math.pi / 4))
+        if all(
+            math.hypot(x - p.x, y - p.y) >= MIN_DISTANCE[frozenset({kind, kind_of(other)})]
+            for other, p in placed.items()
+        ):
+            return Pose(x=x, y=y, yaw=yaw)
+    return None
+
+
+def drop_point(
+    start: tuple[float, float],
+    target: tuple[float, float],
+    others: Mapping[str, tuple[float, float]],
+) -> tuple[float, float]:
+    """The transport's midpoint, or the nearest free spot along (then beside) the transport line.
+
+    ``others`` are the centres of every object except the held one (the target
+    included), so the dropped object lands on the table, away from the target.
+    """
+    sx, sy = start
+    tx, ty = target
+    dx, dy = tx - sx, ty - sy
+    length = math.hypot(dx, dy) or 1.0
+    ux, uy = dx / length, dy / length
+    candidates: list[tuple[float, float]] = []
+    for side in (0.0, 0.05, -0.05, 0.1, -0.1, 0.15, -0.15):
+        for frac in (0.5, 0.4, 0.3, 0.2, 0.1, 0.0, -0.1, -0.2):
+            px = sx + dx * frac - uy * side
+            py = sy + dy * frac + ux * side
+            candidates.append((px, py))
+    for px, py in candidates:
+        if not (DROP_AREA_X[0] <= px <= DROP_AREA_X[1] and DROP_AREA_Y[0] <= py <= DROP_AREA_Y[1]):
+            continue
+        if all(math.hypot(px - ox, py - oy) >= DROP_CLEARANCE[kind_of(name)] for name, (ox, oy) in others.items()):
+            return (px, py)
+    return (sx + dx * 0.5, sy + dy * 0.5)

@@ -1,0 +1,253 @@
+"""Moves the xArm6 of a tabletop scene: joint-space motions to Cartesian grasp poses, gripper, grasp.
+
+Grasping: the fingers close visually, and the held object is attached to the
+gripper base link (link 7) by a fixed constraint while the arm moves. We do
+not rely on finger friction because PyBullet ignores the gripper's URDF mimic
+joints (the six finger joints are driven one by one, not as a linkage), which
+makes finger contacts jittery and grasps random; the constraint gives a
+deterministic grasp while the carried object still collides with the scene.
+The fingers therefore do not collide with objects (only the held object does).
+Constraint frames are relative to the link's centre of mass (``getLinkState``
+[0]/[1]), which is what ``createConstraint`` expects.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import pybullet as pb
+import pybullet_data
+
+from lera_flow.envs.tabletop.scene import ROBOT_URDF, TIME_STEP, Scene
+
+ARM_JOINTS = (1, 2, 3, 4, 5, 6)
+GRIPPER_JOINTS = (8, 9, 10, 11, 12, 13)
+EE_LINK = 7
+GRASP_OFFSET = 0.16
+"""The grasp point lies this far along link 7's +z axis."""
+GRIPPER_OPEN = 0.0
+GRIPPER_CLOSED = 0.42
+"""Finger angle that visually touches a 4 cm cube."""
+
+ARM_FORCE = 200.0
+GRIPPER_FORCE = 20.0
+MAX_JOINT_SPEED = 4.5
+"""Average rad/s of the fastest joint along a motion (smoothstep peaks at 1.5x)."""
+CARTESIAN_SPEED = 1.0
+"""Average m/s of the grasp point along a motion."""
+JOINT_SPEED_LIMIT = 8.0
+"""Replaces the URDF's 3.14 rad/s motor limit so motions track their profile."""
+MIN_MOTION_STEPS = 8
+SETTLE_SPEED = 0.05
+"""rad/s: the arm counts as stopped below this joint speed."""
+MAX_SETTLE_STEPS = 40
+HOME_GRASP_POINT = (0.40, 0.0, 0.22)
+IK_ROUNDS = 4
+IK_TOLERANCE = 0.001
+"""metres: IK refinement stops when the grasp point is this close."""
+POSITION_GAIN = 0.5
+VELOCITY_GAIN = 1.0
+
+
+def _down(yaw: float) -> tuple[float, float, float, float]:
+    return pb.getQuaternionFromEuler((math.pi, 0.0, yaw))
+
+
+class Arm:
+    """Motion primitives for the scene's robot; every call steps the simulation."""
+
+    def __init__(self, scene: Scene, ik: "InverseKinematics") -> None:
+        self.scene = scene
+        self.ik = ik
+        self.client = scene.client
+        self.robot = scene.robot
+        self.constraint: int | None = None
+        self.held: str | None = None
+        self.steps = 0
+        """Physics steps taken since the last reset (for profiling and tests)."""
+        for joint in ARM_JOINTS:
+            pb.changeDynamics(self.robot, joint, maxJointVelocity=JOINT_SPEED_LIMIT, physicsClientId=self.client)
+        for body in scene.bodies.values():
+            for link in (EE_LINK,) + GRIPPER_JOINTS:
+                pb.setCollisionFilterPair(self.robot, body, link, -1, 0, physicsClientId=self.client)
+
+    # -- state -------------------------------------------------------------
+    def joints(self) -> list[float]:
+        states = pb.getJointStates(self.robot, ARM_JOINTS, physicsClientId=self.client)
+        return [s[0] for s in states]
+
+    def joint_speed(self) -> float:
+        states = pb.getJointStates(self.robot, ARM_JOINTS, physicsClientId=self.client)
+        return max(abs(s[1]) for s in states)
+
+    def grasp_point(self) -> tuple[float, float, float]:
+        state = pb.getLinkState(self.robot, EE_LINK, computeForwardKinematics=1, physicsClientId=self.client)
+        pos, orn = state[4], state[5]
+        offset, _ = pb.multiplyTransforms(pos, orn, (0.0, 0.0, GRASP_OFFSET), (0, 0, 0, 1))
+        return tuple(offset)  # type: ignore[return-value]
+
+    # -- set-up ------------------------------------------------------------
+    def solve(self, grasp_point: Sequence[float], yaw: float) -> list[float]:
+        """Joint angles that put the grasp point at ``grasp_point``, gripper down."""
+        return self.ik.solve(grasp_point, yaw, seed=self.joints())
+
+    def rehome(self, joints: Sequence[float]) -> None:
+        """Detach, open the gripper and put motor targets on ``joints`` (call before restoreState)."""
+        self.release()
+        self._drive_arm(joints)
+        self._drive_gripper(GRIPPER_OPEN)
+        self.steps = 0
+
+    # -- motion ------------------------------------------------------------
+    def _drive_arm(self, q: Sequence[float], qd: Sequence[float] | None = None) -> None:
+        """Position targets with velocity feed-forward (``qd``) for tight tracking."""
+        pb.setJointMotorControlArray(
+            self.robot,
+            ARM_JOINTS,
+            pb.POSITION_CONTROL,
+            targetPositions=list(q),
+            targetVelocities=list(qd) if qd is not None else [0.0] * 6,
+            forces=[ARM_FORCE] * 6,
+            positionGains=[POSITION_GAIN] * 6,
+            velocityGains=[VELOCITY_GAIN] * 6,
+            physicsClientId=self.client,
+        )
+
+    def _drive_gripper(self, angle: float) -> None:
+        pb.setJointMotorControlArray(
+            self.robot,
+            GRIPPER_JOINTS,
+            pb.POSITION_CONTROL,
+            targetPositions=[angle] * 6,
+            forces=[GRIPPER_FORCE] * 6,
+            physicsClientId=self.client,
+        )
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            pb.stepSimulation(physicsClientId=self.client)
+        self.steps += n
+
+    def move_to(
+        self,
+        grasp_point: Sequence[float],
+        yaw: float = 0.0,
+        *,
+        stop: bool = False,
+        speed: float = MAX_JOINT_SPEED,
+    ) -> None:
+        """Smooth joint-space motion to the pose; with ``stop``, wait until the arm is still."""
+        q0 = self.joints()
+        q1 = self.solve(grasp_point, yaw)
+        span = max(abs(b - a) for a, b in zip(q0, q1))
+        travel = math.dist(self.grasp_point(), grasp_point)
+        n = max(
+            MIN_MOTION_STEPS,
+            math.ceil(span / (speed * TIME_STEP)),
+            math.ceil(travel / (CARTESIAN_SPEED * TIME_STEP)),
+        )
+        duration = n * TIME_STEP
+        for i in range(1, n + 1):
+            u = i / n
+            s = u * u * (3.0 - 2.0 * u)  # smoothstep: zero speed at both ends
+            ds = 6.0 * u * (1.0 - u) / duration
+            self._drive_arm([a + (b - a) * s for a, b in zip(q0, q1)], [(b - a) * ds for a, b in zip(q0, q1)])
+            self.step()
+        if stop:
+            self.stop()
+
+    def stop(self) -> None:
+        """Step until the arm's joint speeds are near zero (bounded)."""
+        for _ in range(MAX_SETTLE_STEPS):
+            if self.joint_speed() < SETTLE_SPEED:
+                return
+            self.step()
+
+    def set_gripper(self, angle: float, steps: int = 6) -> None:
+        self._drive_gripper(angle)
+        self.step(steps)
+
+    # -- grasp -------------------------------------------------------------
+    def attach(self, name: str) -> None:
+        """Fix ``name`` to the gripper where it is now (frames relative to link 7's COM)."""
+        body = self.scene.bodies[name]
+        link = pb.getLinkState(self.robot, EE_LINK, computeForwardKinematics=1, physicsClientId=self.client)
+        com_pos, com_orn = link[0], link[1]
+        obj_pos, obj_orn = pb.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        inv_pos, inv_orn = pb.invertTransform(com_pos, com_orn)
+        rel_pos, rel_orn = pb.multiplyTransforms(inv_pos, inv_orn, obj_pos, obj_orn)
+        self.constraint = pb.createConstraint(
+            self.robot,
+            EE_LINK,
+            body,
+            -1,
+            pb.JOINT_FIXED,
+            (0, 0, 0),
+            rel_pos,
+            (0, 0, 0),
+            rel_orn,
+            (0, 0, 0, 1),
+            physicsClientId=self.client,
+        )
+        pb.changeConstraint(self.constraint, maxForce=200.0, physicsClientId=self.client)
+        self.held = name
+
+    def release(self) -> None:
+        if self.constraint is not None:
+            pb.removeConstraint(self.constraint, physicsClientId=self.client)
+        self.constraint = None
+        self.held = None
+
+
+class InverseKinematics:
+    """IK on a private copy of the robot in its own DIRECT client.
+
+    PyBullet's IK starts from the body's current configuration; a private copy
+    can be reset to a seed and refined a few times without touching the
+    simulated robot, which makes solutions accurate (< 1 mm) and repeatable.
+    """
+
+    def __init__(self) -> None:
+        self.client = pb.connect(pb.DIRECT)
+        self.robot = _load_robot(self.client)
+
+    def _set(self, q: Sequence[float]) -> None:
+        for joint, angle in zip(ARM_JOINTS, q):
+            pb.resetJointState(self.robot, joint, angle, physicsClientId=self.client)
+
+    def grasp_point(self, q: Sequence[float]) -> tuple[float, float, float]:
+        self._set(q)
+        state = pb.getLinkState(self.robot, EE_LINK, computeForwardKinematics=1, physicsClientId=self.client)
+        point, _ = pb.multiplyTransforms(state[4], state[5], (0.0, 0.0, GRASP_OFFSET), (0, 0, 0, 1))
+        return tuple(point)  # type: ignore[return-value]
+
+    def solve(self, grasp_point: Sequence[float], yaw: float, seed: Sequence[float]) -> list[float]:
+        orn = _down(yaw)
+        link_pos = (grasp_point[0], grasp_point[1], grasp_point[2] + GRASP_OFFSET)
+        q = list(seed)
+        for _ in range(IK_ROUNDS):
+            self._set(q)
+            q = list(
+                pb.calculateInverseKinematics(
+                    self.robot,
+                    EE_LINK,
+                    link_pos,
+                    orn,
+                    maxNumIterations=50,
+                    residualThreshold=1e-5,
+                    physicsClientId=self.client,
+                )[:6]
+            )
+            if math.dist(self.grasp_point(q), grasp_point) < IK_TOLERANCE:
+                break
+        return q
+
+    def close(self) -> None:
+        if pb.isConnected(self.client):
+            pb.disconnect(self.client)
+
+
+def _load_robot(client: int) -> int:
+    pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
+    return pb.loadURDF(ROBOT_URDF, useFixedBase=True, physicsClientId=client)

@@ -1,0 +1,134 @@
+"""A run's ``run.json``: the full resolved configuration, and the resume check.
+
+``RunConfig.experiment`` is what defines the results (environment, pipelines
+after overrides, models, scenarios, agent options); ``--resume`` refuses a
+directory whose experiment differs and names the field. ``execution`` (jobs,
+cache, timeouts, budget) and ``provenance`` (versions, git commit) are
+recorded but may change between a kill and a resume.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from lera_flow.errors import RunConfigMismatch, UserError
+
+RUN_FILE = "run.json"
+CONFIG_VERSION = 1
+
+
+class Experiment(BaseModel):
+    """Everything that shapes the episode records."""
+
+    model_config = ConfigDict(frozen=True)
+
+    env: str
+    env_options: dict[str, Any] = {}
+    pipelines: list[str]
+    models: list[str]
+    tasks: list[int]
+    runs: int
+    seed_rule: str = "seed = 100 * task + run"
+    checker_flip_p: float = 0.0
+    max_replans: int = 5
+    save_frames: bool = False
+    overrides: list[str] = []
+    resolved_pipelines: dict[str, Any] = Field(default_factory=dict)
+    """'<pipeline> @ <model>' -> the loaded pipeline (stages, models, decoding, template hashes)."""
+
+
+class RunConfig(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    version: int = CONFIG_VERSION
+    experiment: Experiment
+    execution: dict[str, Any] = {}
+    provenance: dict[str, Any] = {}
+
+
+def provenance() -> dict[str, Any]:
+    from lera_flow import __version__
+
+    info: dict[str, Any] = {
+        "lera_flow": __version__,
+        "python": platform.python_version(),
+        "created_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "git_commit": _git_commit(),
+    }
+    for dist in ("pybullet", "litellm", "numpy", "pydantic"):
+        try:
+            from importlib.metadata import version
+
+            info[dist] = version(dist)
+        except Exception:  # not installed: leave it out
+            pass
+    return info
+
+
+def _git_commit() -> str | None:
+    root = Path(__file__).resolve().parents[2]
+    try:
+        out = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "HEAD"],
+            capture_output=True, text=True, timeout=5, check=False,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    commit = out.stdout.strip()
+    return commit if out.returncode == 0 and commit else None
+
+
+def load_run_config(run_dir: str | os.PathLike[str]) -> RunConfig | None:
+    path = Path(run_dir) / RUN_FILE
+    if not path.exists():
+        return None
+    try:
+        return RunConfig.model_validate_json(path.read_text(encoding="utf-8"))
+    except ValueError as exc:
+        raise UserError(f"{path}: not a lera-flow run config ({exc})") from None
+
+
+def write_run_config(run_dir: str | os.PathLike[str], config: RunConfig) -> None:
+    path = Path(run_dir) / RUN_FILE
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(config.model_dump_json(indent=2) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _short(value: Any) -> str:
+    text = json.dumps(value, sort_keys=True, default=str)
+    return text if len(text) <= 120 else text[:117] + "..."
+
+
+def _first_difference(old: Any, new: Any, path: str) -> tuple[str, Any, Any] | None:
+    if isinstance(old, dict) and isinstance(new, dict):
+        for key in sorted(set(old) | set(new), key=str):
+            if key not in old or key not in new:
+                return (f"{path}.{key}", old.get(key, "<absent>"), new.get(key, "<absent>"))
+            found = _first_difference(old[key], new[key], f"{path}.{key}")
+            if found:
+                return found
+        return None
+    return None if old == new else (path, old, new)
+
+
+def check_same_experiment(old: RunConfig, new: RunConfig, run_dir: str) -> None:
+    """Raise ``RunConfigMismatch`` naming the first field where the experiments differ."""
+    diff = _first_difference(
+        old.experiment.model_dump(mode="json"), new.experiment.model_dump(mode="json"), "experiment"
+    )
+    if diff is None:
+        return
+    field, was, now = diff
+    raise RunConfigMismatch(
+        f"cannot resume {run_dir}: {field} differs (run has {_short(was)}, now {_short(now)}); "
+        "use the same options, or a new --out directory"
+    )

@@ -1,0 +1,156 @@
+"""The run's ``report.html``: one self-contained page (no network, images inline).
+
+Summary table, a per-task SR bar chart (inline SVG), and for each failed or
+replanned episode the frames at each replan, every stage's prompt and output
+(collapsible) and a diff of the old vs new plan. Rendered with Jinja2,
+autoescaped; the data comes from the run's records and summary only.
+"""
+
+from __future__ import annotations
+
+import base64
+import difflib
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+from lera_flow.agent.records import EpisodeRecord
+from lera_flow.evaluation.summary import RunSummary
+from lera_flow.evaluation.writers import fmt_cost, fmt_estimate, fmt_rate, fmt_tokens, fmt_value
+from lera_flow.schemas.plan import Plan
+
+REPORT_FILE = "report.html"
+FRAMES_DIR = "frames"
+PALETTE = ("#4e79a7", "#f28e2b", "#59a14f", "#e15759", "#76b7b2", "#edc948", "#b07aa1", "#9c755f")
+
+
+@dataclass(frozen=True)
+class Bar:
+    x: float
+    y: float
+    width: float
+    height: float
+    color: str
+    title: str
+
+
+@dataclass(frozen=True)
+class Chart:
+    width: int
+    height: int
+    plot_top: int
+    plot_bottom: int
+    left: int
+    bars: list[Bar]
+    ticks: list[tuple[float, str]]
+    """(x, task label) under each group."""
+    gridlines: list[tuple[float, str]]
+    """(y, percent label)."""
+    legend: list[tuple[str, str]]
+    """(color, row label)."""
+
+
+def task_chart(summary: RunSummary) -> Chart:
+    rows = [r for r in summary.rows if r.episodes]
+    tasks = sorted({t.task for r in rows for t in r.tasks})
+    left, top, plot_h = 48, 16, 220
+    group_w = max(24.0, 14.0 * max(1, len(rows)) + 10.0)
+    width = int(left + group_w * max(1, len(tasks)) + 16)
+    bars: list[Bar] = []
+    bar_w = (group_w - 10.0) / max(1, len(rows))
+    for gi, task in enumerate(tasks):
+        for ri, row in enumerate(rows):
+            metrics = next((t.metrics for t in row.tasks if t.task == task), None)
+            value = metrics.SR.value if metrics is not None and metrics.SR.value is not None else 0.0
+            h = plot_h * value / 100.0
+            bars.append(Bar(
+                x=left + gi * group_w + 5.0 + ri * bar_w, y=top + plot_h - h, width=bar_w - 1.0,
+                height=h, color=PALETTE[ri % len(PALETTE)],
+                title=f"task {task}, {row.agent_label} / {row.model_label}: SR {value:.0f}%",
+            ))
+    return Chart(
+        width=max(width, 320), height=top + plot_h + 40, plot_top=top, plot_bottom=top + plot_h,
+        left=left, bars=bars,
+        ticks=[(left + gi * group_w + group_w / 2, str(t)) for gi, t in enumerate(tasks)],
+        gridlines=[(top + plot_h * (1 - p / 100), f"{p}%") for p in (0, 25, 50, 75, 100)],
+        legend=[(PALETTE[i % len(PALETTE)], f"{r.agent_label} / {r.model_label}") for i, r in enumerate(rows)],
+    )
+
+
+def plan_diff(old: Plan, new: Plan | None) -> list[tuple[str, str]]:
+    """(kind, action) lines: kind is ``same``, ``removed`` or ``added``."""
+    if new is None:
+        return [("removed", str(a)) for a in old]
+    lines: list[tuple[str, str]] = []
+    for line in difflib.ndiff([str(a) for a in old], [str(a) for a in new]):
+        tag, text = line[:2], line[2:]
+        if tag == "  ":
+            lines.append(("same", text))
+        elif tag == "- ":
+            lines.append(("removed", text))
+        elif tag == "+ ":
+            lines.append(("added", text))
+    return lines
+
+
+class FrameLoader:
+    """Frames by sha256 as data URLs, read once from the run's frames/ folder."""
+
+    def __init__(self, run_dir: Path) -> None:
+        self.directory = run_dir / FRAMES_DIR
+        self._cache: dict[str, str | None] = {}
+
+    def __call__(self, sha: str | None) -> str | None:
+        if not sha:
+            return None
+        if sha not in self._cache:
+            path = self.directory / f"{sha}.png"
+            self._cache[sha] = (
+                "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+                if path.is_file()
+                else None
+            )
+        return self._cache[sha]
+
+
+def episode_anchor(record: EpisodeRecord) -> str:
+    safe = "".join(c if c.isalnum() else "-" for c in f"{record.pipeline}-{record.model}")
+    return f"ep-{safe}-t{record.task}-r{record.run}"
+
+
+def render_report(
+    run_dir: str | os.PathLike[str],
+    summary: RunSummary,
+    records: Sequence[EpisodeRecord],
+    *,
+    max_episodes: int = 400,
+) -> Path:
+    """Write ``report.html`` into ``run_dir`` and return its path."""
+    from jinja2 import Environment, FileSystemLoader, select_autoescape
+
+    root = Path(run_dir)
+    # replanned episodes first (they carry frames, prompts and diffs), then the rest
+    shown = [r for r in records if r.replans] + [r for r in records if not r.success and not r.replans]
+    env = Environment(
+        loader=FileSystemLoader(Path(__file__).with_name("templates")),
+        autoescape=select_autoescape(("html", "j2"), default=True),
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    env.filters.update(estimate=fmt_estimate, value=fmt_value, cost=fmt_cost,
+                       tokens=fmt_tokens, rate=fmt_rate)
+    html = env.get_template("report.html.j2").render(
+        summary=summary,
+        chart=task_chart(summary),
+        episodes=shown[:max_episodes],
+        hidden=max(0, len(shown) - max_episodes),
+        frame=FrameLoader(root),
+        plan_diff=plan_diff,
+        anchor=episode_anchor,
+    )
+    path = root / REPORT_FILE
+    tmp = root / f".{REPORT_FILE}.tmp"
+    tmp.write_text(html, encoding="utf-8")
+    os.replace(tmp, path)
+    return path

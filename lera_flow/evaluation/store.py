@@ -1,0 +1,79 @@
+"""A run's ``episodes.jsonl``: durable, append-only episode records.
+
+Only the parent process writes. Each record is one line, written, flushed and
+fsynced before the next, so a killed run loses at most the episodes in flight.
+A torn last line (the kill hit mid-write) is dropped on load and overwritten.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import IO
+
+from pydantic import ValidationError
+
+from lera_flow.agent.records import EpisodeKey, EpisodeRecord
+from lera_flow.errors import UserError
+
+EPISODES_FILE = "episodes.jsonl"
+
+
+class EpisodeStore:
+    """Reads and appends ``<run_dir>/episodes.jsonl``."""
+
+    def __init__(self, run_dir: str | os.PathLike[str]) -> None:
+        self.path = Path(run_dir) / EPISODES_FILE
+        self._fh: IO[bytes] | None = None
+
+    def load(self, *, repair: bool = False) -> list[EpisodeRecord]:
+        """Every complete record, first occurrence per key.
+
+        Bytes after the last newline are a torn write (each record is written
+        with its newline in one call); they are ignored, and with ``repair``
+        cut off so that appends start on a clean line.
+        """
+        if not self.path.exists():
+            return []
+        data = self.path.read_bytes()
+        complete = data.rfind(b"\n") + 1
+        records: list[EpisodeRecord] = []
+        seen: set[EpisodeKey] = set()
+        for number, line in enumerate(data[:complete].split(b"\n")[:-1], start=1):
+            if not line.strip():
+                continue
+            try:
+                record = EpisodeRecord.model_validate_json(line)
+            except ValidationError as exc:
+                raise UserError(
+                    f"{self.path}:{number}: not an episode record ({exc.error_count()} errors); "
+                    "fix or delete that line, or start a new run directory"
+                ) from None
+            if record.key not in seen:
+                seen.add(record.key)
+                records.append(record)
+        if repair and complete < len(data):
+            with open(self.path, "r+b") as fh:
+                fh.truncate(complete)
+                fh.flush()
+                os.fsync(fh.fileno())
+        return records
+
+    def append(self, record: EpisodeRecord) -> None:
+        if self._fh is None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._fh = open(self.path, "ab")
+        self._fh.write(record.model_dump_json().encode("utf-8") + b"\n")
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+    def __enter__(self) -> "EpisodeStore":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

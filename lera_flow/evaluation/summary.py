@@ -1,0 +1,181 @@
+"""Summaries of a run: Table-I rows per (pipeline, model), per-task metrics, costs.
+
+Computed only from episode records sorted by key, so the result does not
+depend on the order in which workers finished. Writing them as Markdown, CSV
+and JSON is ``lera_flow.evaluation.writers``.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Sequence
+
+from pydantic import BaseModel, ConfigDict
+
+from lera_flow.agent.records import EpisodeRecord
+from lera_flow.evaluation.metrics import MetricSet, macro_metrics, task_metrics
+from lera_flow.evaluation.suite import sort_key
+
+SUMMARY_VERSION = 1
+BOOTSTRAP_RESAMPLES = 2000
+BOOTSTRAP_SEED = 0
+
+
+def reference_label() -> str:
+    try:
+        from lera_flow.router.reference import REFERENCE_LABEL
+    except ImportError:  # the router is optional for reading old runs
+        return "reference (privileged, not a VLM)"
+    return REFERENCE_LABEL
+
+
+def model_label(model: str) -> str:
+    return reference_label() if model == "reference" or model.startswith("reference/") else model
+
+
+def agent_label(pipeline: str) -> str:
+    return "Oracle (no replanning)" if pipeline == "none" else pipeline
+
+
+class Usage(BaseModel):
+    """Model-call accounting; a None total means every call's value was unknown."""
+
+    model_config = ConfigDict(frozen=True)
+
+    replans: int = 0
+    model_calls: int = 0
+    """Calls answered by a provider or the cache (each re-ask is a call)."""
+    cache_hits: int = 0
+    prompt_tokens: int | None = None
+    completion_tokens: int | None = None
+    tokens_unknown_calls: int = 0
+    cost_usd: float | None = None
+    cost_unknown_calls: int = 0
+    """Calls whose cost is unknown; the cost shown is then a lower bound."""
+    wall_time_s: float = 0.0
+    """Sum of the episodes' wall times (a run's elapsed time is in RunSummary)."""
+
+    @property
+    def cache_hit_rate(self) -> float | None:
+        return 100.0 * self.cache_hits / self.model_calls if self.model_calls else None
+
+
+def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
+    calls = hits = tokens_unknown = cost_unknown = 0
+    prompt = completion = 0
+    any_tokens = False
+    cost = 0.0
+    any_cost = False
+    replans = 0
+    for record in records:
+        replans += len(record.replans)
+        for rep in record.replans:
+            for stage in rep.result.stages:
+                calls += stage.attempts
+                hits += stage.attempts if stage.cache_hit else 0
+                if stage.prompt_tokens is None and stage.completion_tokens is None:
+                    tokens_unknown += stage.attempts
+                else:
+                    any_tokens = True
+                    prompt += stage.prompt_tokens or 0
+                    completion += stage.completion_tokens or 0
+                if stage.cost_usd is None:
+                    cost_unknown += stage.attempts
+                else:
+                    any_cost = True
+                    cost += stage.cost_usd
+    return Usage(
+        replans=replans,
+        model_calls=calls,
+        cache_hits=hits,
+        prompt_tokens=prompt if any_tokens else None,
+        completion_tokens=completion if any_tokens else None,
+        tokens_unknown_calls=tokens_unknown,
+        cost_usd=cost if any_cost else None,
+        cost_unknown_calls=cost_unknown,
+        wall_time_s=sum(r.wall_time_s for r in records),
+    )
+
+
+class TaskRow(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    task: int
+    metrics: MetricSet
+
+
+class RowSummary(BaseModel):
+    """One Table-I row: a pipeline with a model over the run's scenarios."""
+
+    model_config = ConfigDict(frozen=True)
+
+    pipeline: str
+    model: str
+    agent_label: str
+    model_label: str
+    episodes: int
+    successes: int
+    metrics: MetricSet
+    tasks: list[TaskRow]
+    failures: dict[str, int]
+    """Failure category -> episodes (successes are not listed)."""
+    usage: Usage
+
+
+class RunSummary(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    version: int = SUMMARY_VERSION
+    run: str = ""
+    expected_episodes: int
+    episodes: int
+    complete: bool
+    rows: list[RowSummary]
+    elapsed_s: float | None = None
+    bootstrap: dict[str, int] = {"resamples": BOOTSTRAP_RESAMPLES, "seed": BOOTSTRAP_SEED}
+
+
+def summarize(
+    records: Sequence[EpisodeRecord],
+    *,
+    pipelines: Sequence[str],
+    models: Sequence[str],
+    expected_episodes: int,
+    run: str = "",
+    elapsed_s: float | None = None,
+) -> RunSummary:
+    ordered = sorted(records, key=lambda r: sort_key(r.key, pipelines, models))
+    rows: list[RowSummary] = []
+    for pipeline in pipelines:
+        for model in models[:1] if pipeline == "none" else models:
+            group = [r for r in ordered if r.pipeline == pipeline and r.model == model]
+            rows.append(
+                RowSummary(
+                    pipeline=pipeline,
+                    model=model,
+                    agent_label=agent_label(pipeline),
+                    model_label="-" if pipeline == "none" else model_label(model),
+                    episodes=len(group),
+                    successes=sum(r.success for r in group),
+                    metrics=macro_metrics(group, resamples=BOOTSTRAP_RESAMPLES, seed=BOOTSTRAP_SEED),
+                    tasks=[
+                        TaskRow(task=t, metrics=m)
+                        for t, m in task_metrics(
+                            group, resamples=BOOTSTRAP_RESAMPLES, seed=BOOTSTRAP_SEED
+                        ).items()
+                    ],
+                    failures=dict(sorted(Counter(r.failure for r in group if r.failure).items())),
+                    usage=usage_of(group),
+                )
+            )
+    return RunSummary(
+        run=run,
+        expected_episodes=expected_episodes,
+        episodes=len(ordered),
+        complete=len(ordered) >= expected_episodes,
+        rows=rows,
+        elapsed_s=elapsed_s,
+    )
+
+
+__all__ = ["RunSummary", "RowSummary", "Usage", "summarize"]

@@ -1,0 +1,161 @@
+"""Writes a ``RunSummary`` as summary.md (Table-I layout), summary.csv and summary.json.
+
+The Markdown table is also what ``lera-flow run`` prints at the end. Unknown
+token counts and costs are written as ``unknown``, never as 0.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from pathlib import Path
+
+from lera_flow.evaluation.metrics import Estimate, MetricSet
+from lera_flow.evaluation.summary import RowSummary, RunSummary, Usage
+
+SUMMARY_FILES = ("summary.md", "summary.csv", "summary.json")
+
+
+def fmt_value(value: float | None) -> str:
+    return "-" if value is None else f"{value:.2f}"
+
+
+def fmt_estimate(est: Estimate) -> str:
+    if est.value is None:
+        return "-"
+    if est.low is None or est.high is None:
+        return f"{est.value:.2f}"
+    return f"{est.value:.2f} [{est.low:.1f}, {est.high:.1f}]"
+
+
+def fmt_tokens(usage: Usage) -> str:
+    if usage.prompt_tokens is None and usage.completion_tokens is None:
+        return "unknown" if usage.model_calls else "0"
+    total = (usage.prompt_tokens or 0) + (usage.completion_tokens or 0)
+    extra = f" (+{usage.tokens_unknown_calls} calls unknown)" if usage.tokens_unknown_calls else ""
+    return f"{total}{extra}"
+
+
+def fmt_cost(usage: Usage) -> str:
+    if usage.cost_usd is None:
+        return "unknown" if usage.model_calls else "$0"
+    extra = f" (+{usage.cost_unknown_calls} calls unknown)" if usage.cost_unknown_calls else ""
+    return f"${usage.cost_usd:.4f}{extra}"
+
+
+def fmt_rate(value: float | None) -> str:
+    return "-" if value is None else f"{value:.0f}%"
+
+
+def table_one(summary: RunSummary) -> str:
+    """The paper's Table-I layout: one row per (pipeline, model), macro over tasks, 95% CI."""
+    lines = [
+        "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep ↑ |",
+        "|---|---|---:|---:|---:|---:|",
+    ]
+    for row in summary.rows:
+        m = row.metrics
+        lines.append(
+            f"| {row.agent_label} | {row.model_label} | {row.episodes} | {fmt_estimate(m.SR)} "
+            f"| {fmt_estimate(m.GCR)} | {fmt_estimate(m.SRep)} |"
+        )
+    return "\n".join(lines)
+
+
+def _usage_table(summary: RunSummary) -> str:
+    lines = [
+        "| Agent | Model | Replans | Model calls | Tokens | Cost | Cache hits | Failures | Episode time (s) |",
+        "|---|---|---:|---:|---:|---:|---:|---|---:|",
+    ]
+    for row in summary.rows:
+        u = row.usage
+        failures = ", ".join(f"{k}: {v}" for k, v in row.failures.items()) or "-"
+        lines.append(
+            f"| {row.agent_label} | {row.model_label} | {u.replans} | {u.model_calls} | "
+            f"{fmt_tokens(u)} | {fmt_cost(u)} | {fmt_rate(u.cache_hit_rate)} | {failures} | "
+            f"{u.wall_time_s:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def _task_table(row: RowSummary) -> str:
+    lines = ["| Task | Episodes | SR | GCR | SRep |", "|---:|---:|---:|---:|---:|"]
+    for t in row.tasks:
+        m = t.metrics
+        lines.append(
+            f"| {t.task} | {m.episodes} | {fmt_value(m.SR.value)} | {fmt_value(m.GCR.value)} "
+            f"| {fmt_value(m.SRep.value)} |"
+        )
+    return "\n".join(lines)
+
+
+def render_markdown(summary: RunSummary) -> str:
+    state = "complete" if summary.complete else "INCOMPLETE (resume with --resume)"
+    parts = [
+        f"# lera-flow run {summary.run}".rstrip(),
+        "",
+        f"{summary.episodes}/{summary.expected_episodes} episodes, {state}. "
+        "SR, GCR, SRep in percent, macro-averaged over tasks; "
+        f"[95% bootstrap interval, {summary.bootstrap['resamples']} task-stratified resamples].",
+        "",
+        table_one(summary),
+        "",
+        "## Usage",
+        "",
+        _usage_table(summary),
+    ]
+    for row in summary.rows:
+        parts += ["", f"## Per task: {row.agent_label} / {row.model_label}", "", _task_table(row)]
+    return "\n".join(parts) + "\n"
+
+
+CSV_FIELDS = (
+    "pipeline", "model", "task", "episodes", "replanned",
+    "SR", "SR_low", "SR_high", "GCR", "GCR_low", "GCR_high", "SRep", "SRep_low", "SRep_high",
+    "replans", "model_calls", "cache_hits", "prompt_tokens", "completion_tokens", "cost_usd",
+    "cost_unknown_calls", "wall_time_s",
+)
+
+
+def _metric_cells(m: MetricSet) -> dict[str, object]:
+    cells: dict[str, object] = {"episodes": m.episodes, "replanned": m.replanned}
+    for name in ("SR", "GCR", "SRep"):
+        est: Estimate = getattr(m, name)
+        cells[name], cells[f"{name}_low"], cells[f"{name}_high"] = est.value, est.low, est.high
+    return cells
+
+
+def render_csv(summary: RunSummary) -> str:
+    """One line per (pipeline, model) with task ``macro``, then one per task."""
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=CSV_FIELDS, lineterminator="\n")
+    writer.writeheader()
+    for row in summary.rows:
+        u = row.usage
+        usage = {
+            "replans": u.replans, "model_calls": u.model_calls, "cache_hits": u.cache_hits,
+            "prompt_tokens": "unknown" if u.prompt_tokens is None and u.model_calls else u.prompt_tokens,
+            "completion_tokens": "unknown" if u.completion_tokens is None and u.model_calls else u.completion_tokens,
+            "cost_usd": "unknown" if u.cost_usd is None and u.model_calls else u.cost_usd,
+            "cost_unknown_calls": u.cost_unknown_calls, "wall_time_s": round(u.wall_time_s, 3),
+        }
+        writer.writerow({"pipeline": row.pipeline, "model": row.model, "task": "macro",
+                         **_metric_cells(row.metrics), **usage})
+        for t in row.tasks:
+            writer.writerow({"pipeline": row.pipeline, "model": row.model, "task": t.task,
+                             **_metric_cells(t.metrics)})
+    return buf.getvalue()
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def write_summaries(run_dir: str | os.PathLike[str], summary: RunSummary) -> None:
+    root = Path(run_dir)
+    _atomic_write(root / "summary.md", render_markdown(summary))
+    _atomic_write(root / "summary.csv", render_csv(summary))
+    _atomic_write(root / "summary.json", summary.model_dump_json(indent=2) + "\n")

@@ -1,0 +1,274 @@
+"""The Python API for robot integrators: one call from a failed plan to a new plan.
+
+``replan(instruction=..., image=..., plan=..., failed_action=..., model=...)``
+loads the pipeline, builds a router (or uses the one given), runs the
+pipeline once and returns the new ``Plan``; it raises ``PlanError`` or a
+``ProviderError`` instead of returning a failure. ``replan_result`` returns
+the whole ``ReplanResult`` (stage records included) and never raises those.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Mapping, Sequence, Union
+
+from lera_flow.errors import PlanError, UsageError
+from lera_flow.messages import Image, ReferenceHints
+from lera_flow.pipeline.result import ReplanInputs, ReplanResult
+from lera_flow.schemas.plan import Action, Plan
+
+ImageLike = Union[Image, bytes, str, os.PathLike]
+PlanLike = Union[Plan, str, Sequence[Action]]
+_QUOTED = re.compile(r"'((?:[^'\\]|\\.)*)'|\"((?:[^\"\\]|\\.)*)\"")
+
+
+def as_image(value: ImageLike | None) -> Image | None:
+    """An ``Image`` from an Image, PNG/JPEG bytes or a file path."""
+    if value is None or isinstance(value, Image):
+        return value
+    if isinstance(value, (bytes, bytearray)):
+        data = bytes(value)
+        if not data.startswith(b"\x89PNG\r\n\x1a\n"):
+            from PIL import Image as PILImage
+
+            buf = io.BytesIO()
+            try:
+                PILImage.open(io.BytesIO(data)).convert("RGB").save(buf, format="PNG")
+            except OSError as exc:
+                raise UsageError(f"the image bytes are not an image Pillow can read: {exc}") from None
+            data = buf.getvalue()
+        return Image(png=data)
+    path = Path(os.fspath(value))
+    if not path.is_file():
+        raise UsageError(f"image file not found: {path}")
+    try:
+        return Image.from_file(str(path))
+    except OSError as exc:
+        raise UsageError(f"cannot read the image {path}: {exc}") from None
+
+
+def objects_in(text: str) -> tuple[str, ...]:
+    """Quoted names in a plan text, in order of appearance, without duplicates."""
+    seen: dict[str, None] = {}
+    for match in _QUOTED.finditer(text):
+        seen.setdefault(match.group(1) if match.group(1) is not None else match.group(2), None)
+    return tuple(seen)
+
+
+def as_plan(value: PlanLike | None, schema: Any, objects: Sequence[str], what: str = "plan") -> Plan:
+    """A ``Plan`` from a Plan, actions or text; unparseable text is the caller's ``UsageError``."""
+    if value is None:
+        return Plan()
+    if isinstance(value, Plan):
+        return value
+    if isinstance(value, str):
+        if not value.strip():
+            return Plan()
+        from lera_flow.schemas.parser import parse_plan
+
+        try:
+            return parse_plan(value, schema, objects, require_end=False)
+        except PlanError as exc:
+            raise UsageError(f"the {what} given is not a plan: {exc}") from None
+    return Plan.of(list(value))
+
+
+def replan_inputs(
+    *,
+    instruction: str,
+    plan: PlanLike,
+    image: ImageLike | None = None,
+    executed: PlanLike | None = None,
+    failed_action: Action | str | None = None,
+    objects: Sequence[str] | None = None,
+    schema: Any,
+    hints: ReferenceHints | Mapping[str, Any] | None = None,
+) -> ReplanInputs:
+    """``ReplanInputs`` from loose arguments.
+
+    ``plan`` is the current plan (the whole plan, or only what was left when
+    the action failed). ``failed_action`` defaults to the first action after
+    ``executed``; ``executed`` defaults to the actions of ``plan`` before it.
+    """
+    if objects is None:
+        names: list[str] = []
+        for part in (plan, executed, failed_action):
+            if isinstance(part, str):
+                names += objects_in(part)
+            elif isinstance(part, Action):
+                names += part.args
+            elif part is not None:
+                names += [a for action in part for a in action.args]
+        objects = tuple(dict.fromkeys(names))
+    objects = tuple(objects)
+    whole = as_plan(plan, schema, objects)
+    done = as_plan(executed, schema, objects, "executed actions") if executed is not None else None
+    start = len(done) if done is not None and whole.actions[: len(done)] == done.actions else 0
+    failed: Action | None
+    if failed_action is None:
+        if start >= len(whole):
+            raise UsageError("no failed action: the plan has no action after the executed ones")
+        index, failed = start, whole[start]
+    else:
+        if isinstance(failed_action, Action):
+            failed = failed_action
+        else:
+            failed = as_plan(failed_action, schema, objects, "failed action")[0]
+        found = [i for i in range(start, len(whole)) if whole[i] == failed]
+        if not found:
+            raise UsageError(f"the failed action {failed} is not in the plan after the executed actions")
+        index = found[0]
+    if done is None:
+        done = Plan.of(whole.actions[:index])
+    if hints is not None and not isinstance(hints, ReferenceHints):
+        hints = ReferenceHints.model_validate(dict(hints))
+    return ReplanInputs(
+        instruction=instruction,
+        image=as_image(image),
+        executed_actions=done,
+        failed_action=failed,
+        remaining_plan=Plan.of(whole.actions[index:]),
+        plan=whole,
+        objects=objects,
+        hints=hints,
+    )
+
+
+@lru_cache(maxsize=32)
+def _pipeline(name: str, overrides: tuple[str, ...], model: str, search_path: tuple[str, ...]) -> Any:
+    from lera_flow.pipeline.loader import load_pipeline
+
+    return load_pipeline(name, search_path=search_path, overrides=overrides, default_model=model)
+
+
+@lru_cache(maxsize=8)
+def _schema(name: str, search_path: tuple[str, ...]) -> Any:
+    from lera_flow.schemas.action_schema import load_action_schema
+
+    return load_action_schema(name, search_path)
+
+
+def replan_result(
+    *,
+    instruction: str,
+    plan: PlanLike,
+    image: ImageLike | None = None,
+    executed: PlanLike | None = None,
+    failed_action: Action | str | None = None,
+    pipeline: str = "lera",
+    model: str = "openai/gpt-4o",
+    objects: Sequence[str] | None = None,
+    api_base: str | None = None,
+    api_key: str | None = None,
+    cache_mode: str | None = None,
+    cache_dir: str | None = None,
+    action_schema: str | None = None,
+    search_path: Sequence[str] = (),
+    overrides: Sequence[str] = (),
+    hints: ReferenceHints | Mapping[str, Any] | None = None,
+    timeout_s: float = 60.0,
+    retries: int = 3,
+    router: Any = None,
+    raise_errors: bool = False,
+) -> ReplanResult:
+    """Like ``replan`` but returns the whole ``ReplanResult`` (stage records included)."""
+    from lera_flow.pipeline.runner import run_pipeline
+    from lera_flow.router.build import build_router
+
+    search = tuple(str(p) for p in search_path)
+    loaded = _pipeline(pipeline, tuple(overrides), model, search)
+    schema_name = action_schema or loaded.spec.action_schema
+    inputs = replan_inputs(
+        instruction=instruction,
+        plan=plan,
+        image=image,
+        executed=executed,
+        failed_action=failed_action,
+        objects=objects,
+        schema=_schema(schema_name, search),
+        hints=hints,
+    )
+    own_router = router is None
+    if own_router:
+        router = build_router(
+            model=model,
+            api_base=api_base,
+            api_key=api_key,
+            cache_mode=cache_mode or os.environ.get("LERA_FLOW_CACHE", "off"),
+            cache_dir=cache_dir or os.environ.get("LERA_FLOW_CACHE_DIR", ".lera_cache"),
+            timeout_s=timeout_s,
+            retries=retries,
+        )
+    try:
+        return run_pipeline(
+            loaded,
+            inputs,
+            router,
+            model=model,
+            action_schema=action_schema,
+            search_path=search,
+            raise_errors=raise_errors,
+        )
+    finally:
+        if own_router and router.cache is not None:
+            router.cache.close()
+
+
+def replan(
+    *,
+    instruction: str,
+    plan: PlanLike,
+    image: ImageLike | None = None,
+    executed: PlanLike | None = None,
+    failed_action: Action | str | None = None,
+    pipeline: str = "lera",
+    model: str = "openai/gpt-4o",
+    objects: Sequence[str] | None = None,
+    api_base: str | None = None,
+    api_key: str | None = None,
+    cache_mode: str | None = None,
+    cache_dir: str | None = None,
+    action_schema: str | None = None,
+    search_path: Sequence[str] = (),
+    overrides: Sequence[str] = (),
+    hints: ReferenceHints | Mapping[str, Any] | None = None,
+    timeout_s: float = 60.0,
+    retries: int = 3,
+    router: Any = None,
+) -> Plan:
+    """A new plan after ``failed_action`` failed; raises ``PlanError``/``ProviderError``.
+
+    ``image`` is an ``Image``, PNG/JPEG bytes or a file path; ``plan`` a
+    ``Plan``, a sequence of ``Action``s or text like ``"locate('cyan block'),
+    pick('cyan block')"``. ``objects`` is the parser's vocabulary (default: the
+    names quoted in the plan). ``cache_mode`` defaults to ``$LERA_FLOW_CACHE``
+    or ``off``. ``model="reference"`` needs ``hints`` (privileged state).
+    """
+    result = replan_result(
+        instruction=instruction,
+        plan=plan,
+        image=image,
+        executed=executed,
+        failed_action=failed_action,
+        pipeline=pipeline,
+        model=model,
+        objects=objects,
+        api_base=api_base,
+        api_key=api_key,
+        cache_mode=cache_mode,
+        cache_dir=cache_dir,
+        action_schema=action_schema,
+        search_path=search_path,
+        overrides=overrides,
+        hints=hints,
+        timeout_s=timeout_s,
+        retries=retries,
+        router=router,
+        raise_errors=True,
+    )
+    assert result.plan is not None  # raise_errors=True: failures raised above
+    return result.plan

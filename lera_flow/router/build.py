@@ -1,0 +1,33 @@
+"""Build a ready ``Router`` (with its response cache) from settings or CLI arguments.
+
+One place decides how ``cache_mode``/``cache_dir`` become a ``ResponseCache``
+(none for ``off``), so the CLI, the Python API and the evaluation workers
+construct routers the same way.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from lera_flow.cache.store import ResponseCache
+from lera_flow.router.limits import ConcurrencyLimits
+from lera_flow.router.router import Router
+from lera_flow.router.settings import RouterSettings
+
+
+def build_router(
+    settings: RouterSettings | argparse.Namespace | None = None,
+    *,
+    limiter: ConcurrencyLimits | None = None,
+    **overrides: Any,
+) -> Router:
+    """A router for ``settings`` (a ``RouterSettings`` or the parsed CLI arguments)."""
+    if isinstance(settings, argparse.Namespace):
+        settings = RouterSettings.from_args(settings, **overrides)
+    elif settings is None:
+        settings = RouterSettings(**overrides)
+    elif overrides:
+        settings = RouterSettings(**{**dict(settings), **overrides})
+    cache = None if settings.cache_mode == "off" else ResponseCache(settings.cache_dir, settings.cache_mode)
+    return Router(settings, cache, limiter=limiter)

@@ -1,0 +1,21 @@
+"""What a provider is to the router: one method that answers one request.
+
+``local`` providers (``reference``, ``scripted``) run in-process: no budget,
+no concurrency slot, no retries. ``cacheable`` says whether the response
+cache may store and replay their answers.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+from lera_flow.router.request import CompletionRequest, ProviderReply
+
+
+class Provider(Protocol):
+    cacheable: bool
+    local: bool
+
+    def complete(self, request: CompletionRequest, *, provider: str) -> ProviderReply:
+        """One attempt; raise a ``ProviderError`` (with ``retryable``) on failure."""
+        ...

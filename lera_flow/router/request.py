@@ -1,0 +1,74 @@
+"""The values that cross the router seam: a completion request and its answer.
+
+``CompletionRequest`` is what the pipeline runner hands the router for one
+model call; ``Completion`` is what comes back (from a provider or the cache).
+``ProviderReply`` is what a provider adapter returns before the router adds
+latency, cache and accounting information.
+"""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from lera_flow.messages import ChatMessage, Decoding, ReferenceHints
+from lera_flow.schemas.plan import Plan
+from lera_flow.stages.spec import OutputKind
+
+
+class CompletionRequest(BaseModel):
+    """One model call of one pipeline stage."""
+
+    model_config = ConfigDict(frozen=True)
+
+    stage: str
+    """Stage id in the pipeline (named in errors, e.g. a replay ``CacheMiss``)."""
+    stage_spec: str
+    """Name of the stage spec (``look``, ``explain``, ``replan``)."""
+    output: OutputKind
+    model: str
+    """litellm model string, or ``reference`` / ``scripted/...``."""
+    messages: tuple[ChatMessage, ...]
+    decoding: Decoding = Decoding()
+    template_hash: str = ""
+    schema_hash: str = ""
+    hints: ReferenceHints | None = Field(None, exclude=True)
+    """Privileged truth: given to the ``reference`` provider only, never sent elsewhere."""
+    hint_plan: Plan | None = Field(None, exclude=True)
+    """``hints.plan`` parsed with the run's action schema (the runner fills it)."""
+
+
+class ProviderReply(BaseModel):
+    """A provider's answer, before the router adds timing and cache facts."""
+
+    model_config = ConfigDict(frozen=True)
+
+    text: str
+    model_id: str = ""
+    """The model the provider says answered (may differ from the requested string)."""
+    prompt_tokens: int | None = None
+    completion_tokens: int | None = None
+    cost_usd: float | None = None
+    """None means unknown (not free)."""
+
+
+class Completion(BaseModel):
+    """The router's answer to a ``CompletionRequest``."""
+
+    model_config = ConfigDict(frozen=True)
+
+    text: str
+    provider: str
+    model: str
+    model_id: str = ""
+    prompt_tokens: int | None = None
+    completion_tokens: int | None = None
+    cost_usd: float | None = None
+    """None means unknown (not free). A cache hit reports the recorded call's cost."""
+    latency_s: float = 0.0
+    """Wall time of this call (a cache hit: the lookup time)."""
+    recorded_latency_s: float | None = None
+    """For a cache hit: the latency of the call when it was recorded."""
+    cache_hit: bool = False
+    cache_key: str | None = None
+    attempts: int = 1
+    """Provider attempts made (1 + retries); 0 for a cache hit."""

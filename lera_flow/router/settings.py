@@ -1,0 +1,72 @@
+"""Router settings: the knobs of every model call, as one pydantic value.
+
+``RouterSettings`` holds the run's default model, ``api_base``, timeout,
+retries and backoff, the per-provider concurrency limit, the budget and the
+cache choice. ``from_args`` reads them from the CLI's common model options.
+The API key is a ``SecretStr``: never printed, dumped or stored.
+"""
+
+from __future__ import annotations
+
+import argparse
+from urllib.parse import urlsplit, urlunsplit
+
+from pydantic import BaseModel, ConfigDict, Field, SecretStr
+
+from lera_flow.cache.modes import CacheMode
+from lera_flow.cache.store import DEFAULT_DIRECTORY
+
+
+class RouterSettings(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    model: str | None = Field(None, description="the run's default model (litellm string)")
+    api_base: str | None = Field(None, description="base URL of an OpenAI-compatible server")
+    api_key: SecretStr | None = Field(
+        None, exclude=True, description="passed to litellm; default: the provider's env variable"
+    )
+    timeout_s: float = Field(60.0, gt=0.0, description="seconds per attempt")
+    retries: int = Field(3, ge=0, le=20, description="retries after the first attempt")
+    backoff_initial_s: float = Field(0.5, ge=0.0, description="first backoff; doubles per retry")
+    backoff_max_s: float = Field(20.0, ge=0.0, description="cap of one exponential backoff wait")
+    max_retry_after_s: float = Field(
+        120.0, ge=0.0, description="a Retry-After longer than this fails at once"
+    )
+    max_concurrency: int = Field(4, ge=1, description="parallel calls per provider (this process)")
+    budget_usd: float | None = Field(None, ge=0.0, description="stop new calls past this known cost")
+    max_calls: int | None = Field(None, ge=0, description="stop new provider calls past this many")
+    cache_mode: CacheMode = "record"
+    cache_dir: str = DEFAULT_DIRECTORY
+    scripted_replies: str | None = Field(
+        None, description="YAML/JSON file of replies for the 'scripted' provider"
+    )
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace, **overrides: object) -> "RouterSettings":
+        """Settings from the CLI's ``_add_model_options`` flags (and ``--model``)."""
+        model = getattr(args, "model", None)
+        if isinstance(model, list):  # `run --model A B`: the caller picks one per job
+            model = model[0] if len(model) == 1 else None
+        values: dict[str, object] = {
+            "model": model,
+            "api_base": getattr(args, "api_base", None),
+            "timeout_s": getattr(args, "timeout", 60.0),
+            "retries": getattr(args, "retries", 3),
+            "max_concurrency": getattr(args, "max_concurrency", 4),
+            "budget_usd": getattr(args, "budget", None),
+            "cache_mode": getattr(args, "cache_mode", "record"),
+            "cache_dir": getattr(args, "cache_dir", DEFAULT_DIRECTORY),
+        }
+        values.update(overrides)
+        return cls.model_validate(values)
+
+
+def redact_url(url: str | None) -> str | None:
+    """``url`` without user info, query or fragment (safe to show or log)."""
+    if not url:
+        return url
+    parts = urlsplit(url)
+    host = parts.hostname or ""
+    if parts.port:
+        host = f"{host}:{parts.port}"
+    return urlunsplit((parts.scheme, host, parts.path, "", ""))

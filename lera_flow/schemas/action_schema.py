@@ -1,0 +1,400 @@
+"""Action schemas: the actions an environment understands, as a pydantic model read from YAML.
+
+An ``ActionSchema`` lists each action's typed positional arguments, aliases,
+prompt description and STRIPS-like ``requires``/``adds``/``deletes``
+(syntax: ``lera_flow.schemas.predicates``), plus key facts and few-shot
+examples for prompts. ``load_action_schema`` finds and reads a schema file
+with ``file:line:column`` errors. Parsing and checking plans live in
+``parser`` and ``validator``.
+
+Argument types are schema-level rules on object *names*: a type has glob
+``patterns`` (``"* block"`` matches any name ending in `` block``, case
+insensitive) and/or ``includes`` (other types); a type with neither, and the
+implicit type ``object``, match any object of the episode's vocabulary.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import hashlib
+import json
+import os
+import re
+from functools import cached_property
+from pathlib import Path
+from typing import Any, Iterable
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from lera_flow import resources
+from lera_flow.config_models import did_you_mean, parse_model
+from lera_flow.errors import ActionSchemaError, PlanError, SourceLocation, UsageError
+from lera_flow.schemas.predicates import Fact, Literal, parse_fact, parse_literal
+from lera_flow.yaml_source import DataPath, display_path, load_yaml_source
+
+ANY_OBJECT = "object"
+"""The implicit argument type that matches every object of the episode."""
+
+_NAME_RE = re.compile(r"[a-z_][a-z0-9_]*")
+
+
+class TypeSpec(BaseModel):
+    """An argument type: which object names belong to it."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    description: str = ""
+    patterns: tuple[str, ...] = Field((), description="glob patterns on object names, e.g. '* block'")
+    includes: tuple[str, ...] = Field((), description="other types whose objects also belong here")
+
+
+class PredicateSpec(BaseModel):
+    """A predicate of the symbolic state and how to explain it when a check fails."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    args: int = Field(0, ge=0, le=4, description="number of arguments")
+    description: str = ""
+    when_false: str = Field("", description="message when a required fact is missing; {0}, {1} = its arguments")
+    when_true: str = Field("", description="message when a 'not' requirement holds anyway")
+
+
+class ArgSpec(BaseModel):
+    """One positional argument of an action."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    name: str = Field(pattern=r"^[a-z_][a-z0-9_]*$")
+    type: str = ANY_OBJECT
+
+
+class ActionSpec(BaseModel):
+    """One action: signature, prompt description, aliases, preconditions and effects."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    description: str
+    args: tuple[ArgSpec, ...] = Field((), description="positional arguments, as {name: type} in order")
+    aliases: tuple[str, ...] = ()
+    requires: tuple[str, ...] = Field((), description="literals that must hold before the action")
+    adds: tuple[str, ...] = Field((), description="atoms that hold after the action")
+    deletes: tuple[str, ...] = Field((), description="atoms that stop holding ('*' matches any value)")
+
+    @field_validator("args", mode="before")
+    @classmethod
+    def _args_from_mapping(cls, value: Any) -> Any:
+        if isinstance(value, dict):
+            return [{"name": k, "type": v} for k, v in value.items()]
+        return value
+
+    @property
+    def arg_names(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.args)
+
+    @cached_property
+    def requires_literals(self) -> tuple[Literal, ...]:
+        return tuple(parse_literal(t, self.arg_names) for t in self.requires)
+
+    @cached_property
+    def adds_literals(self) -> tuple[Literal, ...]:
+        return tuple(parse_literal(t, self.arg_names) for t in self.adds)
+
+    @cached_property
+    def deletes_literals(self) -> tuple[Literal, ...]:
+        return tuple(parse_literal(t, self.arg_names) for t in self.deletes)
+
+    def signature(self, name: str) -> str:
+        inner = ", ".join(f"{a.name}: {a.type}" for a in self.args)
+        return f"{name}({inner})"
+
+
+class Example(BaseModel):
+    """A few-shot replanning example for the Replan prompt (checked when the schema loads)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    instruction: str
+    objects: tuple[str, ...] = Field(description="the example scene's object vocabulary")
+    old_plan: str
+    failure: str
+    explanation: str = ""
+    new_plan: str
+    holding: str | None = Field(None, description="object in the gripper when replanning starts")
+    located: tuple[str, ...] = Field((), description="objects already located when replanning starts")
+
+
+class ActionSchemaFields(BaseModel):
+    """The fields of an action schema, without the cross-field checks (see ``ActionSchema``)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    name: str
+    description: str = ""
+    version: int = 1
+    types: dict[str, TypeSpec] = {}
+    predicates: dict[str, PredicateSpec] = {}
+    initial_facts: tuple[str, ...] = Field((), description="facts true when a plan starts")
+    actions: dict[str, ActionSpec]
+    ends_with: str | None = Field(None, description="action every plan must end with (e.g. done)")
+    key_facts: tuple[str, ...] = Field((), description="short environment facts for the Look prompt")
+    examples: tuple[Example, ...] = ()
+    source: Path | None = Field(None, exclude=True, description="where the schema was loaded from")
+
+
+class ActionSchema(ActionSchemaFields):
+    """A checked action schema; see the module docstring for the type and predicate rules."""
+
+    @model_validator(mode="after")
+    def _check(self) -> "ActionSchema":
+        problems = schema_problems(self)
+        if problems:
+            where, message = problems[0]
+            raise ValueError(f"{'.'.join(map(str, where))}: {message}")
+        return self
+
+    # -- lookups -------------------------------------------------------------
+
+    @cached_property
+    def action_names(self) -> dict[str, str]:
+        """Lowercase action names and aliases -> canonical action name."""
+        table = {name.lower(): name for name in self.actions}
+        for name, spec in self.actions.items():
+            for alias in spec.aliases:
+                table[alias.lower()] = name
+        return table
+
+    @cached_property
+    def initial_state(self) -> frozenset[Fact]:
+        return frozenset(parse_fact(f) for f in self.initial_facts)
+
+    def type_matches(self, type_name: str, obj: str) -> bool:
+        """Whether object name ``obj`` belongs to argument type ``type_name``."""
+        return _matches(self.types, type_name, obj.casefold(), depth=0)
+
+    def describe_type(self, type_name: str) -> str:
+        """``a block (a name matching '* block')`` style text for messages."""
+        patterns = sorted(_patterns(self.types, type_name, depth=0))
+        spec = self.types.get(type_name)
+        head = spec.description if spec and spec.description else f"a {type_name}"
+        if not patterns:
+            return head
+        return f"{head} (a name matching {' or '.join(repr(p) for p in patterns)})"
+
+    # -- prompt text ---------------------------------------------------------
+
+    def render_available_actions(self) -> str:
+        """One line per action: ``- pick(obj: block): description``."""
+        lines = []
+        for name, spec in self.actions.items():
+            lines.append(f"- {spec.signature(name)}: {' '.join(spec.description.split())}")
+        return "\n".join(lines)
+
+    def render_key_facts(self) -> str:
+        return "\n".join(f"- {' '.join(fact.split())}" for fact in self.key_facts)
+
+    def render_examples(self) -> str:
+        """The few-shot examples, plans in the canonical ``render_plan`` format."""
+        from lera_flow.schemas.parser import parse_plan
+        from lera_flow.schemas.render import render_plan
+
+        blocks = []
+        for number, ex in enumerate(self.examples, start=1):
+            old = render_plan(parse_plan(ex.old_plan, self, ex.objects, require_end=False))
+            new = render_plan(parse_plan(ex.new_plan, self, ex.objects))
+            lines = [
+                f"Example {number}:",
+                f"Instruction: {ex.instruction}",
+                f"Old plan: {old}",
+                f"Failure: {ex.failure}",
+            ]
+            if ex.explanation:
+                lines.append(f"Explanation: {' '.join(ex.explanation.split())}")
+            lines.append(f"New plan: {new}")
+            blocks.append("\n".join(lines))
+        return "\n\n".join(blocks)
+
+    def content_hash(self) -> str:
+        """sha256 of the canonical JSON of the schema (action order included)."""
+        payload = {"schema": self.model_dump(mode="json"), "action_order": list(self.actions)}
+        text = json.dumps(payload, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _matches(types: dict[str, TypeSpec], type_name: str, folded: str, depth: int) -> bool:
+    if depth > len(types) + 1:
+        return False
+    spec = types.get(type_name)
+    if spec is None:
+        return type_name == ANY_OBJECT
+    if not spec.patterns and not spec.includes:
+        return True
+    if any(fnmatch.fnmatchcase(folded, p.casefold()) for p in spec.patterns):
+        return True
+    return any(_matches(types, t, folded, depth + 1) for t in spec.includes)
+
+
+def _patterns(types: dict[str, TypeSpec], type_name: str, depth: int) -> set[str]:
+    spec = types.get(type_name)
+    if spec is None or depth > len(types) + 1:
+        return set()
+    found = set(spec.patterns)
+    for t in spec.includes:
+        found |= _patterns(types, t, depth + 1)
+    return found
+
+
+def schema_problems(schema: ActionSchemaFields) -> list[tuple[DataPath, str]]:
+    """Cross-field problems as (data path, message), in file order; empty when fine."""
+    problems: list[tuple[DataPath, str]] = []
+    known_types = set(schema.types) | {ANY_OBJECT}
+    for tname, tspec in schema.types.items():
+        for i, inc in enumerate(tspec.includes):
+            if inc not in known_types:
+                hint = _hint(inc, known_types)
+                problems.append((("types", tname, "includes", i), f"unknown type {inc!r}{hint}"))
+        if _includes_cycle(schema.types, tname):
+            problems.append((("types", tname), f"type {tname!r} includes itself"))
+    for pname in schema.predicates:
+        if not _NAME_RE.fullmatch(pname):
+            problems.append((("predicates", pname), f"predicate name {pname!r} must be lowercase letters, digits, _"))
+    seen_names: dict[str, str] = {}
+    for aname, spec in schema.actions.items():
+        at: DataPath = ("actions", aname)
+        if not _NAME_RE.fullmatch(aname):
+            problems.append((at, f"action name {aname!r} must be lowercase letters, digits, _"))
+        seen_names[aname] = aname
+        if len(set(spec.arg_names)) != len(spec.args):
+            problems.append((at + ("args",), "argument names must be distinct"))
+        for arg in spec.args:
+            if arg.type not in known_types:
+                problems.append((at + ("args",), f"unknown type {arg.type!r} for argument {arg.name!r}{_hint(arg.type, known_types)}"))
+        problems += _literal_problems(schema, spec, at)
+    for aname, spec in schema.actions.items():
+        for i, alias in enumerate(spec.aliases):
+            where = ("actions", aname, "aliases", i)
+            if not _NAME_RE.fullmatch(alias):
+                problems.append((where, f"alias {alias!r} must be lowercase letters, digits, _"))
+            elif alias in seen_names:
+                problems.append((where, f"alias {alias!r} is already the name or an alias of {seen_names[alias]!r}"))
+            seen_names[alias] = aname
+    if schema.ends_with is not None and schema.ends_with not in schema.actions:
+        problems.append((("ends_with",), f"unknown action {schema.ends_with!r}{_hint(schema.ends_with, schema.actions)}"))
+    for i, text in enumerate(schema.initial_facts):
+        problems += _fact_problems(schema, text, ("initial_facts", i))
+    if not problems:
+        problems += _example_problems(schema)
+    return problems
+
+
+def _hint(word: str, choices: Iterable[str]) -> str:
+    suggestion = did_you_mean(word, choices)
+    return f"; did you mean {suggestion!r}?" if suggestion else ""
+
+
+def _includes_cycle(types: dict[str, TypeSpec], start: str) -> bool:
+    stack = list(types[start].includes)
+    seen: set[str] = set()
+    while stack:
+        current = stack.pop()
+        if current == start:
+            return True
+        if current in seen or current not in types:
+            continue
+        seen.add(current)
+        stack.extend(types[current].includes)
+    return False
+
+
+def _literal_problems(schema: ActionSchemaFields, spec: ActionSpec, at: DataPath) -> list[tuple[DataPath, str]]:
+    problems: list[tuple[DataPath, str]] = []
+    bound: set[str] = set()
+    for section in ("requires", "deletes", "adds"):
+        for i, text in enumerate(getattr(spec, section)):
+            where = at + (section, i)
+            try:
+                lit = parse_literal(text, spec.arg_names)
+            except ValueError as exc:
+                problems.append((where, str(exc)))
+                continue
+            pred = schema.predicates.get(lit.name)
+            if pred is None:
+                problems.append((where, f"undeclared predicate {lit.name!r}{_hint(lit.name, schema.predicates)} (declare it under predicates:)"))
+            elif pred.args != len(lit.terms):
+                problems.append((where, f"predicate {lit.name!r} takes {pred.args} argument(s), got {len(lit.terms)}"))
+            if section == "requires" and not lit.negated:
+                bound |= lit.variables()
+            if section != "requires" and lit.negated:
+                problems.append((where, f"{section} lists atoms; 'not' is only for requires"))
+            unbound = lit.variables() - bound
+            if section != "requires" and unbound:
+                problems.append((where, f"variable ?{sorted(unbound)[0]} is not bound by a requires literal"))
+            if section == "adds" and any(t.kind == "any" for t in lit.terms):
+                problems.append((where, "'*' is not allowed in adds"))
+    return problems
+
+
+def _fact_problems(schema: ActionSchemaFields, text: str, where: DataPath) -> list[tuple[DataPath, str]]:
+    try:
+        fact = parse_fact(text)
+    except ValueError as exc:
+        return [(where, str(exc))]
+    pred = schema.predicates.get(fact[0])
+    if pred is None:
+        return [(where, f"undeclared predicate {fact[0]!r}{_hint(fact[0], schema.predicates)}")]
+    if pred.args != len(fact) - 1:
+        return [(where, f"predicate {fact[0]!r} takes {pred.args} argument(s), got {len(fact) - 1}")]
+    return []
+
+
+def _example_problems(schema: ActionSchemaFields) -> list[tuple[DataPath, str]]:
+    from lera_flow.schemas.parser import parse_plan
+    from lera_flow.schemas.validator import validate_plan
+
+    # A temporary, unchecked ActionSchema so parser and validator can run.
+    checked = ActionSchema.model_construct(**{k: getattr(schema, k) for k in ActionSchemaFields.model_fields})
+    problems: list[tuple[DataPath, str]] = []
+    for i, ex in enumerate(schema.examples):
+        at: DataPath = ("examples", i)
+        try:
+            parse_plan(ex.old_plan, checked, ex.objects, require_end=False)
+        except PlanError as exc:
+            problems.append((at + ("old_plan",), str(exc)))
+            continue
+        except UsageError as exc:  # bad object names in the example's vocabulary
+            problems.append((at + ("objects",), str(exc)))
+            continue
+        try:
+            plan = parse_plan(ex.new_plan, checked, ex.objects)
+        except PlanError as exc:
+            problems.append((at + ("new_plan",), str(exc)))
+            continue
+        violations = validate_plan(plan, checked, holding=ex.holding, located=ex.located)
+        if violations:
+            problems.append((at + ("new_plan",), f"the validator rejects this plan: {violations[0].message}"))
+    return problems
+
+
+def load_action_schema(
+    name_or_path: str | os.PathLike[str], search_path: Iterable[str | os.PathLike[str]] = ()
+) -> ActionSchema:
+    """Find (by name or path) and read an action schema; errors carry ``file:line:column``."""
+    extra = list(search_path)
+    name = os.fspath(name_or_path)
+    path = resources.find("action_schemas", name, extra)
+    if path is None:
+        if Path(name).suffix in (".yaml", ".yml") or os.sep in name:
+            raise ActionSchemaError("file not found", location=SourceLocation(display_path(name)))
+        known = resources.available("action_schemas", extra)
+        raise ActionSchemaError(
+            f"unknown action schema {name!r}",
+            expected="one of " + (", ".join(known) or "(none found)"),
+            suggestion=did_you_mean(name, known),
+        )
+    source = load_yaml_source(path, error=ActionSchemaError)
+    fields = parse_model(source, ActionSchemaFields, error=ActionSchemaError)
+    problems = schema_problems(fields)
+    if problems:
+        where, message = problems[0]
+        raise ActionSchemaError(message, location=source.location(where))
+    schema = ActionSchema.model_validate(source.data)
+    return schema.model_copy(update={"source": Path(path)})

@@ -1,0 +1,196 @@
+"""Symbolic plan checking: simulate a plan on the schema's predicates and report violations.
+
+``validate_plan`` walks the plan from a start state (the schema's
+``initial_facts``, or ``facts``, plus the ``holding``/``located`` shortcuts),
+checks each action's arity, argument types and ``requires`` literals, then
+applies its ``deletes`` and ``adds`` -- even after a violation, so one mistake
+is reported once. It returns every ``Violation``; the caller decides whether
+to reject or warn. The predicate syntax is ``lera_flow.schemas.predicates``.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Iterable, Literal as TypingLiteral
+
+from pydantic import BaseModel, ConfigDict
+
+from lera_flow.errors import UsageError
+from lera_flow.schemas.action_schema import ActionSchema, ActionSpec
+from lera_flow.schemas.plan import Action, Plan
+from lera_flow.schemas.predicates import Fact, Literal, parse_fact, show_fact
+from lera_flow.schemas.render import render_action
+
+Rule = TypingLiteral["empty", "unknown-action", "arity", "domain", "precondition", "ends-with", "end-not-last"]
+
+
+class Violation(BaseModel):
+    """One broken rule at one step (``step`` is 0-based; ``len(plan)`` means "after the end")."""
+
+    model_config = ConfigDict(frozen=True)
+
+    step: int
+    action: str | None
+    """The step as ``render_action`` writes it (None for a problem after the last step)."""
+    rule: Rule
+    predicate: str | None = None
+    """The schema literal that failed, e.g. ``located(obj)`` (precondition rules only)."""
+    message: str
+
+
+def validate_plan(
+    plan: Plan,
+    schema: ActionSchema,
+    *,
+    holding: str | None = None,
+    located: Iterable[str] = (),
+    facts: Iterable[str | Fact] | None = None,
+) -> list[Violation]:
+    """Every violation of ``schema``'s rules in ``plan``, in step order (empty: the plan is fine).
+
+    The start state is ``facts`` (strings like ``"closed('fridge (1)')"`` or
+    tuples) if given, else the schema's ``initial_facts``; ``holding=x`` adds
+    ``holding(x)`` and removes ``hand_empty``; each of ``located`` adds
+    ``located(x)``.
+    """
+    state = _start_state(schema, holding=holding, located=located, facts=facts)
+    violations: list[Violation] = []
+    if not plan.actions:
+        violations.append(Violation(step=0, action=None, rule="empty", message="the plan has no actions"))
+    for step, action in enumerate(plan.actions):
+        violations += _step(step, action, schema, state)
+    end = schema.ends_with
+    if end is not None:
+        for step, action in enumerate(plan.actions[:-1]):
+            if action.name == end:
+                violations.append(
+                    Violation(
+                        step=step,
+                        action=render_action(action),
+                        rule="end-not-last",
+                        message=f"step {step + 1}: {end}() must be the last action",
+                    )
+                )
+        if not plan.actions or plan.actions[-1].name != end:
+            violations.append(
+                Violation(
+                    step=len(plan.actions),
+                    action=None,
+                    rule="ends-with",
+                    message=f"the plan must end with {end}()",
+                )
+            )
+    violations.sort(key=lambda v: v.step)
+    return violations
+
+
+def _start_state(
+    schema: ActionSchema,
+    *,
+    holding: str | None,
+    located: Iterable[str],
+    facts: Iterable[str | Fact] | None,
+) -> set[Fact]:
+    if facts is None:
+        state = set(schema.initial_state)
+    else:
+        state = set()
+        for fact in facts:
+            if isinstance(fact, str):
+                try:
+                    state.add(parse_fact(fact))
+                except ValueError as exc:
+                    raise UsageError(f"bad start fact: {exc}") from None
+            else:
+                state.add(tuple(str(part) for part in fact))
+    if holding is not None:
+        state.discard(("hand_empty",))
+        state.add(("holding", holding))
+    for name in located:
+        state.add(("located", name))
+    return state
+
+
+def _step(step: int, action: Action, schema: ActionSchema, state: set[Fact]) -> list[Violation]:
+    shown = render_action(action)
+    spec = schema.actions.get(action.name)
+    if spec is None:
+        return [
+            Violation(
+                step=step,
+                action=shown,
+                rule="unknown-action",
+                message=f"step {step + 1} {shown}: unknown action {action.name!r}",
+            )
+        ]
+    if len(action.args) != len(spec.args):
+        return [
+            Violation(
+                step=step,
+                action=shown,
+                rule="arity",
+                message=f"step {step + 1} {shown}: {action.name} takes {len(spec.args)} argument(s) "
+                f"{spec.signature(action.name)}, got {len(action.args)}",
+            )
+        ]
+    found: list[Violation] = []
+    for arg_spec, value in zip(spec.args, action.args):
+        if not schema.type_matches(arg_spec.type, value):
+            found.append(
+                Violation(
+                    step=step,
+                    action=shown,
+                    rule="domain",
+                    message=f"step {step + 1} {shown}: {arg_spec.name} must be "
+                    f"{schema.describe_type(arg_spec.type)}, got {value!r}",
+                )
+            )
+    binding = dict(zip(spec.arg_names, action.args))
+    for literal in spec.requires_literals:
+        ok, binding = _holds(literal, binding, state)
+        if not ok:
+            found.append(
+                Violation(
+                    step=step,
+                    action=shown,
+                    rule="precondition",
+                    predicate=str(literal),
+                    message=f"step {step + 1} {shown}: {_explain(literal, binding, schema)}",
+                )
+            )
+    _apply(spec, binding, state)
+    return found
+
+
+def _holds(literal: Literal, binding: dict[str, str], state: set[Fact]) -> tuple[bool, dict[str, str]]:
+    """Whether ``literal`` holds in ``state``; a positive literal may bind ``?variables``."""
+    for fact in sorted(state):
+        extended = literal.matches(fact, binding)
+        if extended is not None:
+            return (not literal.negated, binding if literal.negated else extended)
+    return (literal.negated, binding)
+
+
+def _apply(spec: ActionSpec, binding: dict[str, str], state: set[Fact]) -> None:
+    for literal in spec.deletes_literals:
+        for fact in [f for f in state if literal.matches(f, binding) is not None]:
+            state.discard(fact)
+    for literal in spec.adds_literals:
+        fact = literal.ground(binding)
+        if fact is not None:
+            state.add(fact)
+
+
+def _explain(literal: Literal, binding: dict[str, str], schema: ActionSchema) -> str:
+    pred = schema.predicates.get(literal.name)
+    template = ""
+    if pred is not None:
+        template = pred.when_true if literal.negated else pred.when_false
+    args = [
+        binding.get(t.value, "?" + t.value) if t.kind in ("param", "var") else (t.value if t.kind == "const" else "*")
+        for t in literal.terms
+    ]
+    if template:
+        return re.sub(r"\{(\d)\}", lambda m: repr(args[int(m.group(1))]) if int(m.group(1)) < len(args) else m.group(0), template)
+    fact = show_fact((literal.name, *args))
+    return f"requires {'not ' if literal.negated else ''}{fact}, which does not hold"

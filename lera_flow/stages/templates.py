@@ -1,0 +1,291 @@
+"""Compile stage templates once, in a sandbox, and check them before any render.
+
+A stage template is one Jinja2 file with a ``{% block system %}`` (optional)
+and a ``{% block user %}``. Compilation happens in an immutable
+``SandboxedEnvironment`` with ``StrictUndefined`` and is cached per file;
+static checks catch syntax errors, variables that are not stage inputs,
+private-attribute access and image inputs that are never placed. Rendering
+is ``lera_flow.stages.render``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterator
+
+import jinja2
+from jinja2 import StrictUndefined, meta, nodes
+from jinja2.sandbox import ImmutableSandboxedEnvironment
+
+from lera_flow.config_models import did_you_mean
+from lera_flow.errors import SourceLocation, TemplateError
+from lera_flow.schemas.plan import Plan
+from lera_flow.stages.spec import StageSpec
+from lera_flow.yaml_source import display_path
+
+BLOCKS = ("system", "user")
+IMAGE_FUNCTION = "image_part"
+"""The template function that places an image input: ``{{ image_part(image) }}``."""
+REASK_VARIABLES = frozenset({"error", "previous"})
+DEFAULT_REASK = (
+    "Your previous answer could not be parsed as a plan: {{ error }}\n"
+    "Answer again with only the plan."
+)
+
+
+class ImageRef:
+    """What a template sees for an image input: a label, never the bytes."""
+
+    __slots__ = ("label", "index")
+
+    def __init__(self, label: str, index: int) -> None:
+        self.label = label
+        self.index = index
+
+    def __str__(self) -> str:  # pragma: no cover - finalize refuses to print it
+        return f"<image {self.label}>"
+
+
+class ImageAsText(Exception):
+    """Internal: a template tried to print an image as text."""
+
+
+def numbered(plan: Any, start: int = 1) -> str:
+    """Jinja filter: one action per line, numbered (``1. locate('cyan block')``)."""
+    steps = list(plan) if isinstance(plan, Plan) or isinstance(plan, (list, tuple)) else [plan]
+    return "\n".join(f"{i}. {step}" for i, step in enumerate(steps, start=start))
+
+
+def as_list(plan: Any) -> str:
+    """Jinja filter: a plan in the Replan output format, ``[locate('cyan block'), done()]``."""
+    from lera_flow.schemas.render import render_plan
+
+    return render_plan(plan if isinstance(plan, Plan) else Plan.of(list(plan)))
+
+
+def _finalize(value: Any) -> Any:
+    if isinstance(value, ImageRef) or (
+        isinstance(value, tuple) and value and all(isinstance(v, ImageRef) for v in value)
+    ):
+        raise ImageAsText(f"an image cannot be printed as text; use {{{{ {IMAGE_FUNCTION}(...) }}}}")
+    if isinstance(value, (bytes, bytearray)):
+        raise ImageAsText("raw bytes cannot be printed into a prompt")
+    return value
+
+
+def _make_environment() -> ImmutableSandboxedEnvironment:
+    env = ImmutableSandboxedEnvironment(
+        undefined=StrictUndefined,
+        autoescape=False,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        finalize=_finalize,
+    )
+    env.filters["numbered"] = numbered
+    env.filters["as_list"] = as_list
+    return env
+
+
+ENVIRONMENT = _make_environment()
+
+
+@dataclass(frozen=True)
+class CompiledTemplate:
+    """A checked, compiled stage template and the text it came from."""
+
+    path: Path
+    shown: str
+    source: str
+    template: jinja2.Template
+    has_system: bool
+    reask: jinja2.Template
+    stamp: tuple[int, int]
+
+
+_CACHE: dict[tuple[str, str], CompiledTemplate] = {}
+
+
+def template_path(spec: StageSpec) -> Path:
+    base = spec.source.parent if spec.source is not None else Path.cwd()
+    return base / spec.template
+
+
+def compiled(spec: StageSpec) -> CompiledTemplate:
+    """The compiled template of ``spec`` (hot path: a dict lookup after the first call)."""
+    hit = _CACHE.get((str(spec.source), spec.template))
+    if hit is not None:
+        return hit
+    return compile_stage_template(spec)
+
+
+def compile_stage_template(
+    spec: StageSpec, *, reask_location: SourceLocation | None = None
+) -> CompiledTemplate:
+    """Read, compile and check the template of ``spec``; reuse the cache if the file is unchanged."""
+    key = (str(spec.source), spec.template)
+    path = template_path(spec)
+    shown = display_path(path)
+    try:
+        stat = os.stat(path)
+    except OSError:
+        raise TemplateError(
+            "template file not found", stage=spec.name, template=path.name, location=SourceLocation(shown)
+        ) from None
+    stamp = (stat.st_mtime_ns, stat.st_size)
+    hit = _CACHE.get(key)
+    if hit is not None and hit.stamp == stamp and hit.path == path:
+        return hit
+    source = path.read_text(encoding="utf-8")
+    checker = _Checker(spec, shown, path.name)
+    ast = checker.parse(source)
+    checker.check(ast)
+    template = _from_ast(ast, str(path))
+    reask = _compile_reask(spec, reask_location)
+    result = CompiledTemplate(
+        path=path,
+        shown=shown,
+        source=source,
+        template=template,
+        has_system="system" in template.blocks,
+        reask=reask,
+        stamp=stamp,
+    )
+    _CACHE[key] = result
+    return result
+
+
+def _compile_reask(
+    spec: StageSpec, location: SourceLocation | None
+) -> jinja2.Template:
+    text = spec.reask_template if spec.reask_template is not None else DEFAULT_REASK
+    where = "reask_template"
+    try:
+        ast = ENVIRONMENT.parse(text)
+    except jinja2.TemplateSyntaxError as exc:
+        raise TemplateError(
+            f"syntax error in reask_template: {exc.message}",
+            stage=spec.name,
+            template=where,
+            location=location,
+        ) from None
+    unknown = sorted(meta.find_undeclared_variables(ast) - REASK_VARIABLES - set(ENVIRONMENT.globals))
+    if unknown:
+        raise TemplateError(
+            f"reask_template uses variable {unknown[0]!r}; only 'error' and 'previous' exist there",
+            stage=spec.name,
+            template=where,
+            variable=unknown[0],
+            location=location,
+            suggestion=did_you_mean(unknown[0], REASK_VARIABLES),
+        )
+    return _from_ast(ast, "<reask_template>")
+
+
+def _from_ast(ast: nodes.Template, filename: str) -> jinja2.Template:
+    """Compile a checked AST; generated code carries ``filename`` so errors map to lines."""
+    code = ENVIRONMENT.compile(ast, filename=filename)
+    return ENVIRONMENT.template_class.from_code(
+        ENVIRONMENT, code, ENVIRONMENT.make_globals(None), None
+    )
+
+
+class _Checker:
+    """Static checks on a parsed template, each raising a located ``TemplateError``."""
+
+    def __init__(self, spec: StageSpec, shown: str, name: str) -> None:
+        self.spec = spec
+        self.shown = shown
+        self.name = name
+
+    def fail(self, problem: str, line: int | None, **kw: Any) -> TemplateError:
+        return TemplateError(
+            problem, stage=self.spec.name, template=self.name,
+            location=SourceLocation(self.shown, line), **kw,
+        )
+
+    def parse(self, source: str) -> nodes.Template:
+        try:
+            return ENVIRONMENT.parse(source, filename=self.shown)
+        except jinja2.TemplateSyntaxError as exc:
+            raise self.fail(f"syntax error: {exc.message}", exc.lineno) from None
+
+    def check(self, ast: nodes.Template) -> None:
+        blocks = {b.name: b for b in ast.find_all(nodes.Block)}
+        for name, block in blocks.items():
+            if name not in BLOCKS:
+                raise self.fail(
+                    f"unknown block {name!r}", block.lineno,
+                    suggestion=did_you_mean(name, BLOCKS),
+                )
+        if "user" not in blocks:
+            raise self.fail("the template has no {% block user %}", 1)
+        for node in ast.body:
+            if isinstance(node, nodes.Output):
+                for child in node.nodes:
+                    if not (isinstance(child, nodes.TemplateData) and not child.data.strip()):
+                        raise self.fail(
+                            "text outside {% block system %} / {% block user %} is never sent",
+                            child.lineno,
+                        )
+        self._check_private_access(ast)
+        self._check_variables(ast)
+        self._check_images(blocks)
+
+    def _check_private_access(self, ast: nodes.Template) -> None:
+        for node in ast.find_all((nodes.Getattr, nodes.Getitem, nodes.Filter)):
+            name: Any = None
+            if isinstance(node, nodes.Getattr):
+                name = node.attr
+            elif isinstance(node, nodes.Getitem) and isinstance(node.arg, nodes.Const):
+                name = node.arg.value
+            elif isinstance(node, nodes.Filter) and node.name == "attr" and node.args:
+                arg = node.args[0]
+                name = arg.value if isinstance(arg, nodes.Const) else None
+            if isinstance(name, str) and name.startswith("_"):
+                raise self.fail(
+                    f"access to the private attribute {name!r} is blocked by the sandbox",
+                    node.lineno,
+                )
+
+    def _check_variables(self, ast: nodes.Template) -> None:
+        known = set(self.spec.inputs) | {IMAGE_FUNCTION} | set(ENVIRONMENT.globals)
+        unknown = meta.find_undeclared_variables(ast) - known
+        if not unknown:
+            return
+        lines = {n.name: n.lineno for n in _names(ast) if n.name in unknown}
+        name = min(unknown, key=lambda n: (lines.get(n, 0), n))
+        raise self.fail(
+            f"the template uses variable {name!r}, which is not an input of the stage "
+            f"(inputs: {', '.join(self.spec.inputs) or 'none'})",
+            lines.get(name),
+            variable=name,
+            suggestion=did_you_mean(name, self.spec.inputs),
+        )
+
+    def _check_images(self, blocks: dict[str, nodes.Block]) -> None:
+        images = [n for n, i in self.spec.inputs.items() if i.kind in ("image", "images")]
+        system = blocks.get("system")
+        if system is not None:
+            for node in _names(system):
+                if node.name == IMAGE_FUNCTION or node.name in images:
+                    raise self.fail(
+                        "images may only be placed in the user message, not in the system block",
+                        node.lineno,
+                    )
+        user_names = {n.name for n in _names(blocks["user"])}
+        for name in images:
+            if name not in user_names or IMAGE_FUNCTION not in user_names:
+                raise self.fail(
+                    f"image input {name!r} is never placed; add {{{{ {IMAGE_FUNCTION}({name}) }}}} "
+                    "to the user block",
+                    blocks["user"].lineno,
+                    variable=name,
+                )
+
+
+def _names(node: nodes.Node) -> Iterator[nodes.Name]:
+    for found in node.find_all(nodes.Name):
+        if found.ctx == "load":
+            yield found

@@ -1,0 +1,133 @@
+"""Agent loop behaviour with the symbolic fake environment."""
+
+from __future__ import annotations
+
+from lera_flow.agent.checker import Checker
+from lera_flow.agent.loop import Agent
+from lera_flow.pipeline.result import ReplanFailure, ReplanInputs, ReplanResult
+from lera_flow.schemas.plan import Action, Plan
+
+from tests.agent.fake_env import FakeEnv
+
+
+class CorrectReplanner:
+    """Returns the fake env's correct plan; remembers every input it saw."""
+
+    def __init__(self, env: FakeEnv) -> None:
+        self.env = env
+        self.seen: list[ReplanInputs] = []
+
+    def __call__(self, inputs: ReplanInputs) -> ReplanResult:
+        self.seen.append(inputs)
+        return ReplanResult(pipeline="fake", plan=self.env.correct_plan())
+
+
+def agent(env, replanner=None, flip_p=0.0, **kw) -> Agent:
+    return Agent(env, replanner=replanner, checker=Checker(flip_p, task=1, run=0), **kw)
+
+
+def test_oracle_skips_failed_action_and_continues() -> None:
+    env = FakeEnv(drops={(2, 0): {0}})
+    out = agent(env).run(2, 0)
+    actions = [str(s.action) for s in out.steps]
+    # the failed first place is skipped; the second pick/place pair still runs
+    assert actions == [str(a) for a in env._task(2).plan]
+    failed = [s for s in out.steps if not s.true_success]
+    assert [str(s.action) for s in failed] == ["place('blue bowl')", "done()"]
+    assert all(s.skipped for s in failed)
+    assert [g.satisfied for g in out.goals] == [False, True]
+    assert out.replans == [] and out.end_reason == "plan_exhausted"
+
+
+def test_oracle_without_drops_succeeds() -> None:
+    env = FakeEnv(drops={})
+    out = agent(env).run(3, 0)
+    assert out.end_reason == "done" and all(g.satisfied for g in out.goals)
+
+
+def test_replan_swaps_plan_and_executes_it_from_its_first_action() -> None:
+    env = FakeEnv(drops={(1, 0): {0}})
+    replanner = CorrectReplanner(env)
+    out = agent(env, replanner).run(1, 0)
+    assert len(out.replans) == 1
+    rep = out.replans[0]
+    assert str(rep.failed_action) == "place('red bowl')"
+    assert rep.old_plan[0] == rep.failed_action  # remaining plan starts with the failed action
+    new_steps = [s for s in out.steps if s.plan_index == 1]
+    assert [s.action for s in new_steps] == list(rep.new_plan)
+    assert new_steps[0].index == rep.step + 1
+    assert out.end_reason == "done" and all(g.satisfied for g in out.goals)
+    seen = replanner.seen[0]
+    assert str(seen.executed_actions) == "locate('cyan block'), pick('cyan block'), locate('red bowl')"
+    assert seen.objects == env.objects
+    assert seen.plan == env._task(1).plan
+
+
+def test_replan_limit_ends_episode_after_max_replans() -> None:
+    env = FakeEnv(drops={(1, 0): set(range(20))})
+    replanner = CorrectReplanner(env)
+    out = agent(env, replanner, max_replans=5).run(1, 0)
+    assert len(out.replans) == 5 and len(replanner.seen) == 5
+    assert out.end_reason == "replan_limit"
+    assert not out.goals[0].satisfied
+
+
+def test_invalid_plan_is_recorded_not_raised() -> None:
+    env = FakeEnv(drops={(1, 0): {0}})
+
+    def bad(inputs: ReplanInputs) -> ReplanResult:
+        return ReplanResult(pipeline="fake", failure=ReplanFailure(kind="invalid_plan", message="step 2: unknown object"))
+
+    out = agent(env, bad).run(1, 0)
+    assert out.end_reason == "invalid_plan"
+    assert "unknown object" in out.failure_message
+    assert out.replans[0].new_plan is None
+
+
+def test_hints_only_when_wanted() -> None:
+    env = FakeEnv(drops={(1, 0): {0}})
+    replanner = CorrectReplanner(env)
+    agent(env, replanner, wants_hints=False).run(1, 0)
+    assert replanner.seen[0].hints is None and env.hint_calls == 0
+    replanner2 = CorrectReplanner(env)
+    agent(env, replanner2, wants_hints=True).run(1, 0)
+    assert replanner2.seen[0].hints is not None
+
+
+def test_image_rendered_only_when_the_pipeline_uses_it() -> None:
+    env = FakeEnv(drops={(1, 0): {0}})
+    replanner = CorrectReplanner(env)
+    agent(env, replanner, uses_image=False).run(1, 0)
+    assert env.observed_images == 0 and replanner.seen[0].image is None
+    frames = []
+    out = agent(env, replanner, uses_image=True, frame_sink=frames.append).run(1, 0)
+    assert env.observed_images == 1 and replanner.seen[-1].image is not None
+    assert out.replans[0].frame_sha256 == frames[0].sha256
+
+
+def test_failed_done_triggers_a_replan() -> None:
+    env = FakeEnv(drops={})
+    calls = []
+
+    def replan(inputs: ReplanInputs) -> ReplanResult:
+        calls.append(inputs)
+        return ReplanResult(pipeline="fake", plan=env.correct_plan())
+
+    # a plan that skips the placing: done() fails and must trigger a replan
+    task = env.reset(1, 0)
+    short = Plan(actions=(Action.of("locate", "cyan block"), Action.of("done")))
+    env._task = lambda t: task.model_copy(update={"plan": short})  # type: ignore[method-assign]
+    env.reset = lambda t, r: (FakeEnv.reset(env, t, r), env._task(t))[1]  # type: ignore[method-assign]
+    out = agent(env, replan).run(1, 0)
+    assert str(calls[0].failed_action) == "done()"
+    assert out.end_reason == "done" and out.goals[0].satisfied
+
+
+def test_checker_flip_is_seeded_and_changes_verdicts() -> None:
+    a = [Checker(0.3, task=4, run=2).verdict(True) for _ in range(1)]
+    c1, c2 = Checker(0.3, task=4, run=2), Checker(0.3, task=4, run=2)
+    v1 = [c1.verdict(True) for _ in range(200)]
+    v2 = [c2.verdict(True) for _ in range(200)]
+    assert v1 == v2 and a[0] == v1[0]
+    assert 20 < v1.count(False) < 100
+    assert all(Checker(0.0, task=4, run=2).verdict(True) for _ in range(50))

@@ -1,0 +1,17 @@
+name: cycle
+stages:
+  explain:
+    uses: explain
+    inputs:
+      instruction: input.instruction
+      plan: input.remaining_plan
+      scene: replan.output
+  replan:
+    uses: replan
+    inputs:
+      explanation: explain.output
+      instruction: input.instruction
+      plan: input.remaining_plan
+      available_actions: input.available_actions
+      examples: input.examples
+output: replan.output

@@ -1,0 +1,17 @@
+name: dangling-input
+stages:
+  look:
+    uses: look
+    inputs:
+      image: input.imgae
+      instruction: input.instruction
+      failed_action: input.failed_action
+  replan:
+    uses: replan
+    inputs:
+      scene: look.output
+      instruction: input.instruction
+      plan: input.remaining_plan
+      available_actions: input.available_actions
+      examples: input.examples
+output: replan.output

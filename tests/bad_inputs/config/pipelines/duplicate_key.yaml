@@ -1,0 +1,11 @@
+name: dup
+stages:
+  replan:
+    uses: replan
+    inputs:
+      instruction: input.instruction
+      plan: input.remaining_plan
+      available_actions: input.available_actions
+      examples: input.examples
+      plan: input.plan
+output: replan.output

@@ -1,0 +1,9 @@
+name: missing-input
+stages:
+  replan:
+    uses: replan
+    inputs:
+      instruction: input.instruction
+      plan: input.remaining_plan
+      available_actions: input.available_actions
+output: replan.output

@@ -1,0 +1,11 @@
+name: wrong-type
+stages:
+  replan:
+    uses: replan
+    model: 42
+    inputs:
+      instruction: input.instruction
+      plan: input.remaining_plan
+      available_actions: input.available_actions
+      examples: input.examples
+output: replan.output

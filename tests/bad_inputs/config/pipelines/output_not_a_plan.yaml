@@ -1,0 +1,8 @@
+name: text-output
+stages:
+  explain:
+    uses: explain
+    inputs:
+      instruction: input.instruction
+      plan: input.remaining_plan
+output: explain.output

@@ -1,0 +1,17 @@
+name: reasks-text
+stages:
+  explain:
+    uses: explain
+    reasks: 3
+    inputs:
+      instruction: input.instruction
+      plan: input.remaining_plan
+  replan:
+    uses: replan
+    inputs:
+      explanation: explain.output
+      instruction: input.instruction
+      plan: input.remaining_plan
+      available_actions: input.available_actions
+      examples: input.examples
+output: replan.output

@@ -1,0 +1,5 @@
+name: list
+stages:
+  - uses: look
+  - uses: replan
+output: replan.output

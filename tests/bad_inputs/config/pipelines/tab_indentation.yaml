@@ -1,0 +1,5 @@
+name: tabs
+stages:
+  replan:
+	uses: replan
+output: replan.output

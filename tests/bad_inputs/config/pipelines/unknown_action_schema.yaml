@@ -1,0 +1,11 @@
+name: unknown-schema
+action_schema: tabletpo
+stages:
+  replan:
+    uses: replan
+    inputs:
+      instruction: input.instruction
+      plan: input.remaining_plan
+      available_actions: input.available_actions
+      examples: input.examples
+output: replan.output

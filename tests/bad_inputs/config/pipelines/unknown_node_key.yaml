@@ -1,0 +1,7 @@
+name: typo
+stages:
+  replan:
+    usse: replan
+    inputs:
+      instruction: input.instruction
+output: replan.output

@@ -1,0 +1,5 @@
+name: typo
+stagse:
+  replan:
+    uses: replan
+output: replan.output

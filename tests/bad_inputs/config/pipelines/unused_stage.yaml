@@ -1,0 +1,16 @@
+name: unused
+stages:
+  look:
+    uses: look
+    inputs:
+      image: input.image
+      instruction: input.instruction
+      failed_action: input.failed_action
+  replan:
+    uses: replan
+    inputs:
+      instruction: input.instruction
+      plan: input.remaining_plan
+      available_actions: input.available_actions
+      examples: input.examples
+output: replan.output

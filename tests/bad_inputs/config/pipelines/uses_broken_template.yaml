@@ -1,0 +1,16 @@
+name: uses-broken-template
+stages:
+  ask:
+    uses: template_missing_variable
+    inputs:
+      instruction: input.instruction
+      plan: input.remaining_plan
+  replan:
+    uses: replan
+    inputs:
+      explanation: ask.output
+      instruction: input.instruction
+      plan: input.remaining_plan
+      available_actions: input.available_actions
+      examples: input.examples
+output: replan.output

@@ -1,0 +1,42 @@
+"""``lera-flow render --example``: the exact messages, with images summarised."""
+
+from __future__ import annotations
+
+import base64
+
+import pytest
+
+from lera_flow.cli import main
+from lera_flow.commands.render import png_size
+from lera_flow.pipeline.examples import example_image
+
+
+def test_render_look_shows_both_messages_and_summarises_the_image(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["render", "lera", "--stage", "look", "--example"]) == 0
+    out = capsys.readouterr().out
+    assert "--- system ---" in out and "--- user ---" in out
+    image = example_image()
+    assert f"[image: 240x240 PNG, sha256 {image.sha256[:12]}…" in out
+    assert base64.b64encode(image.png).decode()[:40] not in out
+    assert "Action that failed: place('red bowl')" in out
+
+
+def test_render_text_stage_has_no_image(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["render", "era", "--stage", "explain", "--example"]) == 0
+    assert "[image:" not in capsys.readouterr().out
+
+
+def test_render_unknown_stage_suggests_one(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["render", "lera", "--stage", "explian", "--example"]) == 2
+    err = capsys.readouterr().err
+    assert "has no stage 'explian'" in err and "Did you mean 'explain'?" in err
+
+
+def test_render_without_example_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["render", "lera", "--stage", "look"]) == 2
+    assert "--example" in capsys.readouterr().err
+
+
+def test_png_size_reads_the_header() -> None:
+    assert png_size(example_image().png) == (240, 240)
+    assert png_size(b"GIF89a") is None

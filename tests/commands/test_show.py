@@ -1,0 +1,30 @@
+"""``lera-flow show``: stages in order with spec, model, wiring, output and decoding."""
+
+from __future__ import annotations
+
+import pytest
+
+from lera_flow.cli import main
+
+
+def test_show_lists_stages_in_order_with_their_wiring(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["show", "lera", "--model", "openai/gpt-4o"]) == 0
+    out = capsys.readouterr().out
+    assert out.index("1. look") < out.index("2. explain") < out.index("3. replan")
+    assert "model:    openai/gpt-4o" in out
+    assert "<- input.image (image)" in out
+    assert "<- look.output (text)" in out
+    assert "temperature=0.0" in out
+    assert "output: replan.output (plan)" in out
+    assert "sees images:   yes" in out
+
+
+def test_show_applies_overrides(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["show", "ra", "--set", "stages.replan.model=ollama/llava"]) == 0
+    assert "model:    ollama/llava" in capsys.readouterr().out
+
+
+def test_show_of_an_unknown_pipeline_exits_2_with_a_suggestion(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["show", "lerra"]) == 2
+    err = capsys.readouterr().err
+    assert "no pipeline named 'lerra'" in err and "Did you mean 'lera'?" in err

@@ -1,0 +1,98 @@
+"""The reference planner: from the true state, a plan that repairs every change kind."""
+
+from __future__ import annotations
+
+import collections
+
+import pytest
+
+from lera_flow.envs.virtualhome.dataset import load_dataset
+from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.parser import parse_plan
+
+
+def _sample() -> list[int]:
+    """Up to 3 changed episodes per (task type, change kind, closed container)."""
+    seen: collections.Counter = collections.Counter()
+    ids = []
+    for e in load_dataset().episodes:
+        key = (e.task_type, e.change_kind, e.closed_container_id)
+        if e.variant == "changed" and seen[key] < 3:
+            seen[key] += 1
+            ids.append(e.episode_id)
+    return ids
+
+
+@pytest.fixture(scope="module")
+def schema():
+    return load_action_schema("virtualhome")
+
+
+def _run_until_failure(env, task):
+    for index, action in enumerate(task.plan):
+        if not env.execute(action).success:
+            return index
+    return None
+
+
+@pytest.mark.parametrize("episode_id", _sample())
+def test_a_repaired_plan_succeeds_for_every_change_kind(vh_env, schema, episode_id) -> None:
+    task = vh_env.reset(episode_id, 0)
+    failed_at = _run_until_failure(vh_env, task)
+    assert failed_at == task.info["expected_failure_step"]
+    remaining = type(task.plan)(actions=task.plan.actions[failed_at:])
+    hints = vh_env.reference_hints(task.plan[failed_at], remaining)
+    assert hints.failure and hints.facts
+    plan = parse_plan("[" + ", ".join(hints.plan) + "]", schema, task.objects)
+    for action in plan:
+        out = vh_env.execute(action)
+        assert out.success, (episode_id, str(action), out.message)
+    assert all(g.satisfied for g in vh_env.goal_status()), episode_id
+
+
+def test_the_repair_matches_the_change(vh_env) -> None:
+    expected_second = {"appliance_on": "switchoff", "unplugged": "plugin", "inside_closed_container": "open"}
+    for episode_id in _sample():
+        task = vh_env.reset(episode_id, 0)
+        failed_at = _run_until_failure(vh_env, task)
+        hints = vh_env.reference_hints(task.plan[failed_at], task.plan)
+        kind = task.info["change_kind"]
+        assert hints.plan[0].startswith("walk("), hints.plan
+        assert hints.plan[1].startswith(expected_second[kind]), (kind, hints.plan)
+        if kind == "unplugged":
+            assert any(step.startswith("plugin(") for step in hints.plan)
+        if kind == "appliance_on":
+            assert not any(step.startswith("plugin(") for step in hints.plan)
+        if kind == "inside_closed_container":
+            closed = vh_env.episode.closed_container_id
+            assert hints.plan[:2] == (
+                f"walk('{vh_env._view().node(closed).name}')",
+                f"open('{vh_env._view().node(closed).name}')",
+            )
+
+
+def test_the_reference_plan_at_the_start_of_an_original_episode_is_the_ground_truth(vh_env) -> None:
+    from lera_flow.schemas.render import render_action
+
+    for episode in load_dataset().episodes[:12]:
+        if episode.variant != "original":
+            continue
+        task = vh_env.reset(episode.episode_id, 0)
+        hints = vh_env.reference_hints(None, task.plan)
+        assert hints.plan == tuple(render_action(a) for a in task.plan)
+
+
+def test_an_already_open_container_is_not_opened_again(vh_env, schema) -> None:
+    from lera_flow.schemas.plan import Action
+
+    task = vh_env.reset(1, 0)
+    for action in task.plan[:4]:  # walk, grab, walk, open
+        assert vh_env.execute(action).success
+    hints = vh_env.reference_hints(task.plan[3], task.plan)
+    assert not any(step.startswith("open(") for step in hints.plan)
+    assert hints.plan[1].startswith("putin(")
+    assert vh_env.execute(Action.of("close", "microwave (297)")).success
+    assert vh_env.execute(Action.of("switchon", "microwave (297)")).success
+    hints = vh_env.reference_hints(None, task.plan)
+    assert hints.plan[1:4] == ("switchoff('microwave (297)')", "open('microwave (297)')",
+                               "putin('food_bacon (1001)', 'microwave (297)')")

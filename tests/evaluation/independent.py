@@ -1,0 +1,78 @@
+"""An independent, deliberately plain recomputation of Table-I numbers from episodes.jsonl."""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict
+from pathlib import Path
+
+
+def recompute(run_dir: Path) -> dict[tuple[str, str], dict[str, float | None]]:
+    groups: dict[tuple[str, str], dict[int, list[dict]]] = defaultdict(lambda: defaultdict(list))
+    for line in (run_dir / "episodes.jsonl").read_text().splitlines():
+        if line.strip():
+            ep = json.loads(line)
+            groups[(ep["pipeline"], ep["model"])][ep["task"]].append(ep)
+    out: dict[tuple[str, str], dict[str, float | None]] = {}
+    for row, tasks in groups.items():
+        srs, gcrs, sreps = [], [], []
+        for eps in tasks.values():
+            srs.append(100 * sum(1 for e in eps if e["success"]) / len(eps))
+            gcrs.append(100 * sum(e["goals_satisfied"] / e["goals_total"] for e in eps) / len(eps))
+            rep = [e for e in eps if len(e["replans"]) > 0]
+            if rep:
+                sreps.append(100 * sum(1 for e in rep if e["success"]) / len(rep))
+        out[row] = {
+            "SR": sum(srs) / len(srs),
+            "GCR": sum(gcrs) / len(gcrs),
+            "SRep": sum(sreps) / len(sreps) if sreps else None,
+            "episodes": sum(len(v) for v in tasks.values()),
+        }
+    return out
+
+
+def summary_numbers(run_dir: Path) -> dict[tuple[str, str], dict[str, float | None]]:
+    summary = json.loads((run_dir / "summary.json").read_text())
+    return {
+        (row["pipeline"], row["model"]): {
+            "SR": row["metrics"]["SR"]["value"],
+            "GCR": row["metrics"]["GCR"]["value"],
+            "SRep": row["metrics"]["SRep"]["value"],
+            "episodes": row["episodes"],
+        }
+        for row in summary["rows"]
+    }
+
+
+def assert_close(a: dict, b: dict) -> None:
+    assert a.keys() == b.keys()
+    for key in a:
+        for metric in ("SR", "GCR", "SRep", "episodes"):
+            x, y = a[key][metric], b[key][metric]
+            assert (x is None) == (y is None), (key, metric, x, y)
+            if x is not None:
+                assert abs(x - y) < 1e-9, (key, metric, x, y)
+
+
+WALL_FIELDS = {"wall_time_s", "latency_s", "elapsed_s", "recorded_latency_s"}
+
+
+def strip_timing(value):  # type: ignore[no-untyped-def]
+    """A JSON value without wall-time/latency fields (they differ between runs)."""
+    if isinstance(value, dict):
+        return {k: strip_timing(v) for k, v in value.items() if k not in WALL_FIELDS}
+    if isinstance(value, list):
+        return [strip_timing(v) for v in value]
+    return value
+
+
+def comparable_summary(run_dir: Path) -> dict:
+    summary = json.loads((run_dir / "summary.json").read_text())
+    summary.pop("run", None)
+    return strip_timing(summary)
+
+
+def comparable_episodes(run_dir: Path) -> list[dict]:
+    eps = [json.loads(line) for line in (run_dir / "episodes.jsonl").read_text().splitlines() if line.strip()]
+    eps.sort(key=lambda e: (e["pipeline"], e["model"], e["task"], e["run"]))
+    return [strip_timing(e) for e in eps]

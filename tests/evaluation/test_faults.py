@@ -1,0 +1,99 @@
+"""Fault injection: a 20-episode run against a flaky OpenAI-compatible server.
+
+The loopback fake server answers a fixed fraction of calls with 429 +
+Retry-After, 500, a hang past the call timeout, a connection reset or
+malformed JSON. Every episode must still be recorded exactly once, as a
+success or a categorised failure, and the summary must count them. A call
+budget stops new calls cleanly.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from collections import Counter
+from pathlib import Path
+
+import pytest
+
+from lera_flow.envs.tabletop.tasks import TASKS
+from lera_flow.evaluation.harness import RunRequest, execute_run
+
+from tests.fakeserver import FakeReply, ReceivedRequest
+
+pytestmark = pytest.mark.slow
+CATEGORIES = {None, "goal_not_reached", "invalid_plan", "provider_error", "budget_exceeded", "replan_limit"}
+PLANS = {task.instruction: str(task.plan) for task in TASKS}
+
+
+class FlakyResponder:
+    """Call n: faults on n % 10 in {1, 3, 5, 7, 9}; otherwise the task's ground-truth plan."""
+
+    FAULTS = {
+        1: ("429", lambda: FakeReply.rate_limited(0.1)),
+        3: ("500", lambda: FakeReply.server_error(500)),
+        5: ("timeout", lambda: FakeReply.hang(3.0)),
+        7: ("reset", FakeReply.reset),
+        9: ("malformed", FakeReply.malformed),
+    }
+
+    def __init__(self) -> None:
+        self.n = 0
+        self.injected: Counter[str] = Counter()
+        self._lock = threading.Lock()
+
+    def __call__(self, request: ReceivedRequest) -> FakeReply:
+        with self._lock:
+            self.n += 1
+            n = self.n
+        if n % 10 in self.FAULTS:
+            name, make = self.FAULTS[n % 10]
+            with self._lock:
+                self.injected[name] += 1
+            return make()
+        text = request.all_text()
+        plan = next((p for instruction, p in PLANS.items() if instruction in text), "done()")
+        return FakeReply.of(f"The block fell. New plan:\n{plan}")
+
+
+def episodes(run_dir: Path) -> list[dict]:
+    return [json.loads(l) for l in (run_dir / "episodes.jsonl").read_text().splitlines() if l.strip()]
+
+
+def request(out: Path, url: str, jobs: int, **router) -> RunRequest:  # type: ignore[no-untyped-def]
+    settings = {"cache_mode": "off", "api_base": url, "timeout_s": 1.0, "retries": 2,
+                "backoff_initial_s": 0.01, "backoff_max_s": 0.05, "max_concurrency": 2, **router}
+    return RunRequest(env="tabletop", pipelines=["lera"], models=["openai/fake-vlm"], tasks="all",
+                      runs=2, jobs=jobs, out=str(out), progress=False, router=settings)
+
+
+def test_twenty_episodes_survive_injected_faults(tmp_path, fake_openai, monkeypatch) -> None:
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-fake-key-for-loopback")
+    responder = FlakyResponder()
+    fake_openai.set_default(responder)
+    outcome = execute_run(request(tmp_path / "faults", fake_openai.url, jobs=2))
+    eps = episodes(outcome.run_dir)
+    keys = [(e["task"], e["run"]) for e in eps]
+    assert len(keys) == len(set(keys)) == 20  # none lost, none duplicated
+    assert all(e["failure"] in CATEGORIES for e in eps)
+    assert all(e["success"] == (e["failure"] is None) for e in eps)
+    assert set(responder.injected) == {"429", "500", "timeout", "reset", "malformed"}
+    (row,) = outcome.summary.rows
+    assert row.successes + sum(row.failures.values()) == row.episodes == 20
+    assert row.failures == dict(sorted(Counter(e["failure"] for e in eps if e["failure"]).items()))
+    failed_replans = [r for e in eps for r in e["replans"] if r["result"]["failure"]]
+    assert all(r["result"]["failure"]["kind"] in {"provider_error", "invalid_plan"} for r in failed_replans)
+    print(f"faults injected: {dict(responder.injected)} over {responder.n} calls; "
+          f"outcomes: {row.successes} successes, {row.failures}")
+
+
+def test_a_call_budget_stops_new_calls_cleanly(tmp_path, fake_openai, monkeypatch) -> None:
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-fake-key-for-loopback")
+    fake_openai.set_default(FlakyResponder())
+    outcome = execute_run(request(tmp_path / "budget", fake_openai.url, jobs=1, max_calls=4, retries=0))
+    eps = episodes(outcome.run_dir)
+    assert len(eps) == 20
+    assert len(fake_openai.chat_requests) <= 4
+    (row,) = outcome.summary.rows
+    assert row.failures.get("budget_exceeded", 0) >= 1
+    assert outcome.infrastructure_failures >= 1

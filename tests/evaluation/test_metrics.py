@@ -1,0 +1,99 @@
+"""SR / GCR / SRep: definitions, bounds (hypothesis) and bootstrap intervals."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lera_flow.evaluation.metrics import (
+    goal_condition_rate,
+    macro_metrics,
+    replanning_success_rate,
+    success_rate,
+    task_metrics,
+)
+
+
+@dataclass(frozen=True)
+class Ep:
+    task: int
+    success: bool
+    goals_satisfied: int
+    goals_total: int
+    n_replans: int
+
+
+@st.composite
+def episodes(draw) -> Ep:  # type: ignore[no-untyped-def]
+    total = draw(st.integers(1, 4))
+    success = draw(st.booleans())
+    satisfied = total if success else draw(st.integers(0, total - 1))
+    return Ep(task=draw(st.integers(1, 10)), success=success, goals_satisfied=satisfied,
+              goals_total=total, n_replans=draw(st.integers(0, 5)))
+
+
+def within(x: float | None) -> bool:
+    return x is None or 0.0 <= x <= 100.0
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(episodes(), max_size=40))
+def test_metrics_stay_in_0_100(eps: list[Ep]) -> None:
+    m = macro_metrics(eps, resamples=50)
+    for est in (m.SR, m.GCR, m.SRep):
+        assert within(est.value) and within(est.low) and within(est.high)
+        if est.value is not None and est.low is not None:
+            assert est.low - 1e-9 <= est.high
+    for est in (success_rate(eps), goal_condition_rate(eps), replanning_success_rate(eps)):
+        assert within(est)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(episodes(), min_size=1, max_size=30))
+def test_successful_episodes_have_gcr_100_and_sr_never_exceeds_gcr(eps: list[Ep]) -> None:
+    wins = [e for e in eps if e.success]
+    if wins:
+        assert goal_condition_rate(wins) == 100.0
+    assert success_rate(eps) <= goal_condition_rate(eps) + 1e-9
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(episodes(), min_size=1, max_size=30))
+def test_srep_counts_only_episodes_that_replanned(eps: list[Ep]) -> None:
+    replanned = [e for e in eps if e.n_replans >= 1]
+    never = [Ep(e.task, e.success, e.goals_satisfied, e.goals_total, 0) for e in eps]
+    assert replanning_success_rate(never) is None
+    assert macro_metrics(never, resamples=20).SRep.value is None
+    # adding episodes without replans never changes SRep
+    assert replanning_success_rate(eps + never) == replanning_success_rate(replanned)
+
+
+def test_definitions_on_a_hand_computed_example() -> None:
+    eps = [
+        Ep(1, True, 1, 1, 0), Ep(1, False, 0, 1, 2),               # task 1: SR 50, GCR 50, SRep 0
+        Ep(2, True, 2, 2, 1), Ep(2, False, 1, 2, 1), Ep(2, False, 0, 2, 0),  # SR 33.3, GCR 50, SRep 50
+    ]
+    m = macro_metrics(eps)
+    assert abs(m.SR.value - (50 + 100 / 3) / 2) < 1e-9
+    assert abs(m.GCR.value - 50.0) < 1e-9
+    assert abs(m.SRep.value - 25.0) < 1e-9
+    assert m.replanned == 3 and m.episodes == 5
+    per = task_metrics(eps)
+    assert per[1].SRep.value == 0.0 and per[2].SRep.value == 50.0
+
+
+def test_bootstrap_is_seeded_and_covers_the_estimate() -> None:
+    eps = [Ep(t, (t * 7 + r) % 3 == 0, 1 if (t * 7 + r) % 3 == 0 else 0, 1, r % 2)
+           for t in range(1, 11) for r in range(10)]
+    a, b = macro_metrics(eps, seed=3), macro_metrics(eps, seed=3)
+    assert a == b
+    assert a.SR.low < a.SR.value < a.SR.high
+    assert macro_metrics(eps, seed=4) != a  # another seed resamples differently
+
+
+def test_unanimous_outcomes_give_a_degenerate_interval() -> None:
+    eps = [Ep(t, True, 2, 2, 1) for t in (1, 2) for _ in range(5)]
+    m = macro_metrics(eps)
+    assert (m.SR.value, m.SR.low, m.SR.high) == (100.0, 100.0, 100.0)

@@ -1,0 +1,188 @@
+"""Pipelines load into validated graphs; overrides and models resolve as documented."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from lera_flow.errors import PipelineError, TemplateError, UsageError
+from lera_flow.pipeline.loader import load_pipeline
+
+SHIPPED = {
+    "lera": (["look", "explain", "replan"], True),
+    "lra": (["look", "replan"], True),
+    "era": (["explain", "replan"], False),
+    "ra": (["replan"], False),
+    "baseline": (["replan"], True),
+}
+
+
+@pytest.mark.parametrize("name", sorted(SHIPPED))
+def test_every_shipped_pipeline_loads_in_paper_order(name: str) -> None:
+    order, sees_image = SHIPPED[name]
+    pipeline = load_pipeline(name)
+    assert pipeline.name == name
+    assert [s.id for s in pipeline.stages] == order
+    assert pipeline.uses_image is sees_image
+    assert pipeline.spec.action_schema == "tabletop"
+    final = pipeline.stages[-1]
+    assert pipeline.output_stage == final.id and final.spec.output == "plan"
+
+
+def test_only_look_sees_the_image_in_lera() -> None:
+    for stage in load_pipeline("lera").stages:
+        wired = set(stage.node.inputs.values())
+        assert ("input.image" in wired) is (stage.id == "look"), stage.id
+
+
+def test_baseline_is_one_replan_style_call_with_the_image() -> None:
+    (stage,) = load_pipeline("baseline").stages
+    assert stage.spec.name == "replan_with_image"
+    assert stage.node.inputs["image"] == "input.image"
+    assert stage.spec.output == "plan"
+
+
+def test_era_explain_gets_no_scene() -> None:
+    stages = {s.id: s for s in load_pipeline("era").stages}
+    assert "scene" not in stages["explain"].node.inputs
+    assert not stages["explain"].spec.inputs["scene"].required
+
+
+def test_default_model_fills_stages_without_a_model_and_dollar_model() -> None:
+    pipeline = load_pipeline("lera", default_model="openai/gpt-4o")
+    assert {s.id: s.model for s in pipeline.stages} == dict.fromkeys(["look", "explain", "replan"], "openai/gpt-4o")
+    assert all(s.node.model == s.model for s in pipeline.stages)
+    assert pipeline.spec.stages["look"].model == "${model}"  # the file as written stays visible
+    assert all(s.model is None for s in load_pipeline("lera").stages)
+
+
+def test_overrides_set_models_decoding_and_schema_before_validation() -> None:
+    pipeline = load_pipeline(
+        "lera",
+        default_model="reference",
+        overrides=["stages.look.model=gemini/gemini-1.5-pro", "stages.replan.decoding.max_tokens=99", "stages.replan.reasks=4"],
+    )
+    stages = {s.id: s for s in pipeline.stages}
+    assert stages["look"].model == "gemini/gemini-1.5-pro"
+    assert stages["explain"].model == "reference"
+    assert stages["replan"].decoding.max_tokens == 99
+    assert stages["replan"].decoding.temperature == 0.0  # the rest comes from the spec
+    assert stages["replan"].reasks == 4
+
+
+def test_override_with_a_typo_gets_a_suggestion() -> None:
+    with pytest.raises(PipelineError) as info:
+        load_pipeline("lera", overrides=["stages.lok.model=x"])
+    assert info.value.suggestion == "look"
+    assert "--set stages.lok.model=x" in str(info.value)
+    with pytest.raises(PipelineError) as info:
+        load_pipeline("lera", overrides=["stages.look.modle=x"])
+    assert info.value.suggestion == "model"
+
+
+def test_override_values_are_validated_like_the_file() -> None:
+    with pytest.raises(PipelineError, match="less than or equal to 2"):
+        load_pipeline("lera", overrides=["stages.look.decoding.temperature=9"])
+    with pytest.raises(PipelineError, match="no action schema named 'virtualhom'"):
+        load_pipeline("lera", overrides=["action_schema=virtualhom"])
+
+
+def test_override_can_rewire_an_input() -> None:
+    pipeline = load_pipeline("lera", overrides=["stages.look.inputs.plan=input.plan"])
+    assert pipeline.stages[0].node.inputs["plan"] == "input.plan"
+    with pytest.raises(PipelineError, match="is a plan slot"):
+        load_pipeline("lera", overrides=["stages.look.inputs.plan=input.instruction"])
+
+
+def test_malformed_override_is_a_usage_error() -> None:
+    with pytest.raises(UsageError):
+        load_pipeline("lera", overrides=["stages.look.model"])
+
+
+def test_unknown_pipeline_name_suggests_a_close_one() -> None:
+    with pytest.raises(PipelineError) as info:
+        load_pipeline("lerra")
+    assert info.value.suggestion == "lera"
+
+
+def _write(tmp: Path, text: str) -> Path:
+    path = tmp / "p.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_stages_run_after_what_they_read_whatever_the_file_order(tmp_path: Path) -> None:
+    path = _write(tmp_path, """\
+name: reordered
+stages:
+  replan:
+    uses: replan
+    inputs: {explanation: explain.output, instruction: input.instruction, plan: input.remaining_plan,
+             available_actions: input.available_actions, examples: input.examples}
+  explain:
+    uses: explain
+    inputs: {scene: look.output, instruction: input.instruction, plan: input.remaining_plan}
+  look:
+    uses: look
+    inputs: {image: input.image, instruction: input.instruction, failed_action: input.failed_action}
+output: replan.output
+""")
+    assert [s.id for s in load_pipeline(path).stages] == ["look", "explain", "replan"]
+
+
+def test_a_three_stage_cycle_is_named_in_reading_order(tmp_path: Path) -> None:
+    path = _write(tmp_path, """\
+name: loop
+stages:
+  a: {uses: explain, inputs: {instruction: input.instruction, plan: input.plan, scene: c.output}}
+  b: {uses: explain, inputs: {instruction: input.instruction, plan: input.plan, scene: a.output}}
+  c: {uses: explain, inputs: {instruction: input.instruction, plan: input.plan, scene: b.output}}
+  r: {uses: replan, inputs: {instruction: input.instruction, plan: input.plan, explanation: c.output,
+                             available_actions: input.available_actions, examples: input.examples}}
+output: r.output
+""")
+    with pytest.raises(PipelineError) as info:
+        load_pipeline(path)
+    assert "cycle: a -> b -> c -> a" in str(info.value)
+
+
+def test_a_plan_output_may_feed_a_text_slot(tmp_path: Path) -> None:
+    path = _write(tmp_path, """\
+name: two-replans
+stages:
+  draft:
+    uses: replan
+    inputs: {instruction: input.instruction, plan: input.remaining_plan,
+             available_actions: input.available_actions, examples: input.examples}
+  final:
+    uses: replan
+    inputs: {explanation: draft.output, instruction: input.instruction, plan: draft.output,
+             available_actions: input.available_actions, examples: input.examples}
+output: final.output
+""")
+    pipeline = load_pipeline(path)
+    assert [s.id for s in pipeline.stages] == ["draft", "final"]
+
+
+def test_a_broken_template_in_a_user_stage_spec_fails_at_load(tmp_path: Path) -> None:
+    stages = tmp_path / "stages"
+    stages.mkdir()
+    (stages / "mine.yaml").write_text("name: mine\ninputs: {instruction: {kind: text}}\noutput: plan\ntemplate: mine.j2\n")
+    (stages / "mine.j2").write_text("{% block user %}{{ instruction }{% endblock %}")
+    path = _write(tmp_path, "name: x\nstages:\n  m: {uses: mine, inputs: {instruction: input.instruction}}\noutput: m.output\n")
+    with pytest.raises(TemplateError) as info:
+        load_pipeline(path, search_path=[tmp_path])
+    assert info.value.location is not None and info.value.location.path.endswith("mine.j2")
+
+
+def test_a_pipeline_file_finds_stage_specs_next_to_it(tmp_path: Path) -> None:
+    (tmp_path / "pipelines").mkdir()
+    (tmp_path / "stages").mkdir()
+    (tmp_path / "stages" / "mine.yaml").write_text(
+        "name: mine\ninputs: {instruction: {kind: text}}\noutput: plan\ntemplate: mine.j2\n"
+    )
+    (tmp_path / "stages" / "mine.j2").write_text("{% block user %}{{ instruction }}{% endblock %}")
+    path = tmp_path / "pipelines" / "p.yaml"
+    path.write_text("name: x\nstages:\n  m: {uses: mine, inputs: {instruction: input.instruction}}\noutput: m.output\n")
+    assert load_pipeline(path).stages[0].spec.name == "mine"

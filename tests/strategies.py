@@ -1,0 +1,276 @@
+"""Shared hypothesis strategies for plans, scenes and model-output text (import from here).
+
+Stable names (other test packages rely on them):
+
+- ``COLORS``, ``KINDS``: the tabletop palette and object kinds.
+- ``colors()``, ``object_names(kinds=KINDS)``: one ``"<color> <kind>"`` name.
+- ``vocabularies(min_blocks=1, max_blocks=6, max_bowls=4)``: tuple of distinct
+  tabletop names (at least ``min_blocks`` blocks).
+- ``tricky_names()`` / ``tricky_vocabularies()``: names with apostrophes,
+  quotes, commas, brackets, backslashes and non-ASCII letters that are still
+  allowed by ``lera_flow.schemas.vocabulary.object_name_problem``.
+- ``Scene`` + ``scenes()``: objects, blocks, bowls and acyclic goal pairs
+  ``(object, support)``; ``ground_truth_plan(scene)`` is the LERa-style plan
+  (``locate, pick, locate, place`` per pair, then ``done()``);
+  ``ground_truth_plans()`` draws one.
+- ``valid_plans(vocabulary=None)``: arbitrary plans that obey the tabletop
+  rules (simulated here independently of the validator), ending with done().
+- ``parseable_plans(vocabulary=None)``: any known actions with the right arity
+  over the vocabulary, ending with done() (may break preconditions).
+- ``SURFACE_FORMATS``, ``surface_text(plan, fmt)``, ``surface_forms(plan)``:
+  a plan written the ways models write it (list repr, JSON, numbered, fenced,
+  prose around ...); every format parses back to ``plan`` for plain names.
+- ``model_outputs()``: arbitrary text (unicode, brackets, fences, fragments
+  of plans), for "Plan or PlanError, nothing else" properties.
+- ``TABLETOP``: the shipped tabletop ``ActionSchema``.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+from hypothesis import strategies as st
+
+from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.plan import Action, Plan
+from lera_flow.schemas.render import render_action, render_plan
+from lera_flow.schemas.vocabulary import object_name_problem
+
+TABLETOP = load_action_schema("tabletop")
+
+COLORS = ("blue", "red", "green", "yellow", "cyan", "gray", "pink", "brown", "orange", "purple")
+KINDS = ("block", "bowl")
+
+
+def colors() -> st.SearchStrategy[str]:
+    return st.sampled_from(COLORS)
+
+
+def object_names(kinds: tuple[str, ...] = KINDS) -> st.SearchStrategy[str]:
+    return st.builds(lambda c, k: f"{c} {k}", colors(), st.sampled_from(kinds))
+
+
+@st.composite
+def vocabularies(draw: st.DrawFn, min_blocks: int = 1, max_blocks: int = 6, max_bowls: int = 4) -> tuple[str, ...]:
+    blocks = draw(st.lists(colors(), min_size=min_blocks, max_size=max_blocks, unique=True))
+    bowls = draw(st.lists(colors(), max_size=max_bowls, unique=True))
+    names = [f"{c} block" for c in blocks] + [f"{c} bowl" for c in bowls]
+    return tuple(draw(st.permutations(names)))
+
+
+_TRICKY_ALPHABET = st.sampled_from(list("abcxyz' \",()[]{}\\:;=<>-éüßЖ‘’“”`#*.0123456789"))
+
+
+def tricky_names(kind: str | None = None) -> st.SearchStrategy[str]:
+    """Allowed names with characters that need care when rendering (optionally ``... block``)."""
+    core = st.text(_TRICKY_ALPHABET, min_size=1, max_size=20).map(lambda s: " ".join(s.split()))
+    kinds = st.sampled_from(KINDS) if kind is None else st.just(kind)
+    names = st.builds(lambda c, k: f"{c} {k}" if c else k, core, kinds)
+    return names.filter(lambda n: object_name_problem(n) is None)
+
+
+@st.composite
+def tricky_vocabularies(draw: st.DrawFn) -> tuple[str, ...]:
+    blocks = draw(st.lists(tricky_names("block"), min_size=1, max_size=4, unique=True))
+    bowls = draw(st.lists(tricky_names("bowl"), max_size=3, unique=True))
+    return tuple(blocks + bowls)
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A tabletop scene: its objects and the goal pairs (object on support)."""
+
+    objects: tuple[str, ...]
+    goal_pairs: tuple[tuple[str, str], ...]
+
+    @property
+    def blocks(self) -> tuple[str, ...]:
+        return tuple(o for o in self.objects if o.endswith(" block"))
+
+    @property
+    def bowls(self) -> tuple[str, ...]:
+        return tuple(o for o in self.objects if o.endswith(" bowl"))
+
+
+@st.composite
+def scenes(draw: st.DrawFn) -> Scene:
+    """A vocabulary plus acyclic goal pairs: each moved block goes onto a bowl or an earlier support."""
+    objects = draw(vocabularies(min_blocks=1))
+    blocks = [o for o in objects if o.endswith(" block")]
+    bowls = [o for o in objects if o.endswith(" bowl")]
+    moved = draw(st.lists(st.sampled_from(blocks), min_size=1, max_size=len(blocks), unique=True))
+    pairs: list[tuple[str, str]] = []
+    for index, block in enumerate(moved):
+        supports = bowls + moved[:index] + [b for b in blocks if b not in moved]
+        if not supports:
+            continue
+        pairs.append((block, draw(st.sampled_from(supports))))
+    if not pairs:  # one block and no bowl: nothing can move; add a bowl
+        bowl = next(f"{c} bowl" for c in COLORS if f"{c} bowl" not in objects)
+        objects = objects + (bowl,)
+        pairs = [(moved[0], bowl)]
+    return Scene(objects=objects, goal_pairs=tuple(pairs))
+
+
+def ground_truth_plan(scene: Scene) -> Plan:
+    actions: list[Action] = []
+    for obj, support in scene.goal_pairs:
+        actions += [Action.of("locate", obj), Action.of("pick", obj), Action.of("locate", support), Action.of("place", support)]
+    actions.append(Action.of("done"))
+    return Plan.of(actions)
+
+
+def ground_truth_plans() -> st.SearchStrategy[tuple[Scene, Plan]]:
+    return scenes().map(lambda s: (s, ground_truth_plan(s)))
+
+
+@st.composite
+def valid_plans(draw: st.DrawFn, vocabulary: tuple[str, ...] | None = None) -> tuple[tuple[str, ...], Plan]:
+    """(vocabulary, plan) where the plan obeys locate-before-use, empty-before-pick, holding-before-place."""
+    objects = vocabulary if vocabulary is not None else draw(vocabularies())
+    blocks = [o for o in objects if o.endswith(" block")]
+    located: set[str] = set()
+    held: str | None = None
+    actions: list[Action] = []
+    for _ in range(draw(st.integers(0, 14))):
+        options: list[Action] = [Action.of("locate", o) for o in objects]
+        if held is None:
+            options += [Action.of("pick", b) for b in blocks if b in located]
+        else:
+            options += [Action.of("place", t) for t in objects if t in located and t != held]
+        action = draw(st.sampled_from(options))
+        if action.name == "locate":
+            located.add(action.args[0])
+        elif action.name == "pick":
+            held = action.args[0]
+        else:
+            located.discard(held or "")
+            held = None
+        actions.append(action)
+    actions.append(Action.of("done"))
+    return objects, Plan.of(actions)
+
+
+@st.composite
+def parseable_plans(draw: st.DrawFn, vocabulary: tuple[str, ...] | None = None) -> tuple[tuple[str, ...], Plan]:
+    """(vocabulary, plan) of known actions with the right arity, ending with done()."""
+    objects = vocabulary if vocabulary is not None else draw(vocabularies())
+    one_arg = st.builds(lambda n, o: Action.of(n, o), st.sampled_from(["locate", "pick", "place"]), st.sampled_from(objects))
+    actions = draw(st.lists(one_arg, max_size=12))
+    return objects, Plan.of([*actions, Action.of("done")])
+
+
+# -- surface forms -------------------------------------------------------------
+
+SURFACE_FORMATS = (
+    "canonical",
+    "str",
+    "no_brackets",
+    "python_strings",
+    "json_strings",
+    "json_objects",
+    "json_wrapped",
+    "numbered_dot",
+    "numbered_paren",
+    "step_colon",
+    "bullets",
+    "lines",
+    "bare_args",
+    "double_quotes",
+    "smart_quotes",
+    "upper_case",
+    "alias",
+    "bare_done",
+    "spaced",
+)
+"""Formats ``surface_text`` can write; all parse back to the same plan for plain names."""
+
+_ALIASES = {"place": "place_on_top_of", "pick": "pick_up", "locate": "find"}
+
+
+def _call(action: Action, quote: str = "'", close: str | None = None, name: str | None = None) -> str:
+    close = quote if close is None else close
+    inner = ", ".join(f"{quote}{a}{close}" for a in action.args)
+    return f"{name or action.name}({inner})"
+
+
+def _bare(action: Action) -> str:
+    return f"{action.name}({', '.join(action.args)})"
+
+
+def surface_text(plan: Plan, fmt: str) -> str:
+    """``plan`` written in surface format ``fmt`` (one of ``SURFACE_FORMATS``)."""
+    acts = plan.actions
+    if fmt == "canonical":
+        return render_plan(plan)
+    if fmt == "str":
+        return str(plan)
+    if fmt == "no_brackets":
+        return ", ".join(render_action(a) for a in acts)
+    if fmt == "python_strings":
+        return repr([render_action(a) for a in acts])
+    if fmt == "json_strings":
+        return json.dumps([render_action(a) for a in acts])
+    if fmt == "json_objects":
+        return json.dumps([{"action": a.name, "args": list(a.args)} for a in acts], indent=2)
+    if fmt == "json_wrapped":
+        return json.dumps({"plan": [{"action": a.name, "args": list(a.args)} for a in acts]})
+    if fmt == "numbered_dot":
+        return "\n".join(f"{i}. {render_action(a)}" for i, a in enumerate(acts, 1))
+    if fmt == "numbered_paren":
+        return "\n".join(f"{i}) {render_action(a)}" for i, a in enumerate(acts, 1))
+    if fmt == "step_colon":
+        return "\n".join(f"Step {i}: {render_action(a)}" for i, a in enumerate(acts, 1))
+    if fmt == "bullets":
+        return "\n".join(f"- {render_action(a)}" for a in acts)
+    if fmt == "lines":
+        return "\n".join(render_action(a) for a in acts)
+    if fmt == "bare_args":
+        return "[" + ", ".join(_bare(a) for a in acts) + "]"
+    if fmt == "double_quotes":
+        return "[" + ", ".join(_call(a, '"') for a in acts) + "]"
+    if fmt == "smart_quotes":
+        return "\n".join(_call(a, "\u2018", "\u2019") if i % 2 else _call(a, "\u201c", "\u201d") for i, a in enumerate(acts))
+    if fmt == "upper_case":
+        return "[" + ", ".join(_call(a, name=a.name.upper()) for a in acts) + "]"
+    if fmt == "alias":
+        return "[" + ", ".join(_call(a, name=_ALIASES.get(a.name)) for a in acts) + "]"
+    if fmt == "bare_done":
+        return "\n".join(f"{i}. {'done' if a.name == 'done' else render_action(a)}" for i, a in enumerate(acts, 1))
+    if fmt == "spaced":
+        return "[ " + " ,  ".join(_call(a).replace("(", "(  ").replace(")", "  )") for a in acts) + " ]"
+    raise ValueError(f"unknown surface format {fmt!r}")
+
+
+PROSE_BEFORE = ("", "Here is the new plan:\n", "Plan: ", "New plan:\n\n", "Sure! The corrected plan is below.\n")
+PROSE_AFTER = ("", "\nThis should work.", "\n\nThe block is located again before it is picked.", " Good luck!")
+FENCES = (("", ""), ("```python\n", "\n```"), ("```json\n", "\n```"), ("```\n", "\n```"), ("````\n```python\n", "\n```\n````"))
+
+
+@st.composite
+def surface_forms(draw: st.DrawFn, plan: Plan) -> str:
+    """``plan`` in a random surface format, fence and surrounding prose."""
+    fmt = draw(st.sampled_from(SURFACE_FORMATS))
+    open_fence, close_fence = draw(st.sampled_from(FENCES))
+    before = draw(st.sampled_from(PROSE_BEFORE))
+    after = draw(st.sampled_from(PROSE_AFTER))
+    return f"{before}{open_fence}{surface_text(plan, fmt)}{close_fence}{after}"
+
+
+_FRAGMENTS = st.sampled_from(
+    [
+        "locate(", "pick(", "place(", "done()", "'cyan block'", "\"red bowl\"", ")", "(", "[", "]", "{", "}",
+        "```", "```python\n", ",", "\n", "1. ", "- ", "Step 2:", "[OPEN] <microwave> (297)", "<", ">",
+        "{\"action\": ", "\"args\": [", "\\", "\u202e", "\u200b", "р", "__import__('os')", "lambda: 0",
+        "place_on_top_of(", "done", "PICK(", "’", "“",
+    ]
+)
+
+
+def model_outputs() -> st.SearchStrategy[str]:
+    """Arbitrary text: plain unicode, or a shuffle of plan fragments and unicode."""
+    return st.one_of(
+        st.text(max_size=300),
+        st.lists(st.one_of(_FRAGMENTS, st.text(max_size=8)), max_size=40).map("".join),
+    )
