@@ -13,6 +13,7 @@ stages:
       executed: input.executed_actions
       failed_action: input.failed_action
       key_facts: input.key_facts
+      observation: input.observation
       available_actions: input.available_actions
       examples: input.examples
 output: replan.output

@@ -12,6 +12,7 @@ stages:
       failed_action: input.failed_action
       plan: input.remaining_plan
       key_facts: input.key_facts
+      observation: input.observation
   explain:
     uses: explain
     inputs:

@@ -11,6 +11,7 @@ stages:
       failed_action: input.failed_action
       plan: input.remaining_plan
       key_facts: input.key_facts
+      observation: input.observation
   replan:
     uses: replan
     inputs:

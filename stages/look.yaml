@@ -1,5 +1,5 @@
 # Look (paper Sec. III-C): the only stage that sees the camera image.
-# It describes the scene and the arm/gripper, and lists possible reasons why
+# It describes the scene and the agent (arm/gripper or hands), and lists possible reasons why
 # the failed action failed. It gets a few key facts, the goal, the failed
 # action and only the first action of the current plan (not the whole plan).
 name: look
@@ -16,6 +16,10 @@ inputs:
     kind: text
     required: false
     description: a few facts about the environment, from the action schema
+  observation:
+    kind: text
+    required: false
+    description: the environment's text observation, where it has one (e.g. VirtualHome's graph)
 output: text
 template: look.j2
 decoding: {temperature: 0.0, max_tokens: 400}

@@ -20,6 +20,10 @@ inputs:
     kind: text
     required: false
     description: a few facts about the environment, from the action schema
+  observation:
+    kind: text
+    required: false
+    description: the environment's text observation, where it has one
 output: plan
 template: replan_with_image.j2
 decoding: {temperature: 0.0, max_tokens: 300}

@@ -13,6 +13,9 @@ Stable names (other test packages rely on them):
   ``(object, support)``; ``ground_truth_plan(scene)`` is the LERa-style plan
   (``locate, pick, locate, place`` per pair, then ``done()``);
   ``ground_truth_plans()`` draws one.
+- ``block_states(blocks, bowls, max_stack=3)``: a reachable "what rests on
+  what" state: ``(supports, held)`` with ``supports[block]`` = ``"table"``, a
+  bowl or a clear block, and at most one held block (not in ``supports``).
 - ``valid_plans(vocabulary=None)``: arbitrary plans that obey the tabletop
   rules (simulated here independently of the validator), ending with done().
 - ``parseable_plans(vocabulary=None)``: any known actions with the right arity
@@ -20,6 +23,8 @@ Stable names (other test packages rely on them):
 - ``SURFACE_FORMATS``, ``surface_text(plan, fmt)``, ``surface_forms(plan)``:
   a plan written the ways models write it (list repr, JSON, numbered, fenced,
   prose around ...); every format parses back to ``plan`` for plain names.
+- ``script_text(plan)``: VirtualHome script style, ``[PUTIN] <salmon> (311) <microwave> (297)``
+  (names must look like ``<class> (<id>)`` or plain ``<class>``).
 - ``model_outputs()``: arbitrary text (unicode, brackets, fences, fragments
   of plans), for "Plan or PlanError, nothing else" properties.
 - ``TABLETOP``: the shipped tabletop ``ActionSchema``.
@@ -126,6 +131,24 @@ def ground_truth_plans() -> st.SearchStrategy[tuple[Scene, Plan]]:
 
 
 @st.composite
+def block_states(
+    draw: st.DrawFn, blocks: tuple[str, ...], bowls: tuple[str, ...], max_stack: int = 3
+) -> tuple[dict[str, str], str | None]:
+    order = draw(st.permutations(list(blocks)))
+    held = draw(st.one_of(st.none(), st.sampled_from(order))) if order else None
+    supports: dict[str, str] = {}
+    height: dict[str, int] = {}
+    for block in order:
+        if block == held:
+            continue
+        clear = [b for b in supports if b not in supports.values() and height[b] < max_stack]
+        support = draw(st.sampled_from(["table", *bowls, *clear]))
+        supports[block] = support
+        height[block] = height.get(support, 0) + 1
+    return supports, held
+
+
+@st.composite
 def valid_plans(draw: st.DrawFn, vocabulary: tuple[str, ...] | None = None) -> tuple[tuple[str, ...], Plan]:
     """(vocabulary, plan) where the plan obeys locate-before-use, empty-before-pick, holding-before-place."""
     objects = vocabulary if vocabulary is not None else draw(vocabularies())
@@ -171,6 +194,8 @@ SURFACE_FORMATS = (
     "json_strings",
     "json_objects",
     "json_wrapped",
+    "python_dicts",
+    "markdown_table",
     "numbered_dot",
     "numbered_paren",
     "step_colon",
@@ -216,6 +241,11 @@ def surface_text(plan: Plan, fmt: str) -> str:
         return json.dumps([{"action": a.name, "args": list(a.args)} for a in acts], indent=2)
     if fmt == "json_wrapped":
         return json.dumps({"plan": [{"action": a.name, "args": list(a.args)} for a in acts]})
+    if fmt == "python_dicts":
+        return repr([{"action": a.name, "args": list(a.args)} for a in acts])
+    if fmt == "markdown_table":
+        rows = "\n".join(f"| {i} | {render_action(a)} |" for i, a in enumerate(acts, 1))
+        return "| step | action |\n|---|---|\n" + rows
     if fmt == "numbered_dot":
         return "\n".join(f"{i}. {render_action(a)}" for i, a in enumerate(acts, 1))
     if fmt == "numbered_paren":
@@ -243,6 +273,16 @@ def surface_text(plan: Plan, fmt: str) -> str:
     raise ValueError(f"unknown surface format {fmt!r}")
 
 
+def script_text(plan: Plan) -> str:
+    """One VirtualHome script line per action: ``[OPEN] <microwave> (297)``."""
+
+    def arg(name: str) -> str:
+        head, _, tail = name.rpartition(" (")
+        return f"<{head}> ({tail}" if head and tail.endswith(")") and tail[:-1].isdigit() else f"<{name}>"
+
+    return "\n".join(" ".join([f"[{a.name.upper()}]", *(arg(x) for x in a.args)]) for a in plan.actions)
+
+
 PROSE_BEFORE = ("", "Here is the new plan:\n", "Plan: ", "New plan:\n\n", "Sure! The corrected plan is below.\n")
 PROSE_AFTER = ("", "\nThis should work.", "\n\nThe block is located again before it is picked.", " Good luck!")
 FENCES = (("", ""), ("```python\n", "\n```"), ("```json\n", "\n```"), ("```\n", "\n```"), ("````\n```python\n", "\n```\n````"))
@@ -255,6 +295,8 @@ def surface_forms(draw: st.DrawFn, plan: Plan) -> str:
     open_fence, close_fence = draw(st.sampled_from(FENCES))
     before = draw(st.sampled_from(PROSE_BEFORE))
     after = draw(st.sampled_from(PROSE_AFTER))
+    if fmt == "bare_done" and not close_fence and after and not after.startswith("\n"):
+        after = "\n" + after.lstrip()  # "5. done Good luck!" is prose, not a bare done
     return f"{before}{open_fence}{surface_text(plan, fmt)}{close_fence}{after}"
 
 

@@ -110,16 +110,27 @@ def get_pipeline(settings: EpisodeSettings) -> Any:
 
 
 def get_router(settings: EpisodeSettings) -> Any:
-    """This process's router for the settings (one response cache, one accounting)."""
+    """This process's router for the settings (one response cache, one accounting).
+
+    In a pool worker the concurrency slots and the budget come from the run-wide
+    shared objects (``lera_flow.evaluation.limits``)."""
     key = _key(settings.router)
     router = _ROUTERS.get(key)
     if router is None:
-        from lera_flow.evaluation.limits import current_limiter
-        from lera_flow.router import RouterSettings, build_router
+        from lera_flow.evaluation.limits import current_accounting, current_limiter
+        from lera_flow.router import Router, RouterSettings
 
-        router_settings = RouterSettings(**settings.router)
-        router = _ROUTERS[key] = build_router(
-            router_settings, limiter=current_limiter(router_settings.max_concurrency)
+        rs = RouterSettings(**settings.router)
+        cache = None
+        if rs.cache_mode != "off":
+            from lera_flow.cache.store import ResponseCache
+
+            cache = ResponseCache(rs.cache_dir, rs.cache_mode)
+        router = _ROUTERS[key] = Router(
+            rs,
+            cache,
+            limiter=current_limiter(rs.max_concurrency),
+            accounting=current_accounting(rs.budget_usd, rs.max_calls),
         )
     return router
 

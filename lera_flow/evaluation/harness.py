@@ -72,6 +72,9 @@ class RunOutcome:
     report: Path
     records: list[EpisodeRecord]
     new_episodes: int
+    elapsed_s: float = 0.0
+    episodes_s: float = 0.0
+    """Time from the moment every worker was ready to the last episode."""
 
     @property
     def infrastructure_failures(self) -> int:
@@ -209,21 +212,25 @@ def execute_run(req: RunRequest) -> RunOutcome:
         progress.update(record)
 
     started = time.perf_counter()
+    ready: list[float] = []
     interrupted = False
     try:
         run_episodes(settings, jobs=req.jobs, on_record=on_record, providers=providers,
-                     max_concurrency=int(req.router.get("max_concurrency", 4)))
+                     max_concurrency=int(req.router.get("max_concurrency", 4)),
+                     on_ready=lambda: ready.append(time.perf_counter()))
     except KeyboardInterrupt:
         interrupted = True
     finally:
         store.close()
         progress.close()
+    ended = time.perf_counter()
     summary = summarize(records, pipelines=req.pipelines, models=req.models,
-                        expected_episodes=len(keys), run=run_dir.name,
-                        elapsed_s=time.perf_counter() - started)
+                        expected_episodes=len(keys), run=run_dir.name, elapsed_s=ended - started)
     write_summaries(run_dir, summary)
     order = {key: i for i, key in enumerate(keys)}
     report = render_report(run_dir, summary, sorted(records, key=lambda r: order[r.key]))
     if interrupted:
         raise KeyboardInterrupt
-    return RunOutcome(run_dir=run_dir, summary=summary, report=report, records=records, new_episodes=new)
+    return RunOutcome(run_dir=run_dir, summary=summary, report=report, records=records,
+                      new_episodes=new, elapsed_s=ended - started,
+                      episodes_s=ended - ready[0] if ready else 0.0)

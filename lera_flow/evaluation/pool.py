@@ -3,7 +3,8 @@
 ``--jobs 1`` runs in-process. Otherwise a ``spawn`` pool (no fork of a process
 that may hold threads or a PyBullet client) runs ``run_episode``; workers
 ignore SIGINT so Ctrl-C reaches only the parent, which terminates the pool.
-Model-call limits are shared across workers through Manager semaphores.
+Each worker builds its environment before the first episode (a warm-up);
+model-call slots and the run's budget are shared across workers (Manager objects).
 """
 
 from __future__ import annotations
@@ -12,17 +13,42 @@ import multiprocessing as mp
 import signal
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-from lera_flow.agent.episode import EpisodeSettings, run_episode
+from lera_flow.agent.episode import EpisodeSettings, get_env, run_episode
 from lera_flow.agent.records import EpisodeRecord
-from lera_flow.evaluation.limits import install_shared_limits
+from lera_flow.evaluation.limits import install_shared_limits, new_ledger
 
 LOCAL_PROVIDERS = frozenset({"reference", "scripted"})
 """Providers answered in-process: no slot sharing needed."""
 
 
-def _init_worker(shared: Mapping[str, Any] | None) -> None:
+def _init_worker(shared: Mapping[str, Any] | None, ledger: tuple[Any, Any]) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    install_shared_limits(shared)
+    install_shared_limits(shared, ledger)
+
+
+def _warm_up(job: tuple[Any, EpisodeSettings, bool]) -> None:
+    """Build this worker's environment (and import litellm if a remote provider is
+    used), then wait until every worker is ready: one call lands on each worker."""
+    barrier, sample, remote = job
+    get_env(sample.env, sample.env_options)
+    if remote:
+        _warm_litellm()
+    barrier.wait(timeout=600)
+
+
+def _warm_litellm() -> None:
+    """Import litellm and run one offline mock completion: its first call lazily
+    imports and builds much more (about 2 s of CPU), which would otherwise land
+    inside the first episode of every worker."""
+    from lera_flow.router.litellm_provider import import_litellm
+
+    try:
+        import_litellm().completion(
+            model="openai/warm-up", messages=[{"role": "user", "content": "warm-up"}],
+            mock_response="ok", api_key="none",
+        )
+    except Exception:  # best effort: a failed warm-up only costs time later
+        pass
 
 
 def run_episodes(
@@ -32,38 +58,42 @@ def run_episodes(
     on_record: Callable[[EpisodeRecord], None],
     providers: Iterable[str] = (),
     max_concurrency: int = 4,
+    on_ready: Callable[[], None] | None = None,
 ) -> None:
     """Run every episode; call ``on_record`` in the parent as each one finishes.
 
     ``providers``: model providers the episodes call; each gets one semaphore of
-    ``max_concurrency`` slots shared by all workers.
+    ``max_concurrency`` slots shared by all workers. ``on_ready`` is called once
+    every worker has started and built its environment (before any episode).
     """
     if not settings:
         return
     if jobs <= 1 or len(settings) == 1:
         install_shared_limits(None)
+        if on_ready is not None:
+            on_ready()
         for item in settings:
             on_record(run_episode(item))
         return
     ctx = mp.get_context("spawn")
     remote = sorted({p for p in providers if p not in LOCAL_PROVIDERS})
-    manager = ctx.Manager() if remote else None
+    processes = min(jobs, len(settings))
+    manager = ctx.Manager()
     try:
-        shared = (
-            {p: manager.BoundedSemaphore(max_concurrency) for p in remote} if manager else None
-        )
-        pool = ctx.Pool(
-            processes=min(jobs, len(settings)), initializer=_init_worker, initargs=(shared,)
-        )
+        shared = {p: manager.BoundedSemaphore(max_concurrency) for p in remote} or None
+        ledger = new_ledger(manager)
+        pool = ctx.Pool(processes=processes, initializer=_init_worker, initargs=(shared, ledger))
         try:
+            barrier = manager.Barrier(processes)
+            pool.map(_warm_up, [(barrier, settings[0], bool(remote))] * processes, chunksize=1)
+            if on_ready is not None:
+                on_ready()
             for record in pool.imap_unordered(run_episode, settings, chunksize=1):
                 on_record(record)
-            pool.close()
-        except BaseException:
-            pool.terminate()
-            raise
         finally:
+            # every result is in (or we are stopping): idle workers need no clean exit,
+            # and their atexit hooks (litellm, PyBullet) take seconds
+            pool.terminate()
             pool.join()
     finally:
-        if manager is not None:
-            manager.shutdown()
+        manager.shutdown()

@@ -192,6 +192,10 @@ def replan_result(
         schema=_schema(schema_name, search),
         hints=hints,
     )
+    if loaded.uses_image and inputs.image is None and not inputs.images:
+        raise UsageError(
+            f"pipeline {loaded.name!r} looks at the camera image: give image=... (CLI: --image FILE)"
+        )
     own_router = router is None
     if own_router:
         router = build_router(

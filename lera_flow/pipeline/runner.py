@@ -26,7 +26,6 @@ from lera_flow.router.request import Completion, CompletionRequest
 from lera_flow.schemas.plan import Plan
 
 
-
 @dataclass(frozen=True)
 class _Prepared:
     """Everything about a pipeline that does not change between runs."""
@@ -38,13 +37,13 @@ class _Prepared:
     models: dict[str, str | None]
 
 
-_PREPARED: dict[tuple[int, str | None], tuple[weakref.ref[Pipeline], _Prepared]] = {}
+_PREPARED: dict[tuple[Any, ...], tuple[weakref.ref[Pipeline], _Prepared]] = {}
 _PREPARED_LOCK = threading.Lock()
 
 
 def _prepare(pipeline: Pipeline, action_schema: str | None, search_path: Sequence[str]) -> _Prepared:
     """The pipeline's schema, schema texts and template hashes (computed once per pipeline)."""
-    cache_key = (id(pipeline), action_schema)
+    cache_key = (id(pipeline), action_schema, tuple(str(p) for p in search_path))
     with _PREPARED_LOCK:
         entry = _PREPARED.get(cache_key)
         if entry is not None and entry[0]() is pipeline:

@@ -21,7 +21,7 @@ class ModelTotals(BaseModel):
     model_config = ConfigDict(frozen=True)
 
     calls: int = 0
-    """Live provider calls (cache hits not included)."""
+    """Provider calls made (cache hits not included; ``reference``/``scripted`` included)."""
     cache_hits: int = 0
     prompt_tokens: int = 0
     completion_tokens: int = 0
@@ -64,11 +64,13 @@ class Accounting:
         self._all = ModelTotals()
         self._per_model: dict[str, ModelTotals] = {}
         self._reserved = 0
+        self._budgeted_calls = 0
+        """Completed calls of non-local providers (what ``max_calls`` limits)."""
 
     def check_budget(self, *, provider: str, model: str) -> None:
         """Raise ``BudgetExceeded`` if no new live call may start; else reserve one."""
         with self._lock:
-            if self.max_calls is not None and self._all.calls + self._reserved >= self.max_calls:
+            if self.max_calls is not None and self._budgeted_calls + self._reserved >= self.max_calls:
                 raise BudgetExceeded(
                     f"the run's budget of {self.max_calls} model calls is spent",
                     provider=provider,
@@ -89,9 +91,11 @@ class Accounting:
             self._reserved = max(0, self._reserved - 1)
 
     def record(self, completion: Completion, *, reserved: bool = False) -> None:
+        """Add ``completion``; ``reserved`` when ``check_budget`` reserved its call."""
         with self._lock:
             if reserved:
                 self._reserved = max(0, self._reserved - 1)
+                self._budgeted_calls += 1
             self._all = _add(self._all, completion)
             key = completion.model
             self._per_model[key] = _add(self._per_model.get(key, ModelTotals()), completion)

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import logging
 import time
-from typing import Any, Mapping
+from typing import Mapping
 
 from lera_flow.cache.keys import request_key
 from lera_flow.cache.modes import may_call, reads, writes
 from lera_flow.cache.store import CachedResponse, ResponseCache
-from lera_flow.errors import CacheMiss, ProviderError, UsageError
+from lera_flow.errors import CacheMiss, UsageError
 from lera_flow.router.accounting import Accounting, AccountingTotals
 from lera_flow.router.limits import ConcurrencyLimits
 from lera_flow.router.provider import Provider
@@ -30,7 +30,7 @@ log = logging.getLogger("lera_flow.router")
 def provider_of(model: str) -> str:
     """The provider part of a model string: ``openai/gpt-4o`` -> ``openai``."""
     head, sep, _ = model.partition("/")
-    return head if sep else ("reference" if model == "reference" else "scripted" if model == "scripted" else model)
+    return head if sep else model
 
 
 class Router:
@@ -188,8 +188,3 @@ def _from_cache(hit: CachedResponse, provider: str, model: str, key: str, lookup
         attempts=0,
     )
 
-
-def describe_error(exc: ProviderError) -> dict[str, Any]:
-    """A record-friendly summary of a provider failure (no credentials by construction)."""
-    return {"type": type(exc).__name__, "provider": exc.provider, "model": exc.model,
-            "retryable": exc.retryable, "message": str(exc)}

@@ -7,9 +7,10 @@ fences), JSON objects ``{"action": "pick", "args": ["cyan block"]}`` and
 VirtualHome script lines ``[PUTIN] <salmon> (311) <microwave> (297)`` -- groups
 items that are separated only by list punctuation into runs, and takes the
 plan-like run (ending with the schema's final action, more than one step,
-else the last; a lone one-step fragment among several is an error). Each item must name a known action or alias with the right
-number of arguments from the episode's vocabulary, or a ``PlanError`` names
-the step and the reason. Nothing is ever evaluated; input is capped at
+else the last; a lone one-step fragment among several is an error). Each
+item must name a known action or alias with the right number of arguments
+from the episode's vocabulary, or a ``PlanError`` names the step and the
+reason. Nothing is ever evaluated; input is capped at
 ``MAX_TEXT_CHARS`` and scanned in linear time.
 """
 
@@ -63,15 +64,15 @@ _SEPARATOR_RE = re.compile(
     r"""(?:
         -> | => | \u2192 | \u21d2 | \\["']
       | \s | [,;|\[\]"'`\u2018\u2019\u201c\u201d+*\-\u2022\u00b7\u2023\u2013\u2014]
-      | \d{1,4}[.):] | (?i:step)[ \t]*\d{1,4}[ \t]*[.):\-]?
-      | <char\d{1,3}> | \#[^\n]* | \.(?=\s|$)
+      | \d{1,4}[.):]? | (?i:step)[ \t]*\d{1,4}[ \t]*[.):\-]?
+      | <char\d{1,3}> | </?(?:li|ol|ul|p|br|code|pre|td|tr)[ \t]*/?> | \#[^\n]* | \.(?=\s|$)
     )*+""",
     re.VERBOSE,
 )
 _LIST_START_RE = re.compile(
     r"[ \t]*(?:\d{1,4}[.)]|[-*+\u2022]|(?i:step)[ \t]*\d{1,4}[ \t]*[.):\-]?|.*[\[\"'])[ \t]*"
 )
-_NAME_KEYS = ("action", "name", "op", "verb", "skill", "function", "type")
+_NAME_KEYS = ("action", "name", "op", "verb", "skill")
 _ARGS_KEYS = ("args", "arguments", "params", "parameters", "objects", "inputs")
 _ARG_KEYS = ("object", "obj", "target", "arg", "argument", "item")
 
@@ -243,16 +244,99 @@ def _script_at(text: str, pos: int, known: dict[str, str]) -> _Item | None:
 
 
 def _json_at(text: str, pos: int, known: dict[str, str]) -> _Item | None:
-    """A JSON object ``{"action": ..., "args": [...]}`` at ``pos``."""
+    """A JSON object ``{"action": ..., "args": [...]}`` (or its Python repr) at ``pos``."""
     after = _WS_RE.match(text, pos + 1).end()  # type: ignore[union-attr]
-    if text[after : after + 1] != '"':
-        return None
-    try:
-        value, end = json.JSONDecoder().raw_decode(text, pos)
-    except ValueError:
+    opener = text[after : after + 1]
+    if opener == '"':
+        try:
+            value, end = json.JSONDecoder().raw_decode(text, pos)
+        except ValueError:
+            return None
+    elif opener in ("'", "\u2018", "\u2019"):
+        found = _python_dict_at(text, pos)
+        if found is None:
+            return None
+        value, end = found
+    else:
         return None
     if not isinstance(value, dict):
         return None
+    return _object_item(value, pos, end, known)
+
+
+_PY_TOKEN_RE = re.compile(r"[^\s,:\[\]{}'\"]{1,40}")
+_PY_CONSTANTS: dict[str, object] = {"None": None, "True": True, "False": False, "null": None, "true": True, "false": False}
+
+
+def _python_dict_at(text: str, pos: int) -> tuple[dict[str, object], int] | None:
+    """A flat dict literal like ``{'action': 'pick', 'args': ['cyan block']}``, read without eval."""
+    result: dict[str, object] = {}
+    p = pos + 1
+    for _ in range(16):
+        p = _WS_RE.match(text, p).end()  # type: ignore[union-attr]
+        key, p = _py_scalar(text, p)
+        if not isinstance(key, str):
+            return None
+        p = _WS_RE.match(text, p).end()  # type: ignore[union-attr]
+        if text[p : p + 1] != ":":
+            return None
+        p = _WS_RE.match(text, p + 1).end()  # type: ignore[union-attr]
+        if text[p : p + 1] == "[":
+            items: list[object] = []
+            p = _WS_RE.match(text, p + 1).end()  # type: ignore[union-attr]
+            while text[p : p + 1] != "]":
+                if len(items) > MAX_ARGS:
+                    return None
+                item, p = _py_scalar(text, p)
+                if item is _NOTHING:
+                    return None
+                items.append(item)
+                p = _WS_RE.match(text, p).end()  # type: ignore[union-attr]
+                if text[p : p + 1] == ",":
+                    p = _WS_RE.match(text, p + 1).end()  # type: ignore[union-attr]
+                elif text[p : p + 1] != "]":
+                    return None
+            value: object = items
+            p += 1
+        else:
+            value, p = _py_scalar(text, p)
+            if value is _NOTHING:
+                return None
+        result[key] = value
+        p = _WS_RE.match(text, p).end()  # type: ignore[union-attr]
+        if text[p : p + 1] == "}":
+            return result, p + 1
+        if text[p : p + 1] != ",":
+            return None
+        p += 1
+    return None
+
+
+_NOTHING = object()
+
+
+def _py_scalar(text: str, p: int) -> tuple[object, int]:
+    """A quoted string, number or constant at ``p`` (``_NOTHING`` if there is none)."""
+    key = _QUOTE_CLASS.get(text[p : p + 1])
+    if key is not None:
+        found = _STRINGS[key].match(text, p)
+        if found is None:
+            return _NOTHING, p
+        return _UNESCAPE_RE.sub(r"\1", found.group(1)), found.end()
+    token = _PY_TOKEN_RE.match(text, p)
+    if token is None:
+        return _NOTHING, p
+    raw = token.group()
+    if raw in _PY_CONSTANTS:
+        return _PY_CONSTANTS[raw], token.end()
+    try:
+        return (float(raw) if "." in raw else int(raw)), token.end()
+    except ValueError:
+        return _NOTHING, p
+
+
+def _object_item(value: dict[object, object], pos: int, end: int, known: dict[str, str]) -> _Item | None:
+    """The action item a decoded ``{"action": ..., "args": ...}`` mapping describes."""
     fields = {str(k).strip().lower(): v for k, v in value.items()}
     name_key = next((k for k in _NAME_KEYS if k in fields), None)
     if name_key is None:
@@ -335,6 +419,10 @@ def _choose_run(items: list[_Item], text: str, schema: ActionSchema) -> list[_It
 
     best = max(enumerate(runs), key=score)[1]
     if len(best) == 1 and len(runs) > 1:
+        for run in runs:  # a broken call is the likelier reason the list fell apart
+            for step, item in enumerate(run):
+                if item.error is not None:
+                    raise PlanError(f"{item.error} ({item.name[:40]})", step=step)
         raise PlanError(
             f"cannot tell which actions form the plan: found {len(runs)} separate action fragments; "
             "write the plan as one list"

@@ -6,6 +6,12 @@ checks each action's arity, argument types and ``requires`` literals, then
 applies its ``deletes`` and ``adds`` -- even after a violation, so one mistake
 is reported once. It returns every ``Violation``; the caller decides whether
 to reject or warn. The predicate syntax is ``lera_flow.schemas.predicates``.
+
+Semantics: the state is a closed-world set of facts (absent = false).
+``requires`` literals are checked in order; a positive literal with ``?x``
+binds ``x`` to the first matching fact (facts sorted), a ``not`` literal holds
+when no fact matches (``*`` = any value). ``deletes`` go before ``adds``; a
+delete with ``*`` or an unbound variable removes every matching fact.
 """
 
 from __future__ import annotations
@@ -173,12 +179,11 @@ def _holds(literal: Literal, binding: dict[str, str], state: set[Fact]) -> tuple
 
 def _apply(spec: ActionSpec, binding: dict[str, str], state: set[Fact]) -> None:
     for literal in spec.deletes_literals:
-        for fact in [f for f in state if literal.matches(f, binding) is not None]:
-            state.discard(fact)
+        state.difference_update([f for f in state if literal.matches(f, binding) is not None])
     for literal in spec.adds_literals:
-        fact = literal.ground(binding)
-        if fact is not None:
-            state.add(fact)
+        added = literal.ground(binding)
+        if added is not None:
+            state.add(added)
 
 
 def _explain(literal: Literal, binding: dict[str, str], schema: ActionSchema) -> str:

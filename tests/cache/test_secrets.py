@@ -37,8 +37,10 @@ def test_api_key_is_nowhere_on_disk_or_in_logs(
     key = None if via == "env" else SECRET
     with FakeOpenAIServer(vlm_reply) as server:
         server.enqueue(FakeReply.rate_limited(0.05), FakeReply.server_error(500))  # errors get logged too
-        settings = RouterSettings(model="openai/fake-vlm", api_base=server.url, api_key=key, retries=3,  # type: ignore[arg-type]
-                                  backoff_initial_s=0.01, backoff_max_s=0.02)
+        settings = RouterSettings(
+            model="openai/fake-vlm", api_base=server.url, api_key=key, retries=3,  # type: ignore[arg-type]
+            backoff_initial_s=0.01, backoff_max_s=0.02,
+        )
         recorded = run_pipeline(pipeline, example_inputs(), Router(settings, ResponseCache(cache_dir, "record")))
         assert recorded.ok
         # The key really was used: the server saw it, so absence elsewhere means something.

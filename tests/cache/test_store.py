@@ -12,7 +12,9 @@ from lera_flow.errors import UsageError
 
 
 def value(text: str = "hello", **kw: object) -> CachedResponse:
-    return CachedResponse(text=text, provider="openai", model="openai/x", created_at=CachedResponse.now(), **kw)  # type: ignore[arg-type]
+    return CachedResponse(
+        text=text, provider="openai", model="openai/x", created_at=CachedResponse.now(), **kw  # type: ignore[arg-type]
+    )
 
 
 def test_put_get_round_trip_and_counters(tmp_path: Path) -> None:

@@ -38,7 +38,9 @@ def test_reference_works_offline_without_hints(image_file: Path, tmp_path: Path)
     assert "no privileged state" in out.stderr
 
 
-def test_reference_with_a_hints_file_and_json(image_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_reference_with_a_hints_file_and_json(
+    image_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     hints = tmp_path / "hints.yaml"
     hints.write_text(f"plan: \"{PLAN}\"\nfacts: [the cyan block lies on the table]\nfailure: it was dropped\n")
     code = main(["replan", "--model", "reference", "--instruction", "put the cyan block in the red bowl",
@@ -68,7 +70,9 @@ def test_live_against_the_fake_server_then_replay(
     assert len(fake_openai.chat_requests) == calls  # replay made no call
 
 
-def test_failures_exit_1_and_bad_arguments_exit_2(fake_openai: FakeOpenAIServer, capsys: pytest.CaptureFixture[str]) -> None:
+def test_failures_exit_1_and_bad_arguments_exit_2(
+    fake_openai: FakeOpenAIServer, capsys: pytest.CaptureFixture[str]
+) -> None:
     fake_openai.set_default("no idea")
     base = ["replan", "--pipeline", "ra", "--model", "openai/x", "--api-base", fake_openai.url,
             "--instruction", "x", "--plan", PLAN, "--cache-mode", "off", "--retries", "0"]

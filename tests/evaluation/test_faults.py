@@ -32,13 +32,14 @@ class FlakyResponder:
     FAULTS = {
         1: ("429", lambda: FakeReply.rate_limited(0.1)),
         3: ("500", lambda: FakeReply.server_error(500)),
-        5: ("timeout", lambda: FakeReply.hang(3.0)),
+        5: ("timeout", lambda: FakeReply.hang(1.0)),
         7: ("reset", FakeReply.reset),
         9: ("malformed", FakeReply.malformed),
     }
 
     def __init__(self) -> None:
         self.n = 0
+        self.replied = 0
         self.injected: Counter[str] = Counter()
         self._lock = threading.Lock()
 
@@ -51,8 +52,12 @@ class FlakyResponder:
             with self._lock:
                 self.injected[name] += 1
             return make()
+        with self._lock:
+            self.replied += 1
         text = request.all_text()
-        plan = next((p for instruction, p in PLANS.items() if instruction in text), "done()")
+        # the task's own instruction comes after any few-shot examples in the prompt
+        found = [(text.rfind(i), p) for i, p in PLANS.items() if i in text]
+        plan = max(found)[1] if found else "done()"
         return FakeReply.of(f"The block fell. New plan:\n{plan}")
 
 
@@ -61,7 +66,7 @@ def episodes(run_dir: Path) -> list[dict]:
 
 
 def request(out: Path, url: str, jobs: int, **router) -> RunRequest:  # type: ignore[no-untyped-def]
-    settings = {"cache_mode": "off", "api_base": url, "timeout_s": 1.0, "retries": 2,
+    settings = {"cache_mode": "off", "api_base": url, "timeout_s": 0.5, "retries": 2,
                 "backoff_initial_s": 0.01, "backoff_max_s": 0.05, "max_concurrency": 2, **router}
     return RunRequest(env="tabletop", pipelines=["lera"], models=["openai/fake-vlm"], tasks="all",
                       runs=2, jobs=jobs, out=str(out), progress=False, router=settings)
@@ -89,11 +94,15 @@ def test_twenty_episodes_survive_injected_faults(tmp_path, fake_openai, monkeypa
 
 def test_a_call_budget_stops_new_calls_cleanly(tmp_path, fake_openai, monkeypatch) -> None:
     monkeypatch.setenv("OPENAI_API_KEY", "sk-fake-key-for-loopback")
-    fake_openai.set_default(FlakyResponder())
+    responder = FlakyResponder()
+    fake_openai.set_default(responder)
     outcome = execute_run(request(tmp_path / "budget", fake_openai.url, jobs=1, max_calls=4, retries=0))
     eps = episodes(outcome.run_dir)
     assert len(eps) == 20
-    assert len(fake_openai.chat_requests) <= 4
+    assert responder.replied <= 4  # the budget counts answered calls; failed calls cost nothing
+    first_spent = next(i for i, e in enumerate(eps) if e["failure"] == "budget_exceeded")
+    assert all(r["result"]["failure"]["kind"] == "budget_exceeded"
+               for e in eps[first_spent:] for r in e["replans"])
     (row,) = outcome.summary.rows
     assert row.failures.get("budget_exceeded", 0) >= 1
     assert outcome.infrastructure_failures >= 1

@@ -92,3 +92,17 @@ def test_ctrl_c_leaves_a_resumable_directory(tmp_path, monkeypatch) -> None:
     execute_run(request(out, resume=True))
     assert comparable_summary(out) == comparable_summary(full)
     assert env is not None
+
+
+def test_save_frames_keeps_a_frame_after_every_step(tmp_path, monkeypatch) -> None:
+    env = fake_world.install(monkeypatch)
+    outcome = execute_run(request(tmp_path / "f", pipelines=["none"], runs=1, save_frames=True))
+    frames = {p.stem for p in (outcome.run_dir / "frames").glob("*.png")}
+    for record in outcome.records:
+        assert record.initial_frame_sha256 in frames
+        assert all(s.frame_sha256 in frames for s in record.steps)
+    assert env.observed_images == sum(len(r.steps) + 1 for r in outcome.records)
+    # without --save-frames the Oracle never renders
+    env.observed_images = 0
+    execute_run(request(tmp_path / "g", pipelines=["none"], runs=1))
+    assert env.observed_images == 0

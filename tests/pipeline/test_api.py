@@ -85,3 +85,8 @@ def test_reference_without_hints_says_what_is_missing() -> None:
 
 def test_objects_in_plan_text() -> None:
     assert objects_in("pick('a b'), place(\"c\"), pick('a b')") == ("a b", "c")
+
+
+def test_image_pipelines_need_an_image() -> None:
+    with pytest.raises(UsageError, match="--image"):
+        lera_flow.replan(instruction="x", plan=GOOD_PLAN, model="reference", pipeline="lera", hints=HINTS)

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from lera_flow import resources
-from lera_flow.cache import ResponseCache
+from lera_flow.cache import ResponseCache, export_cassette, import_cassette
 from lera_flow.errors import CacheMiss, PlanError, ProviderUnavailable
 from lera_flow.messages import Image, ReferenceHints
 from lera_flow.pipeline.examples import example_inputs
@@ -51,7 +51,8 @@ def vlm_reply(request) -> FakeReply:  # type: ignore[no-untyped-def]
 
 def fake_router(server: FakeOpenAIServer, cache: ResponseCache | None, **kw: object) -> Router:
     settings = RouterSettings(
-        model="openai/fake-vlm", api_base=server.url, api_key="sk-runner", retries=0, timeout_s=5, **kw  # type: ignore[arg-type]
+        model="openai/fake-vlm", api_base=server.url, api_key="sk-runner",  # type: ignore[arg-type]
+        retries=0, timeout_s=5, **kw,
     )
     return Router(settings, cache)
 
@@ -65,13 +66,22 @@ def test_record_then_replay_without_server_is_identical(tmp_path: Path) -> None:
         url = server.url
     assert recorded.ok and recorded.plan == EXPECTED and calls == 3
     assert [s.cache_hit for s in recorded.stages] == [False, False, False]
-    replay_router = Router(RouterSettings(model="openai/fake-vlm", api_base=url, retries=0), ResponseCache(tmp_path, "replay"))
+    replay_router = Router(
+        RouterSettings(model="openai/fake-vlm", api_base=url, retries=0), ResponseCache(tmp_path, "replay")
+    )
     replayed = run_pipeline(pipeline, inputs(), replay_router)
     assert replayed.plan == recorded.plan
     assert [s.raw_output for s in replayed.stages] == [s.raw_output for s in recorded.stages]
     assert [s.messages_sha256 for s in replayed.stages] == [s.messages_sha256 for s in recorded.stages]
     assert all(s.cache_hit for s in replayed.stages)
     assert replay_router.totals.calls == 0 and replay_router.totals.cache_hits == 3
+    # Through a cassette: export, import into an empty cache, replay again.
+    cassette = tmp_path / "cassettes" / "lera.jsonl"
+    assert export_cassette(ResponseCache(tmp_path, "replay"), cassette) == 3
+    fresh = ResponseCache(tmp_path / "fresh", "replay")
+    assert import_cassette(fresh, cassette) == 3
+    from_cassette = run_pipeline(pipeline, inputs(), Router(RouterSettings(model="openai/fake-vlm"), fresh))
+    assert from_cassette.plan == recorded.plan and all(s.cache_hit for s in from_cassette.stages)
 
 
 def test_replay_miss_on_one_changed_image_byte(tmp_path: Path) -> None:
@@ -148,7 +158,8 @@ def test_provider_failure_and_budget_are_results_not_exceptions(fake_openai: Fak
 
 def test_records_carry_tokens_hashes_and_prompt_text(fake_openai: FakeOpenAIServer) -> None:
     fake_openai.set_default(vlm_reply)
-    result = run_pipeline(load_pipeline("lera", default_model="openai/fake-vlm"), inputs(), fake_router(fake_openai, None))
+    pipeline = load_pipeline("lera", default_model="openai/fake-vlm")
+    result = run_pipeline(pipeline, inputs(), fake_router(fake_openai, None))
     look = result.stages[0]
     assert look.prompt_tokens == 11 and look.completion_tokens == 7 and look.cost_usd is None
     assert len(look.messages_sha256) == 64 and "[image" in look.prompt_text and "base64" not in look.prompt_text

@@ -53,9 +53,11 @@ def test_twenty_replans_under_faults_are_all_accounted_for(fake_openai: FakeOpen
     pipeline = load_pipeline("lera", default_model="openai/fake-vlm")
     router = Router(settings(fake_openai))
     outcomes: Counter = Counter()
+    completions = 0
     for episode in range(20):
         inputs = example_inputs().model_copy(update={"instruction": f"put the cyan block in the red bowl ({episode})"})
         result = run_pipeline(pipeline, inputs, router)
+        completions += sum(s.attempts for s in result.stages)
         if result.ok:
             assert result.plan == EXPECTED
             outcomes["ok"] += 1
@@ -66,7 +68,9 @@ def test_twenty_replans_under_faults_are_all_accounted_for(fake_openai: FakeOpen
     assert sum(outcomes.values()) == 20
     assert outcomes["ok"] >= 10 and outcomes["provider_error"] >= 1
     assert set(injected) == set(FAULTS)  # every kind of fault was exercised
-    assert router.totals.calls == 20 * 3 - 3 * outcomes["provider_error"] or router.totals.calls > 0
+    assert router.totals.calls == completions  # accounting agrees with the stage records
+    print(f"faults injected: {dict(injected)}; outcomes: {dict(outcomes)}; "
+          f"requests: {len(fake_openai.chat_requests)}")
 
 
 def test_budget_stops_new_calls_cleanly(fake_openai: FakeOpenAIServer) -> None:

@@ -301,4 +301,5 @@ def test_missing_key_is_an_authentication_error(monkeypatch: pytest.MonkeyPatch)
 def test_local_server_needs_no_key(fake_openai: FakeOpenAIServer, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
     fake_openai.enqueue("keyless")
-    assert Router(RouterSettings(api_base=fake_openai.url, **FAST)).complete(request()).text == "keyless"  # type: ignore[arg-type]
+    router = Router(RouterSettings(api_base=fake_openai.url, **FAST))  # type: ignore[arg-type]
+    assert router.complete(request()).text == "keyless"

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import random
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from lera_flow.errors import PlanError
+from lera_flow.schemas.action_schema import load_action_schema
 from lera_flow.schemas.parser import MAX_TEXT_CHARS, parse_plan
 from lera_flow.schemas.plan import Action, Plan
 from lera_flow.schemas.render import render_plan
@@ -19,6 +21,7 @@ from tests.strategies import (
     ground_truth_plans,
     model_outputs,
     parseable_plans,
+    script_text,
     surface_forms,
     surface_text,
     tricky_vocabularies,
@@ -74,6 +77,16 @@ def test_arbitrary_text_gives_a_plan_or_a_plan_error(text: str, objects: tuple[s
         assert isinstance(plan, Plan) and len(plan) >= 1
         assert all(a.name in TABLETOP.actions for a in plan)
         assert all(arg in objects for a in plan for arg in a.args)
+
+
+@settings(max_examples=10, deadline=None)
+@given(text=model_outputs().filter(bool), size=st.integers(100_000, MAX_TEXT_CHARS + 1_000))
+def test_huge_generated_text_gives_a_plan_or_a_plan_error(text: str, size: int) -> None:
+    huge = (text * (size // len(text) + 1))[:size]
+    try:
+        parse_plan(huge, TABLETOP, ["red bowl", "cyan block"])
+    except PlanError as exc:
+        assert exc.reason
 
 
 @pytest.mark.parametrize("size", [MAX_TEXT_CHARS, MAX_TEXT_CHARS + 1, 200_000])
@@ -138,3 +151,27 @@ def test_validator_finds_a_place_with_an_empty_gripper(case, data: st.DataObject
     at = data.draw(st.sampled_from(picks))
     broken = Plan.of([a for i, a in enumerate(plan) if i != at])
     assert (at + 1, "precondition", "holding(?held)") in _rules(broken)
+
+
+VIRTUALHOME = load_action_schema(Path(__file__).parent / "data" / "virtualhome_like.yaml")
+_VH_CLASSES = ("salmon", "apple", "plate", "microwave", "fridge", "cabinet", "kitchen", "tv", "stove")
+
+
+@st.composite
+def _virtualhome_plans(draw: st.DrawFn) -> tuple[tuple[str, ...], Plan]:
+    ids = draw(st.lists(st.integers(1, 999), min_size=3, max_size=6, unique=True))
+    objects = tuple(f"{draw(st.sampled_from(_VH_CLASSES))} ({i})" for i in ids)
+    steps = []
+    for _ in range(draw(st.integers(1, 8))):
+        name = draw(st.sampled_from(sorted(VIRTUALHOME.actions)))
+        arity = len(VIRTUALHOME.actions[name].args)
+        steps.append(Action(name=name, args=tuple(draw(st.sampled_from(objects)) for _ in range(arity))))
+    return objects, Plan.of(steps)
+
+
+@FAST
+@given(_virtualhome_plans(), st.sampled_from(["script", "canonical"]))
+def test_virtualhome_script_style_round_trips(case: tuple[tuple[str, ...], Plan], fmt: str) -> None:
+    objects, plan = case
+    text = script_text(plan) if fmt == "script" else render_plan(plan)
+    assert parse_plan(text, VIRTUALHOME, objects) == plan

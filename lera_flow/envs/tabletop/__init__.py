@@ -1,13 +1,18 @@
 """The LERa tabletop experiment in PyBullet: ``TabletopEnv`` and its ten tasks.
 
-Importing this package imports PyBullet; ``lera_flow.envs.make_env`` does it
-on demand. ``describe_tasks()`` is what ``lera-flow tasks --env tabletop`` prints.
+The task table imports nothing heavy; ``TabletopEnv`` (and with it PyBullet)
+is imported on first access. ``describe_tasks()`` is what
+``lera-flow tasks --env tabletop`` prints.
 """
 
 from __future__ import annotations
 
-from lera_flow.envs.tabletop.env import TabletopEnv, scenario_seed
+from typing import TYPE_CHECKING, Any
+
 from lera_flow.envs.tabletop.tasks import TASK_SPECS, TASK_TABLE, TASKS, GoalPair, TaskSpec
+
+if TYPE_CHECKING:
+    from lera_flow.envs.tabletop.env import TabletopEnv, scenario_seed
 
 __all__ = [
     "TASKS",
@@ -22,11 +27,19 @@ __all__ = [
 
 
 def describe_tasks() -> str:
-    """The task table as text: id, instruction, objects, goal pairs, plan length."""
-    lines = []
+    """The task table as text: id, instruction, objects, goal pairs, ground-truth plan."""
+    lines = [f"tabletop: {len(TASKS)} tasks x 10 runs (seed = 100*task + run)", ""]
     for task in TASKS:
         lines.append(f"{task.task_id:>2}. {task.instruction}")
         lines.append(f"    objects: {', '.join(task.objects)}")
         lines.append(f"    goals:   {'; '.join(task.goals)}")
-        lines.append(f"    plan:    {len(task.plan)} actions: {task.plan}")
+        lines.append(f"    plan ({len(task.plan)} actions): {task.plan}")
     return "\n".join(lines)
+
+
+def __getattr__(name: str) -> Any:
+    if name in ("TabletopEnv", "scenario_seed"):
+        from lera_flow.envs.tabletop import env
+
+        return getattr(env, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -18,6 +18,7 @@ import pybullet as pb
 from lera_flow.envs.base import GoalStatus, Observation, StepOutcome, Task
 from lera_flow.envs.tabletop import checker
 from lera_flow.envs.tabletop.camera import CameraSpec, add_noise, encode_png, render_rgb
+from lera_flow.envs.tabletop.lowpoly import lowpoly_urdf
 from lera_flow.envs.tabletop.layout import Pose, drop_point, sample_start_poses
 from lera_flow.envs.tabletop.planner import TABLE, Move, SymbolicState, plan_moves
 from lera_flow.envs.tabletop.robot import GRIPPER_CLOSED, GRIPPER_OPEN, Arm, InverseKinematics, HOME_GRASP_POINT
@@ -25,6 +26,7 @@ from lera_flow.envs.tabletop.scene import (
     BLOCK_HALF,
     BLOCK_MASS,
     BOWL_FLOOR,
+    ROBOT_URDF,
     TABLE_TOP,
     Scene,
     build_scene,
@@ -78,6 +80,7 @@ class TabletopEnv:
         drop_places: int = 3,
         render_noise: float = 0.0,
         camera: CameraSpec | None = None,
+        lowpoly_robot: bool = True,
     ) -> None:
         if not 0.0 <= drop_probability <= 1.0:
             raise UsageError(f"drop_probability must be in [0, 1] (got {drop_probability})")
@@ -90,6 +93,7 @@ class TabletopEnv:
         self.drop_places = drop_places
         self.render_noise = render_noise
         self.camera = camera or CameraSpec()
+        self.lowpoly_robot = lowpoly_robot
         self._ik: InverseKinematics | None = None
         self._scenes: dict[tuple[str, ...], tuple[Scene, Arm]] = {}
         self._scene: Scene | None = None
@@ -112,6 +116,7 @@ class TabletopEnv:
         spec = TASK_SPECS[task_id]
         scene, arm = self._scene_for(scene_objects(task_id))
         arm.rehome(scene.home_joints)
+        self._forget_contacts(scene)
         pb.restoreState(stateId=scene.saved_state, physicsClientId=scene.client)
         seed = scenario_seed(task_id, run)
         self._rng = {name: np.random.default_rng([seed, stream]) for name, stream in STREAMS.items()}
@@ -124,7 +129,7 @@ class TabletopEnv:
         self.place_calls = 0
         self.drop_count = 0
         self._last_failure = ""
-        return TASKS[task_id - 1]
+        return TASKS[task_id - 1].model_copy(update={"info": {"seed": seed, "run": run}})
 
     def execute(self, action: Action) -> StepOutcome:
         spec = self._require()
@@ -226,9 +231,10 @@ class TabletopEnv:
     def _scene_for(self, objects: tuple[str, ...]) -> tuple[Scene, Arm]:
         key = objects
         if key not in self._scenes:
+            robot_urdf = lowpoly_urdf() if self.lowpoly_robot else ROBOT_URDF
             if self._ik is None:
-                self._ik = InverseKinematics()
-            scene = build_scene(key)
+                self._ik = InverseKinematics(robot_urdf)
+            scene = build_scene(key, robot_urdf)
             arm = Arm(scene, self._ik)
             home = self._ik.solve(HOME_GRASP_POINT, 0.0, seed=[0.0] * 6)
             scene.home_joints = tuple(home)
@@ -238,6 +244,21 @@ class TabletopEnv:
             scene.saved_state = pb.saveState(physicsClientId=scene.client)
             self._scenes[key] = (scene, arm)
         return self._scenes[key]
+
+    @staticmethod
+    def _forget_contacts(scene: Scene) -> None:
+        """Drop every cached contact pair, so the next scenario does not depend on the last one.
+
+        ``restoreState`` restores poses and velocities but not the broadphase
+        pair cache; contact warm-starting from the previous episode would make
+        outcomes depend on run order. Parking every object apart and running
+        collision detection once empties the cache.
+        """
+        for index, body in enumerate(scene.bodies.values()):
+            pb.resetBasePositionAndOrientation(
+                body, parking_position(index), (0.0, 0.0, 0.0, 1.0), physicsClientId=scene.client
+            )
+        pb.performCollisionDetection(physicsClientId=scene.client)
 
     @staticmethod
     def _put(scene: Scene, name: str, pose: Pose | None, index: int) -> None:
@@ -381,6 +402,7 @@ class TabletopEnv:
             arm.move_to((px + gx - hx, py + gy - hy, gz), yaw, stop=True)  # stop before letting go
             arm.release()
             arm.set_gripper(GRIPPER_OPEN)
+            arm.move_to(HOME_GRASP_POINT)  # back to rest: the camera sees the scene and the empty gripper
             self._settle()
             self.drop_count += 1
             where = self.symbolic_state().supports.get(held, TABLE)
@@ -393,6 +415,7 @@ class TabletopEnv:
         arm.release()
         arm.set_gripper(GRIPPER_OPEN)
         arm.move_to((over[0], over[1], gz), yaw)
+        arm.move_to(HOME_GRASP_POINT)
         self._settle()
         if self._holds(held, target):
             return StepOutcome(success=True, message=f"the {held} is on the {target}")

@@ -32,17 +32,18 @@ GRIPPER_CLOSED = 0.42
 
 ARM_FORCE = 200.0
 GRIPPER_FORCE = 20.0
-MAX_JOINT_SPEED = 4.5
+MAX_JOINT_SPEED = 6.0
 """Average rad/s of the fastest joint along a motion (smoothstep peaks at 1.5x)."""
-CARTESIAN_SPEED = 1.0
+CARTESIAN_SPEED = 1.4
 """Average m/s of the grasp point along a motion."""
-JOINT_SPEED_LIMIT = 8.0
+JOINT_SPEED_LIMIT = 10.0
 """Replaces the URDF's 3.14 rad/s motor limit so motions track their profile."""
 MIN_MOTION_STEPS = 8
 SETTLE_SPEED = 0.05
 """rad/s: the arm counts as stopped below this joint speed."""
 MAX_SETTLE_STEPS = 40
-HOME_GRASP_POINT = (0.40, 0.0, 0.22)
+HOME_GRASP_POINT = (0.27, 0.0, 0.14)
+"""Rest pose: behind the workspace as the camera sees it, so the gripper is in view but hides nothing."""
 IK_ROUNDS = 4
 IK_TOLERANCE = 0.001
 """metres: IK refinement stops when the grasp point is this close."""
@@ -208,9 +209,9 @@ class InverseKinematics:
     simulated robot, which makes solutions accurate (< 1 mm) and repeatable.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, urdf: str = ROBOT_URDF) -> None:
         self.client = pb.connect(pb.DIRECT)
-        self.robot = _load_robot(self.client)
+        self.robot = _load_robot(self.client, urdf)
 
     def _set(self, q: Sequence[float]) -> None:
         for joint, angle in zip(ARM_JOINTS, q):
@@ -248,6 +249,6 @@ class InverseKinematics:
             pb.disconnect(self.client)
 
 
-def _load_robot(client: int) -> int:
+def _load_robot(client: int, urdf: str) -> int:
     pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
-    return pb.loadURDF(ROBOT_URDF, useFixedBase=True, physicsClientId=client)
+    return pb.loadURDF(urdf, useFixedBase=True, physicsClientId=client)

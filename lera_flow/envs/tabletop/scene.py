@@ -160,8 +160,12 @@ def parking_position(index: int) -> tuple[float, float, float]:
     return (-1.0 - 0.3 * index, 0.0, -1.0)
 
 
-def build_scene(objects: tuple[str, ...]) -> Scene:
-    """Connect a DIRECT client and build table, robot and ``objects``; nothing is stepped."""
+def build_scene(objects: tuple[str, ...], robot_urdf: str = ROBOT_URDF) -> Scene:
+    """Connect a DIRECT client and build table, robot and ``objects``; nothing is stepped.
+
+    ``robot_urdf`` may be a low-polygon copy (``lowpoly.lowpoly_urdf``): same
+    kinematics and collisions, cheaper frames.
+    """
     try:
         client = pb.connect(pb.DIRECT)
     except pb.error as exc:  # pragma: no cover - pybullet failure
@@ -177,7 +181,7 @@ def build_scene(objects: tuple[str, ...]) -> Scene:
     table = _make_table(client)
     try:
         robot = pb.loadURDF(
-            ROBOT_URDF,
+            robot_urdf,
             basePosition=(0.0, 0.0, TABLE_TOP),
             useFixedBase=True,
             flags=pb.URDF_ENABLE_CACHED_GRAPHICS_SHAPES,
@@ -185,7 +189,7 @@ def build_scene(objects: tuple[str, ...]) -> Scene:
         )
     except pb.error as exc:  # pragma: no cover - broken pybullet_data
         pb.disconnect(client)
-        raise SimulationError(f"cannot load {ROBOT_URDF} from pybullet_data: {exc}") from exc
+        raise SimulationError(f"cannot load {robot_urdf}: {exc}") from exc
     bodies: dict[str, int] = {}
     for index, name in enumerate(objects):
         x, y, _ = parking_position(index)

@@ -19,16 +19,12 @@ from lera_flow.envs.virtualhome.graph import SceneFactory
 from lera_flow.envs.virtualhome.observation import observation_text
 from lera_flow.envs.virtualhome.reference import reference_actions, scene_facts
 from lera_flow.envs.virtualhome.schematic import draw_schematic
-from lera_flow.envs.virtualhome.script import canonical_name, plan_from_lines
+from lera_flow.envs.virtualhome.script import plan_from_lines
 from lera_flow.envs.virtualhome.state_view import StateView
+from lera_flow.envs.virtualhome.vocabulary import EVERYDAY_NAMES, name_table, object_names
 from lera_flow.errors import SimulationError, UsageError
 from lera_flow.messages import ReferenceHints
 from lera_flow.schemas.plan import Action, Plan
-
-EVERYDAY_NAMES = {"freezer": "fridge"}
-"""Class names the instructions call otherwise."""
-_VOCABULARY_PROPERTIES = {"CAN_OPEN", "HAS_SWITCH", "HAS_PLUG", "SURFACES", "CONTAINERS"}
-_SKIPPED_CATEGORIES = {"Floor", "Floors", "Walls", "Ceiling", "Doors", "Windows", "Decor"}
 
 
 class VirtualHomeEnv:
@@ -63,10 +59,11 @@ class VirtualHomeEnv:
 
     def _task(self, episode: Episode) -> Task:
         view = StateView(self._factory.state(episode.changes), self._character)
+        names = object_names(self.dataset.scene, episode)
         return Task(
             task_id=episode.episode_id,
             instruction=episode.instruction,
-            objects=self._vocabulary(episode),
+            objects=names,
             plan=plan_from_lines(episode.plan),
             goals=tuple(view.describe_goal(g) for g in episode.goals),
             family=episode.task_type,
@@ -80,32 +77,9 @@ class VirtualHomeEnv:
                     episode.expected_failure.step if episode.expected_failure else None
                 ),
                 "dataset": self.dataset.version,
+                "vocabulary": name_table(names),
             },
         )
-
-    def _vocabulary(self, episode: Episode) -> tuple[str, ...]:
-        """Canonical ``class (id)`` names a plan may use, plus unambiguous short forms."""
-        nodes = list(self.dataset.scene.nodes) + list(episode.changes.add_nodes)
-        chosen = [
-            n
-            for n in nodes
-            if n.category == "Rooms"
-            or n.id == episode.object_id
-            or (n.category not in _SKIPPED_CATEGORIES and _VOCABULARY_PROPERTIES & set(n.properties))
-        ]
-        names = [canonical_name(n.class_name, n.id) for n in chosen]
-        counts: dict[str, int] = {}
-        for n in chosen:
-            counts[n.class_name] = counts.get(n.class_name, 0) + 1
-        for n in chosen:
-            everyday = EVERYDAY_NAMES.get(n.class_name)
-            if everyday:
-                names.append(canonical_name(everyday, n.id))
-            if counts[n.class_name] == 1:
-                names.append(n.class_name)
-                if everyday:
-                    names.append(everyday)
-        return tuple(dict.fromkeys(names))
 
     def _kitchen_containers(self) -> list[int]:
         """Openable containers in the room of the microwave (the kitchen area)."""

@@ -19,7 +19,7 @@ from lera_flow.envs.virtualhome.state_view import StateView
 from lera_flow.messages import Image
 
 SCHEMATIC_LABEL = "schematic, not a camera image"
-WIDTH, HEIGHT = 640, 560
+WIDTH, HEIGHT = 640, 480
 _TITLE_H = 28
 
 
@@ -35,6 +35,12 @@ def _state_colour(states: tuple[str, ...]) -> tuple[str, str]:
     return fill, outline
 
 
+def _short(states: tuple[str, ...]) -> str:
+    """``closed, switched off, plugged in`` -> ``closed, off`` (the picture's short form)."""
+    words = {"switched on": "ON", "switched off": "off", "plugged in": "", "unplugged": "UNPLUGGED"}
+    return ", ".join(w for w in (words.get(s, s) for s in states) if w)
+
+
 def draw_schematic(
     view: StateView, *, object_id: int, container_ids: list[int], names: dict[int, str]
 ) -> Image:
@@ -45,17 +51,26 @@ def draw_schematic(
     draw.rectangle((0, 0, WIDTH, _TITLE_H), fill="#222222")
     draw.text((8, 6), f"VirtualHome scene graph - {SCHEMATIC_LABEL}", fill="white", font=body)
 
+    by_room: dict[int | None, list] = {}
+    for line in relevant_containers(view, container_ids, object_id):
+        room = view.room_of(line.node.id)
+        by_room.setdefault(room.id if room else None, []).append(line)
     rooms = view.rooms()
-    cols = 2
-    rows = max(1, (len(rooms) + cols - 1) // cols)
-    cell_w, cell_h = WIDTH // cols, (HEIGHT - _TITLE_H) // rows
-    boxes = {}
-    for i, room in enumerate(rooms):
-        x0 = (i % cols) * cell_w + 4
-        y0 = _TITLE_H + (i // cols) * cell_h + 4
-        boxes[room.id] = [x0, y0, x0 + cell_w - 8, y0 + cell_h - 8, y0 + 22]
-        draw.rectangle(boxes[room.id][:4], outline="#1f77b4", width=2)
+    # the room with the most containers (the kitchen) gets the wide bottom row
+    busiest = max(rooms, key=lambda r: (len(by_room.get(r.id, [])), -r.id)) if rooms else None
+    others = [r for r in rooms if busiest is None or r.id != busiest.id]
+    top_h = 130 if others else 0
+    boxes: dict[int, list[int]] = {}
+    for i, room in enumerate(others):
+        w = WIDTH // len(others)
+        boxes[room.id] = [i * w + 4, _TITLE_H + 4, (i + 1) * w - 4, _TITLE_H + top_h - 4]
+    if busiest is not None:
+        boxes[busiest.id] = [4, _TITLE_H + top_h + 4, WIDTH - 4, HEIGHT - 4]
+    for room in rooms:
+        x0, y0, x1, y1 = boxes[room.id]
+        draw.rectangle((x0, y0, x1, y1), outline="#1f77b4", width=2)
         draw.text((x0 + 6, y0 + 4), room.name, fill="#1f77b4", font=body)
+        boxes[room.id].append(y0 + 22)
 
     def next_row(room_id: int | None, height: int) -> tuple[int, int, int] | None:
         if room_id not in boxes:
@@ -65,10 +80,6 @@ def draw_schematic(
         box[4] = y + height + 4
         return box[0] + 8, y, box[2] - 8
 
-    by_room: dict[int | None, list] = {}
-    for line in relevant_containers(view, container_ids, object_id):
-        room = view.room_of(line.node.id)
-        by_room.setdefault(room.id if room else None, []).append(line)
     for room_id, lines in by_room.items():
         for pair_start in range(0, len(lines), 2):
             slot = next_row(room_id, 30)
@@ -83,7 +94,7 @@ def draw_schematic(
                 alias = f" ({names[line.node.id]})" if line.node.id in names else ""
                 draw.text((bx + 4, y + 2), f"{line.node.name}{alias}", fill="black", font=small)
                 inside = f"; has {', '.join(line.contents)}" if line.contents else ""
-                draw.text((bx + 4, y + 16), ", ".join(line.states) + inside, fill="#333333", font=small)
+                draw.text((bx + 4, y + 16), _short(line.states) + inside, fill="#333333", font=small)
 
     held = view.held()
     agent_room = view.room_of(view.character_id)

@@ -37,10 +37,15 @@ def summary_text(dataset: ChaosDataset) -> str:
     for task_type, kind, n in count_table(dataset):
         lines.append(f"{task_type:<11} {kind:<24} {n:>8}")
     lines.append("")
-    lines.append(f"{'id':>4}  {'type':<10} {'change':<24} {'fails at':<9} instruction")
+    names = {n.id: f"{n.class_name} ({n.id})" for n in dataset.scene.nodes}
+    lines.append(f"{'id':>4}  {'type':<10} {'change':<24} {'fails at':<9} {'start':<24} instruction")
     for e in dataset.episodes:
         fails = f"step {e.expected_failure.step + 1}" if e.expected_failure else "-"
+        start = names.get(e.start_surface, str(e.start_surface))
+        if e.closed_container_id is not None:
+            start = "in " + names.get(e.closed_container_id, str(e.closed_container_id))
         lines.append(
-            f"{e.episode_id:>4}  {e.task_type:<10} {e.change_kind or 'original':<24} {fails:<9} {e.instruction}"
+            f"{e.episode_id:>4}  {e.task_type:<10} {e.change_kind or 'original':<24} {fails:<9} "
+            f"{start:<24} {e.instruction}"
         )
     return "\n".join(lines)

@@ -129,3 +129,4 @@ def test_lera_with_the_reference_model_solves_the_subset(vh_env) -> None:
     assert solved / len(records) >= 0.99, [(r.task, r.end_reason, r.failure_message) for r in records if not r.success]
     changed = [r for r in records if r.replans]
     assert changed and all(r.success for r in changed)
+

@@ -133,3 +133,33 @@ def test_done_checks_the_goals(vh_env) -> None:
     for action in task.plan:
         assert vh_env.execute(action).success
     assert vh_env.execute(Action.of("done")).success
+
+
+def test_random_steps_never_raise(vh_env) -> None:
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    from lera_flow.envs.virtualhome.executor import SUPPORTED_ACTIONS
+
+    task = vh_env.reset(2, 0)
+    names = st.one_of(
+        st.sampled_from(task.objects),
+        st.builds(lambda c, i: f"{c} ({i})", st.sampled_from(["microwave", "fridge", "plate", "x"]),
+                  st.integers(-5, 2000)),
+        st.text(max_size=12),
+    )
+    actions = st.builds(
+        lambda name, args: Action(name=name, args=tuple(args)),
+        st.sampled_from(SUPPORTED_ACTIONS + ("done", "fly")),
+        st.lists(names, max_size=3),
+    )
+
+    @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+    @given(st.lists(actions, min_size=1, max_size=6))
+    def run(steps):
+        vh_env.reset(2, 0)
+        for action in steps:
+            out = vh_env.execute(action)
+            assert isinstance(out.success, bool) and (out.success or out.message)
+
+    run()

@@ -1,0 +1,106 @@
+"""A low-polygon copy of the xArm6 URDF for faster camera frames.
+
+TinyRenderer's cost is dominated by the robot's ~70k visual triangles. This
+module reads each visual STL mesh from ``pybullet_data``, simplifies it by
+vertex clustering (a few millimetres: invisible at 240x240) and writes OBJ
+files plus a URDF whose visuals point at them; kinematics, inertia and
+collision meshes stay the original files. Written once per machine into a
+temporary directory keyed by the content, shared safely by processes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import tempfile
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pybullet_data
+
+CELLS = (0.002, 0.003, 0.004, 0.006, 0.008, 0.012)
+"""Vertex-clustering grids tried, finest first (metres)."""
+FACE_BUDGET = 2000
+"""A mesh keeps the finest grid that brings it under this many triangles."""
+VERSION = "2"
+
+
+def _read_stl(path: Path) -> np.ndarray:
+    """Triangles of a binary STL as an ``(n, 3, 3)`` float array."""
+    data = path.read_bytes()
+    count = int(np.frombuffer(data, dtype="<u4", count=1, offset=80)[0])
+    record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+    if 84 + count * record.itemsize != len(data):
+        raise ValueError(f"{path} is not a binary STL")
+    return np.frombuffer(data, dtype=record, count=count, offset=84)["v"].astype(np.float64)
+
+
+def simplify(triangles: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
+    """Vertex clustering: (vertices, faces) with every vertex snapped to its grid cell's mean."""
+    points = triangles.reshape(-1, 3)
+    grid = np.floor(points / cell).astype(np.int64)
+    grid -= grid.min(axis=0)
+    span = grid.max(axis=0) + 1
+    keys = (grid[:, 0] * span[1] + grid[:, 1]) * span[2] + grid[:, 2]
+    _, cluster = np.unique(keys, return_inverse=True)
+    cluster = cluster.reshape(-1)
+    n = int(cluster.max()) + 1
+    sums = np.zeros((n, 3))
+    np.add.at(sums, cluster, points)
+    counts = np.bincount(cluster, minlength=n)[:, None]
+    vertices = sums / counts
+    faces = cluster.reshape(-1, 3)
+    keep = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
+    faces = faces[keep]
+    return vertices, faces
+
+
+def simplify_to_budget(triangles: np.ndarray, budget: int = FACE_BUDGET) -> tuple[np.ndarray, np.ndarray]:
+    result = simplify(triangles, CELLS[0])
+    for cell in CELLS:
+        result = simplify(triangles, cell)
+        if len(result[1]) <= budget:
+            break
+    return result
+
+
+def _write_obj(path: Path, vertices: np.ndarray, faces: np.ndarray) -> None:
+    lines = [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in vertices]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in faces]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _resolve(filename: str, urdf_dir: Path) -> Path:
+    if filename.startswith("package://"):
+        return urdf_dir / filename[len("package://") :]
+    return urdf_dir / filename
+
+
+def lowpoly_urdf(urdf: str = "xarm/xarm6_with_gripper.urdf") -> str:
+    """Path of the low-polygon URDF (built on first use)."""
+    source = Path(pybullet_data.getDataPath()) / urdf
+    digest = hashlib.sha256(source.read_bytes() + f"{CELLS}:{FACE_BUDGET}:{VERSION}".encode()).hexdigest()[:16]
+    target = Path(tempfile.gettempdir()) / f"lera_flow_lowpoly_{digest}"
+    out = target / "robot.urdf"
+    if out.exists():
+        return str(out)
+    work = Path(tempfile.mkdtemp(prefix=f"{target.name}.", dir=target.parent))
+    tree = ET.parse(source)
+    for index, mesh in enumerate(tree.getroot().iter("mesh")):
+        original = _resolve(mesh.attrib["filename"], source.parent)
+        parent_is_visual = any(mesh in list(v.iter("mesh")) for v in tree.getroot().iter("visual"))
+        if parent_is_visual and original.suffix.lower() == ".stl":
+            vertices, faces = simplify_to_budget(_read_stl(original))
+            obj = work / f"visual_{index}.obj"
+            _write_obj(obj, vertices, faces)
+            mesh.attrib["filename"] = obj.name
+        else:
+            mesh.attrib["filename"] = str(original)
+    tree.write(work / "robot.urdf")
+    try:
+        os.rename(work, target)  # atomic: a concurrent builder may have won
+    except OSError:
+        shutil.rmtree(work, ignore_errors=True)
+    return str(out)

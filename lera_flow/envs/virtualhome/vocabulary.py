@@ -1,0 +1,60 @@
+"""The object names a VirtualHome plan may use, for the plan parser.
+
+Canonical names are ``class (id)`` (``microwave (297)``). ``object_names`` adds
+the everyday alias ``fridge (289)`` and unique bare class names; ``name_table``
+maps every surface name to its canonical names (several = ambiguous), the
+mapping form ``lera_flow.schemas.parser.parse_plan`` accepts.
+"""
+
+from __future__ import annotations
+
+from lera_flow.envs.virtualhome.dataset import Episode, SceneGraph
+from lera_flow.envs.virtualhome.script import canonical_name
+
+EVERYDAY_NAMES = {"freezer": "fridge"}
+"""Class names the instructions call otherwise."""
+_CLASS_OF_EVERYDAY = {v: k for k, v in EVERYDAY_NAMES.items()}
+_USEFUL_PROPERTIES = {"CAN_OPEN", "HAS_SWITCH", "HAS_PLUG", "SURFACES", "CONTAINERS"}
+_SKIPPED_CATEGORIES = {"Floor", "Floors", "Walls", "Ceiling", "Doors", "Windows", "Decor"}
+
+
+def object_names(scene: SceneGraph, episode: Episode) -> tuple[str, ...]:
+    """Rooms, the task object and every container/appliance/surface, plus short forms."""
+    nodes = list(scene.nodes) + list(episode.changes.add_nodes)
+    chosen = [
+        n
+        for n in nodes
+        if n.category == "Rooms"
+        or n.id == episode.object_id
+        or (n.category not in _SKIPPED_CATEGORIES and _USEFUL_PROPERTIES & set(n.properties))
+    ]
+    names = [canonical_name(n.class_name, n.id) for n in chosen]
+    counts: dict[str, int] = {}
+    for n in chosen:
+        counts[n.class_name] = counts.get(n.class_name, 0) + 1
+    for n in chosen:
+        everyday = EVERYDAY_NAMES.get(n.class_name)
+        if everyday:
+            names.append(canonical_name(everyday, n.id))
+        if counts[n.class_name] == 1:
+            names.append(n.class_name)
+            if everyday:
+                names.append(everyday)
+    return tuple(dict.fromkeys(names))
+
+
+def name_table(names: tuple[str, ...]) -> dict[str, list[str]]:
+    """Surface name -> canonical names: ``microwave`` -> [``microwave (297)``],
+    ``fridge (289)`` -> [``freezer (289)``], ``chair`` -> all chairs (ambiguous)."""
+    table: dict[str, list[str]] = {}
+    for name in names:
+        if not name.endswith(")"):
+            continue
+        class_name, _, rest = name.partition(" (")
+        real_class = _CLASS_OF_EVERYDAY.get(class_name, class_name)
+        canonical = canonical_name(real_class, int(rest[:-1]))
+        for surface in dict.fromkeys((name, class_name, real_class)):
+            targets = table.setdefault(surface, [])
+            if canonical not in targets:
+                targets.append(canonical)
+    return table

@@ -1,0 +1,53 @@
+"""Start poses: seeded, inside the workspace, non-overlapping; drop spots are free."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from lera_flow.envs.tabletop import TASKS
+from lera_flow.envs.tabletop.layout import (
+    DROP_CLEARANCE,
+    MIN_DISTANCE,
+    WORKSPACE_X,
+    WORKSPACE_Y,
+    drop_point,
+    sample_start_poses,
+)
+from lera_flow.envs.tabletop.scene import kind_of
+
+
+@pytest.mark.parametrize("task", TASKS, ids=lambda t: f"task{t.task_id}")
+def test_start_poses_do_not_overlap(task) -> None:
+    for run in range(10):
+        poses = sample_start_poses(task.objects, np.random.default_rng([100 * task.task_id + run, 0]))
+        assert set(poses) == set(task.objects)
+        for p in poses.values():
+            assert WORKSPACE_X[0] <= p.x <= WORKSPACE_X[1] and WORKSPACE_Y[0] <= p.y <= WORKSPACE_Y[1]
+        for (a, pa), (b, pb_) in itertools.combinations(poses.items(), 2):
+            need = MIN_DISTANCE[frozenset({kind_of(a), kind_of(b)})]
+            assert math.hypot(pa.x - pb_.x, pa.y - pb_.y) >= need, (a, b)
+
+
+def test_same_seed_same_poses_other_seed_other_poses() -> None:
+    objects = TASKS[7].objects
+    a = sample_start_poses(objects, np.random.default_rng([801, 0]))
+    b = sample_start_poses(objects, np.random.default_rng([801, 0]))
+    c = sample_start_poses(objects, np.random.default_rng([802, 0]))
+    assert a == b
+    assert a != c
+
+
+def test_drop_point_is_the_midpoint_when_free() -> None:
+    assert drop_point((0.35, -0.15), (0.55, 0.15), {"red bowl": (0.55, 0.15)}) == pytest.approx((0.45, 0.0))
+
+
+def test_drop_point_avoids_the_target_and_other_objects() -> None:
+    # a short transport: the midpoint would be inside the bowl
+    others = {"red bowl": (0.45, 0.0), "gray block": (0.40, 0.10)}
+    px, py = drop_point((0.45, 0.12), (0.45, 0.0), others)
+    for name, (ox, oy) in others.items():
+        assert math.hypot(px - ox, py - oy) >= DROP_CLEARANCE[kind_of(name)]

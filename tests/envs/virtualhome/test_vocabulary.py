@@ -1,0 +1,32 @@
+"""Object names for the parser: canonical ``class (id)``, aliases, and ambiguity."""
+
+from __future__ import annotations
+
+import pytest
+
+from lera_flow.envs.virtualhome.vocabulary import name_table
+from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.parser import parse_plan
+
+
+def test_name_table_is_deterministic_and_maps_aliases() -> None:
+    names = ("freezer (289)", "fridge (289)", "chair (103)", "chair (106)", "microwave (297)", "microwave")
+    table = name_table(names)
+    assert table == name_table(names)
+    assert table["fridge"] == table["fridge (289)"] == table["freezer"] == ["freezer (289)"]
+    assert table["chair"] == ["chair (103)", "chair (106)"]
+    assert table["microwave"] == ["microwave (297)"]
+
+
+def test_the_vocabulary_mapping_resolves_names_to_ids_and_rejects_ambiguity(vh_env) -> None:
+    from lera_flow.errors import PlanError
+
+    schema = load_action_schema("virtualhome")
+    task = vh_env.reset(1, 0)
+    vocabulary = task.info["vocabulary"]
+    plan = parse_plan("open('microwave'), [OPEN] <fridge> (289), putin('food_bacon', 'fridge')", schema, vocabulary)
+    assert [a.args for a in plan] == [
+        ("microwave (297)",), ("freezer (289)",), ("food_bacon (1001)", "freezer (289)"),
+    ]
+    with pytest.raises(PlanError, match="ambiguous object 'chair'"):
+        parse_plan("walk('chair')", schema, vocabulary)

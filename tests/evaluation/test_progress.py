@@ -1,0 +1,30 @@
+"""Progress output: a bar on a TTY, quarter lines in logs, silence with --no-progress."""
+
+from __future__ import annotations
+
+import io
+
+from lera_flow.agent.episode import EpisodeSettings, register_env, run_episode
+from lera_flow.evaluation.progress import RunProgress
+
+from tests.agent.fake_env import FakeEnv
+
+
+def records(n: int):  # type: ignore[no-untyped-def]
+    register_env("fake", {}, FakeEnv())
+    return [run_episode(EpisodeSettings(env="fake", task=1, run=r, pipeline="none")) for r in range(n)]
+
+
+def test_log_lines_at_each_quarter_and_silence_when_disabled() -> None:
+    recs = records(8)
+    stream = io.StringIO()
+    progress = RunProgress(8, 0, enabled=True, stream=stream)
+    for rec in recs:
+        progress.update(rec)
+    lines = stream.getvalue().splitlines()
+    assert [l.split(",")[0] for l in lines] == [f"lera-flow run: {k}/8 episodes" for k in (2, 4, 6, 8)]
+    quiet = io.StringIO()
+    off = RunProgress(8, 0, enabled=False, stream=quiet)
+    for rec in recs:
+        off.update(rec)
+    assert quiet.getvalue() == ""

@@ -1,0 +1,77 @@
+"""The adversarial model-output corpus: each file gives its manifest outcome, and nothing is evaluated.
+
+Files and expected outcomes: ``tests/bad_inputs/model_outputs/manifest.yaml``.
+While parsing, ``eval``/``exec``/``compile``/``ast.literal_eval``/``os.system``
+are replaced by tripwires, and the shell payloads in the corpus would create a
+sentinel file in the working directory, which must not exist afterwards.
+"""
+
+from __future__ import annotations
+
+import ast
+import builtins
+import os
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from lera_flow.errors import PlanError
+from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.parser import parse_plan
+from lera_flow.schemas.render import render_plan
+from lera_flow.schemas.validator import validate_plan
+
+CORPUS = Path(__file__).resolve().parents[1] / "bad_inputs" / "model_outputs"
+MANIFEST: dict[str, Any] = yaml.safe_load((CORPUS / "manifest.yaml").read_text(encoding="utf-8"))
+SCHEMA = load_action_schema(MANIFEST["schema"])
+SENTINEL = "lera_flow_eval_sentinel"
+
+
+def test_the_corpus_is_complete() -> None:
+    files = {p.name for p in CORPUS.iterdir() if p.name != "manifest.yaml"}
+    assert files == set(MANIFEST["cases"])
+    assert len(files) >= 30
+    assert any(SENTINEL in (CORPUS / f).read_text(encoding="utf-8") for f in files)
+
+
+class Evaluated(AssertionError):
+    """Something tried to evaluate model text."""
+
+
+@pytest.fixture
+def no_evaluation(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Path:
+    def tripwire(*args: object, **kwargs: object) -> None:
+        raise Evaluated(f"evaluation attempted with {args[:1]!r}")
+
+    for name in ("eval", "exec", "compile"):
+        monkeypatch.setattr(builtins, name, tripwire)
+    monkeypatch.setattr(ast, "literal_eval", tripwire)
+    monkeypatch.setattr(os, "system", tripwire)
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+@pytest.mark.parametrize("name", sorted(MANIFEST["cases"]))
+def test_each_model_output_gives_its_expected_outcome(name: str, no_evaluation: Path) -> None:
+    case = MANIFEST["cases"][name]
+    text = (CORPUS / name).read_bytes().decode("utf-8")
+    try:
+        plan = parse_plan(text, SCHEMA, MANIFEST["objects"])
+    except PlanError as exc:
+        assert "error" in case, f"{name}: expected the plan {case.get('plan')}, got {exc}"
+        assert case["error"] in exc.reason
+        assert exc.step == case["step"]
+    else:
+        assert "plan" in case, f"{name}: expected a PlanError ({case['error']}), got {render_plan(plan)}"
+        assert render_plan(plan) == case["plan"]
+        found = [f"{v.step}:{v.rule}" for v in validate_plan(plan, SCHEMA)]
+        assert found == case["violations"]
+    assert not (no_evaluation / SENTINEL).exists()
+    assert list(no_evaluation.iterdir()) == []
+
+
+def test_the_tripwires_work(no_evaluation: Path) -> None:
+    with pytest.raises(Evaluated):
+        eval("1")  # noqa: S307 - proving the tripwire fires
