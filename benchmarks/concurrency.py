@@ -32,6 +32,11 @@ def _fakeserver():  # type: ignore[no-untyped-def]
     return module
 
 
+def in_flight(arrivals: list[float], latency: float) -> int:
+    """Most calls the server held at once (each is held ``latency`` seconds)."""
+    return max((sum(1 for b in arrivals if a <= b < a + latency) for a in arrivals), default=0)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--latency", type=float, default=2.0, help="seconds the server sleeps per call")
@@ -49,7 +54,7 @@ def main() -> int:
     print(f"fake server {server.url}: {args.latency:g} s per call; provider limit {args.max_concurrency}; "
           f"{os.cpu_count()} CPUs")
     print(f"{'N':>3} {'calls':>5} {'jobs 1 (s)':>10} {'jobs N (s)':>10} {'speed-up':>8} {'goal':>6} "
-          f"{'end-to-end jobs 1/N (s)':>24} {'e2e speed-up':>12}")
+          f"{'max in flight':>13} {'end-to-end jobs 1/N (s)':>24} {'e2e speed-up':>12}")
     try:
         with tempfile.TemporaryDirectory() as tmp:
             for n in args.n:
@@ -65,14 +70,15 @@ def main() -> int:
                         router={"cache_mode": "off", "api_base": server.url, "timeout_s": 30.0,
                                 "retries": 0, "max_concurrency": args.max_concurrency},
                     ))
-                    calls = len(server.chat_requests) - before
-                    times[jobs] = (outcome.episodes_s, outcome.elapsed_s, calls)
+                    arrivals = [r.at for r in server.chat_requests[before:]]
+                    times[jobs] = (outcome.episodes_s, outcome.elapsed_s, len(arrivals),
+                                   in_flight(arrivals, args.latency))
                     assert outcome.summary.rows[0].successes == n, "every episode should succeed"
-                t1, e1, calls = times[1]
-                tn, en, _ = times[n]
+                t1, e1, calls, _ = times[1]
+                tn, en, _, peak = times[n]
                 goal = 0.8 * min(n, args.max_concurrency)
                 print(f"{n:>3} {calls:>5} {t1:>10.2f} {tn:>10.2f} {t1 / tn:>7.2f}x {goal:>5.1f}x "
-                      f"{e1:>11.2f} / {en:>10.2f} {e1 / en:>11.2f}x", flush=True)
+                      f"{peak:>13} {e1:>11.2f} / {en:>10.2f} {e1 / en:>11.2f}x", flush=True)
     finally:
         server.stop()
     return 0

@@ -166,6 +166,9 @@ def main() -> int:
     parser.add_argument("--profile", action="store_true", help="cProfile 20 scenarios in this process")
     parser.add_argument("--save-frames", type=Path, default=None, metavar="DIR")
     parser.add_argument("--skip-replan", action="store_true")
+    parser.add_argument(
+        "--stand-in", action="store_true", help="also time the hints-driven stand-in (environment cost alone)"
+    )
     args = parser.parse_args()
     if args.save_frames:
         save_frames(args.save_frames)
@@ -174,11 +177,12 @@ def main() -> int:
     report(f"no-replan (Oracle), {args.jobs} processes", results, wall, cpu)
     if not args.skip_replan:
         why = agent_available()
-        if why:
-            print(f"lera_flow.agent unavailable ({why}); stand-in: hints-driven replanning, one frame per replan")
+        if why or args.stand_in:
+            if why:
+                print(f"lera_flow.agent unavailable ({why}); stand-in: hints-driven replanning, a frame per replan")
             results, wall, cpu = run_pool(hints_episode, args.jobs)
             report(f"replanning stand-in (reference hints), {args.jobs} processes", results, wall, cpu)
-        else:
+        if not why:
             results, wall, cpu = run_pool(agent_episode, args.jobs)
             report(f"lera + reference via lera_flow.agent, {args.jobs} processes", results, wall, cpu)
     if args.profile:

@@ -13,7 +13,7 @@ import json
 import os
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -22,6 +22,7 @@ from lera_flow.agent.loop import Agent, Replanner
 from lera_flow.agent.records import EpisodeRecord, FailureCategory
 from lera_flow.envs.base import Environment
 from lera_flow.messages import Image
+from lera_flow.pipeline.result import ReplanInputs, ReplanResult
 
 ORACLE = "none"
 """Pipeline name of the Oracle agent: no replanning, a failed action is skipped."""
@@ -139,7 +140,7 @@ def stage_models(pipeline: Any, default_model: str) -> list[str]:
     return [stage.node.model or default_model for stage in pipeline.stages]
 
 
-def _frame_writer(frames_dir: str | None):
+def _frame_writer(frames_dir: str | None) -> Callable[[Image], None] | None:
     if frames_dir is None:
         return None
     directory = Path(frames_dir)
@@ -166,7 +167,7 @@ def _replanner(settings: EpisodeSettings) -> tuple[Replanner | None, bool, bool]
     router = get_router(settings)
     models = stage_models(pipeline, settings.model)
 
-    def replan(inputs):  # type: ignore[no-untyped-def]
+    def replan(inputs: ReplanInputs) -> ReplanResult:
         return run_pipeline(pipeline, inputs, router)
 
     return replan, bool(pipeline.uses_image), any(is_reference_model(m) for m in models)

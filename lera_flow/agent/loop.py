@@ -18,7 +18,7 @@ from lera_flow.agent.records import EndReason, ReplanRecord, StepRecord
 from lera_flow.envs.base import Environment, GoalStatus, Task
 from lera_flow.messages import Image
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
-from lera_flow.schemas.plan import Plan
+from lera_flow.schemas.plan import Action, Plan
 
 Replanner = Callable[[ReplanInputs], ReplanResult]
 FrameSink = Callable[[Image], None]
@@ -83,7 +83,7 @@ class Agent:
         plan: Plan = task.plan
         plan_index = 0
         i = 0
-        executed: list = []
+        executed: list[Action] = []
         while i < len(plan):
             action = plan[i]
             outcome = env.execute(action)

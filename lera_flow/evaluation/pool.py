@@ -13,7 +13,7 @@ import multiprocessing as mp
 import signal
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-from lera_flow.agent.episode import EpisodeSettings, get_env, run_episode
+from lera_flow.agent.episode import EpisodeSettings, get_env, get_pipeline, get_router, run_episode
 from lera_flow.agent.records import EpisodeRecord
 from lera_flow.evaluation.limits import install_shared_limits, new_ledger
 
@@ -26,14 +26,29 @@ def _init_worker(shared: Mapping[str, Any] | None, ledger: tuple[Any, Any]) -> N
     install_shared_limits(shared, ledger)
 
 
-def _warm_up(job: tuple[Any, EpisodeSettings, bool]) -> None:
-    """Build this worker's environment (and import litellm if a remote provider is
-    used), then wait until every worker is ready: one call lands on each worker."""
-    barrier, sample, remote = job
-    get_env(sample.env, sample.env_options)
+def _warm_up(job: tuple[Any, list[EpisodeSettings], bool]) -> None:
+    """Get this worker ready before the first episode: build the scene (one reset),
+    load each pipeline and router, import litellm if a remote provider is used;
+    then wait until every worker is ready (so one call lands on each worker)."""
+    barrier, samples, remote = job
+    for sample in samples:
+        get_env(sample.env, sample.env_options).reset(sample.task, sample.run)
+        if not sample.is_oracle:
+            get_pipeline(sample)
+            get_router(sample)
     if remote:
         _warm_litellm()
     barrier.wait(timeout=600)
+
+
+def _distinct(settings: Sequence[EpisodeSettings]) -> list[EpisodeSettings]:
+    """One settings value per (env, pipeline, model, router) combination."""
+    seen: dict[str, EpisodeSettings] = {}
+    for item in settings:
+        key = item.model_dump_json(include={"env", "env_options", "pipeline", "overrides", "model",
+                                            "search_path", "router"})
+        seen.setdefault(key, item)
+    return list(seen.values())
 
 
 def _warm_litellm() -> None:
@@ -85,7 +100,7 @@ def run_episodes(
         pool = ctx.Pool(processes=processes, initializer=_init_worker, initargs=(shared, ledger))
         try:
             barrier = manager.Barrier(processes)
-            pool.map(_warm_up, [(barrier, settings[0], bool(remote))] * processes, chunksize=1)
+            pool.map(_warm_up, [(barrier, _distinct(settings), bool(remote))] * processes, chunksize=1)
             if on_ready is not None:
                 on_ready()
             for record in pool.imap_unordered(run_episode, settings, chunksize=1):

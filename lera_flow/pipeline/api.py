@@ -93,6 +93,7 @@ def replan_inputs(
     ``plan`` is the current plan (the whole plan, or only what was left when
     the action failed). ``failed_action`` defaults to the first action after
     ``executed``; ``executed`` defaults to the actions of ``plan`` before it.
+    ``objects`` defaults to the names quoted in the plans and in the hints' plan.
     """
     if objects is None:
         names: list[str] = []
@@ -103,6 +104,9 @@ def replan_inputs(
                 names += part.args
             elif part is not None:
                 names += [a for action in part for a in action.args]
+        if hints is not None:
+            plan_of_hints = hints.plan if isinstance(hints, ReferenceHints) else hints.get("plan", ())
+            names += [n for action in plan_of_hints for n in objects_in(str(action))]
         objects = tuple(dict.fromkeys(names))
     objects = tuple(objects)
     whole = as_plan(plan, schema, objects)

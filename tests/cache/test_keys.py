@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from lera_flow.cache.keys import canonical_messages, messages_digest, request_key
 from lera_flow.messages import Decoding, ReferenceHints
-from tests.router.requests import PNG, request
+from tests.router.builders import PNG, request
 
 
 def key_of(req, provider: str = "openai", hints=None) -> str:  # type: ignore[no-untyped-def]

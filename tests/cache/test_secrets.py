@@ -66,7 +66,7 @@ def test_api_base_credentials_stay_out_of_errors(tmp_path: Path) -> None:
     try:
         base = server.url.replace("http://", f"http://user:{BASIC_PASSWORD}@") + f"?token={BASIC_PASSWORD}"
         router = Router(RouterSettings(api_base=base, api_key=SECRET, retries=0), ResponseCache(tmp_path, "record"))
-        from tests.router.requests import request
+        from tests.router.builders import request
 
         with pytest.raises(ProviderError) as err:
             router.complete(request())

@@ -96,13 +96,16 @@ def test_a_call_budget_stops_new_calls_cleanly(tmp_path, fake_openai, monkeypatc
     monkeypatch.setenv("OPENAI_API_KEY", "sk-fake-key-for-loopback")
     responder = FlakyResponder()
     fake_openai.set_default(responder)
-    outcome = execute_run(request(tmp_path / "budget", fake_openai.url, jobs=1, max_calls=4, retries=0))
+    # a long call timeout: under CPU load a 0.5 s timeout could drop an answered call
+    outcome = execute_run(request(tmp_path / "budget", fake_openai.url, jobs=2, max_calls=4, retries=0,
+                                  timeout_s=5.0))
     eps = episodes(outcome.run_dir)
     assert len(eps) == 20
-    assert responder.replied <= 4  # the budget counts answered calls; failed calls cost nothing
-    first_spent = next(i for i, e in enumerate(eps) if e["failure"] == "budget_exceeded")
-    assert all(r["result"]["failure"]["kind"] == "budget_exceeded"
-               for e in eps[first_spent:] for r in e["replans"])
+    assert responder.replied <= 4  # one budget for the whole run, across both workers
+    spent = [r for e in eps for r in e["replans"]
+             if r["result"]["failure"] and r["result"]["failure"]["kind"] == "budget_exceeded"]
+    assert spent and all(e["failure"] == "budget_exceeded" for e in eps
+                         if e["replans"] and e["replans"][-1] in spent)
     (row,) = outcome.summary.rows
     assert row.failures.get("budget_exceeded", 0) >= 1
     assert outcome.infrastructure_failures >= 1

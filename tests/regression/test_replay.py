@@ -22,6 +22,8 @@ from tests.regression.recordings import FAKE_API_KEY, OFFLINE_API_BASE, RECORDIN
 
 pytestmark = pytest.mark.regression
 
+RERECORD = "python -m tests.regression.record"
+
 
 @pytest.fixture
 def connection_attempts(monkeypatch: pytest.MonkeyPatch) -> list[Any]:
@@ -60,7 +62,10 @@ def replay(rec: Recording, tmp_path: Path) -> tuple[Path, int]:
         entries = import_cassette(cache, rec.cassette)
     out = tmp_path / "run"
     code = lera_flow(rec.run_args(mode="replay", cache_dir=cache_dir, out=out, api_base=OFFLINE_API_BASE))
-    assert code == 0, f"lera-flow run --cache-mode replay exited with {code}"
+    assert code == 0, (
+        f"lera-flow run --cache-mode replay exited with {code} (a CacheMiss above means a prompt changed; "
+        f"if the change is intended, re-record: {RERECORD} {rec.name})"
+    )
     return out, entries
 
 
@@ -81,7 +86,10 @@ def test_replay_reproduces_the_recorded_run(
     assert [expected.episode_key(e) for e in actual] == [expected.episode_key(e) for e in wanted]
     for want, got in zip(wanted, actual):
         difference = expected.first_difference(want, got)
-        assert difference is None, f"episode {expected.episode_key(want)} changed at {difference}"
+        assert difference is None, (
+            f"episode {expected.episode_key(want)} changed at {difference}; "
+            f"if intended, re-record with `{RERECORD} {rec.name}` and review the diff"
+        )
     difference = expected.first_difference(
         expected.load_summary(rec.expected_summary), expected.run_summary(run_dir))
     assert difference is None, f"summary changed at {difference}"

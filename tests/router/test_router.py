@@ -20,7 +20,7 @@ from lera_flow.router import ConcurrencyLimits, Router, RouterSettings, Scripted
 from lera_flow.router.reference import REFERENCE_LABEL
 from lera_flow.messages import ReferenceHints
 from tests.fakeserver import FakeOpenAIServer, FakeReply
-from tests.router.requests import request
+from tests.router.builders import request
 
 FAST = dict(backoff_initial_s=0.01, backoff_max_s=0.05, timeout_s=5.0)
 
@@ -279,7 +279,7 @@ def test_litellm_is_not_imported_for_reference_scripted_or_replay(tmp_path) -> N
         "from lera_flow.router import Router\n"
         "from lera_flow.cache import ResponseCache\n"
         "from lera_flow.errors import CacheMiss\n"
-        "from tests.router.requests import request\n"
+        "from tests.router.builders import request\n"
         "from lera_flow.messages import ReferenceHints\n"
         "h = ReferenceHints(plan=('done()',))\n"
         f"r = Router(cache=ResponseCache({str(tmp_path)!r}, 'replay'))\n"

@@ -9,10 +9,11 @@ sentinel file in the working directory, which must not exist afterwards.
 from __future__ import annotations
 
 import ast
+import contextlib
 import builtins
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import pytest
 import yaml
@@ -40,15 +41,35 @@ class Evaluated(AssertionError):
     """Something tried to evaluate model text."""
 
 
-@pytest.fixture
-def no_evaluation(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Path:
+@contextlib.contextmanager
+def tripwires() -> Iterator[None]:
+    """Replace every way of evaluating text with a tripwire, for a short window only.
+
+    The window must stay narrow: importlib and pytest call ``compile`` too, so
+    the parser is warmed up (all lazy imports done) before the window opens.
+    """
+
     def tripwire(*args: object, **kwargs: object) -> None:
         raise Evaluated(f"evaluation attempted with {args[:1]!r}")
 
-    for name in ("eval", "exec", "compile"):
-        monkeypatch.setattr(builtins, name, tripwire)
-    monkeypatch.setattr(ast, "literal_eval", tripwire)
-    monkeypatch.setattr(os, "system", tripwire)
+    saved = {name: getattr(builtins, name) for name in ("eval", "exec", "compile")}
+    saved_literal_eval, saved_system = ast.literal_eval, os.system
+    try:
+        for name in saved:
+            setattr(builtins, name, tripwire)
+        ast.literal_eval = tripwire  # type: ignore[assignment]
+        os.system = tripwire  # type: ignore[assignment]
+        yield
+    finally:
+        for name, value in saved.items():
+            setattr(builtins, name, value)
+        ast.literal_eval = saved_literal_eval  # type: ignore[assignment]
+        os.system = saved_system  # type: ignore[assignment]
+
+
+@pytest.fixture
+def no_evaluation(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Path:
+    parse_plan("[done()]", SCHEMA, MANIFEST["objects"])  # warm up: no lazy import inside the window
     monkeypatch.chdir(tmp_path)
     return tmp_path
 
@@ -58,7 +79,8 @@ def test_each_model_output_gives_its_expected_outcome(name: str, no_evaluation: 
     case = MANIFEST["cases"][name]
     text = (CORPUS / name).read_bytes().decode("utf-8")
     try:
-        plan = parse_plan(text, SCHEMA, MANIFEST["objects"])
+        with tripwires():
+            plan = parse_plan(text, SCHEMA, MANIFEST["objects"])
     except PlanError as exc:
         assert "error" in case, f"{name}: expected the plan {case.get('plan')}, got {exc}"
         assert case["error"] in exc.reason
@@ -73,5 +95,6 @@ def test_each_model_output_gives_its_expected_outcome(name: str, no_evaluation: 
 
 
 def test_the_tripwires_work(no_evaluation: Path) -> None:
-    with pytest.raises(Evaluated):
+    with pytest.raises(Evaluated), tripwires():
         eval("1")  # noqa: S307 - proving the tripwire fires
+    assert eval("1") == 1  # noqa: S307 - and that the window closes

@@ -40,3 +40,9 @@ def on_top(obj: Position, support: Position, support_kind: str) -> bool:
     if support_kind == "bowl":
         return on_bowl(obj, support)
     return on_block(obj, support)
+
+
+def rests_directly_on(block: Position, support: Position) -> bool:
+    """``block`` sits right on the block ``support`` (one level up, not higher in a stack)."""
+    rise = block[2] - support[2]
+    return horizontal_distance(block, support) < BLOCK_RADIUS_TEST and 1.25 * BLOCK_HALF < rise < 3 * BLOCK_HALF

@@ -4,7 +4,10 @@ Executes ``locate``/``pick``/``place``/``done`` with real carrying physics,
 injects the protocol's drops (each of the first ``drop_places`` place calls
 drops the held object half-way with ``drop_probability``), checks verdicts
 geometrically, renders frames on demand and builds privileged reference
-hints. Scenes are built once per object set and reset by ``restoreState``.
+hints. Reset: four scenes per process (tasks share object sets; unused
+objects are parked), each built once and restored with ``restoreState`` after
+detaching the grasp, re-homing the motors and flushing cached contacts, so a
+scenario's outcome never depends on what ran before it in the process.
 """
 
 from __future__ import annotations
@@ -18,10 +21,10 @@ import pybullet as pb
 from lera_flow.envs.base import GoalStatus, Observation, StepOutcome, Task
 from lera_flow.envs.tabletop import checker
 from lera_flow.envs.tabletop.camera import CameraSpec, add_noise, encode_png, render_rgb
-from lera_flow.envs.tabletop.lowpoly import lowpoly_urdf
 from lera_flow.envs.tabletop.layout import Pose, drop_point, sample_start_poses
+from lera_flow.envs.tabletop.lowpoly import lowpoly_urdf
 from lera_flow.envs.tabletop.planner import TABLE, Move, SymbolicState, plan_moves
-from lera_flow.envs.tabletop.robot import GRIPPER_CLOSED, GRIPPER_OPEN, Arm, InverseKinematics, HOME_GRASP_POINT
+from lera_flow.envs.tabletop.robot import GRIPPER_CLOSED, GRIPPER_OPEN, HOME_GRASP_POINT, Arm, InverseKinematics
 from lera_flow.envs.tabletop.scene import (
     BLOCK_HALF,
     BLOCK_MASS,
@@ -101,7 +104,7 @@ class TabletopEnv:
         self._spec: TaskSpec | None = None
         self.place_calls = 0
         self.drop_count = 0
-        self._last_failure = ""
+        self._last: tuple[Action, StepOutcome] | None = None
         self._rng: dict[str, np.random.Generator] = {}
 
     # -- protocol ----------------------------------------------------------
@@ -128,7 +131,7 @@ class TabletopEnv:
         self._scene, self._arm, self._spec = scene, arm, spec
         self.place_calls = 0
         self.drop_count = 0
-        self._last_failure = ""
+        self._last = None
         return TASKS[task_id - 1].model_copy(update={"info": {"seed": seed, "run": run}})
 
     def execute(self, action: Action) -> StepOutcome:
@@ -148,6 +151,7 @@ class TabletopEnv:
             outcome = self._fail(f"there is no {action.args[0]!r} in this scene (objects: {', '.join(spec.objects)})")
         else:
             outcome = handlers[action.name](action.args[0])
+        self._last = (action, outcome)
         return outcome
 
     def goal_status(self) -> tuple[GoalStatus, ...]:
@@ -165,12 +169,22 @@ class TabletopEnv:
         blocks = [o for o in spec.objects if kind_of(o) == "block"]
         bowls = [o for o in spec.objects if kind_of(o) == "bowl"]
         moves = plan_moves(state, spec.goals, blocks, bowls)
-        plan = self._moves_to_plan(moves or [])
+        # no plan can exist only for states the protocol never reaches (e.g. a block off the table)
+        plan = self._moves_to_plan(moves) if moves is not None else list(remaining_plan)
         return ReferenceHints(
             plan=tuple(_render_action(a) for a in plan),
             facts=self._facts(state),
-            failure=self._last_failure if failed_action is not None else "",
+            failure=self._failure_of(failed_action),
         )
+
+    def _failure_of(self, failed_action: Action | None) -> str:
+        """What really happened to ``failed_action`` (the last executed action, normally)."""
+        if failed_action is None or self._last is None or self._last[0] != failed_action:
+            return ""
+        outcome = self._last[1]
+        if outcome.success:  # the agent's checker flipped a true success
+            return f"{failed_action} actually succeeded ({outcome.message})"
+        return outcome.message
 
     def close(self) -> None:
         for scene, _ in self._scenes.values():
@@ -213,13 +227,7 @@ class TabletopEnv:
         bowls = [o for o in spec.objects if kind_of(o) == "bowl"]
         supports: dict[str, str] = {}
         for b in blocks:
-            under = [
-                c
-                for c in blocks
-                if c != b
-                and checker.horizontal_distance(pos[b], pos[c]) < 0.03
-                and 0.025 < pos[b][2] - pos[c][2] < 0.06
-            ]
+            under = [c for c in blocks if c != b and checker.rests_directly_on(pos[b], pos[c])]
             if under:
                 supports[b] = min(under, key=lambda c: pos[b][2] - pos[c][2])
                 continue
@@ -290,8 +298,8 @@ class TabletopEnv:
         return self._arm
 
     # -- actions -----------------------------------------------------------
-    def _fail(self, message: str) -> StepOutcome:
-        self._last_failure = message
+    @staticmethod
+    def _fail(message: str) -> StepOutcome:
         return StepOutcome(success=False, message=message)
 
     def _count_place(self) -> bool:
@@ -323,13 +331,12 @@ class TabletopEnv:
         return [
             b
             for b in spec.objects
-            if kind_of(b) == "block"
-            and b not in (name, held)
-            and checker.horizontal_distance(pos[b], pos[name]) < 0.035
-            and 0.025 < pos[b][2] - pos[name][2] < 0.06
+            if kind_of(b) == "block" and b not in (name, held) and checker.rests_directly_on(pos[b], pos[name])
         ]
 
     def _pick(self, name: str) -> StepOutcome:
+        """Above, down, grasp, lift. No prior ``locate`` is required here: the plan
+        validator checks that symbolically; physically the true pose is always known."""
         arm = self._require_arm()
         if arm.held is not None:
             return self._fail(f"cannot pick the {name}: the gripper already holds the {arm.held}")
@@ -381,7 +388,8 @@ class TabletopEnv:
         return top
 
     def _place(self, target: str) -> StepOutcome:
-        drop = self._count_place()
+        """Carry over ``target``, descend, stop, let go, return to rest; or drop half-way."""
+        drop = self._count_place()  # every place call counts, even one that fails below
         arm = self._require_arm()
         held = arm.held
         if held is None:
@@ -401,7 +409,7 @@ class TabletopEnv:
             px, py = drop_point((hx, hy), (tx, ty), others)
             arm.move_to((px + gx - hx, py + gy - hy, gz), yaw, stop=True)  # stop before letting go
             arm.release()
-            arm.set_gripper(GRIPPER_OPEN)
+            arm.set_gripper(GRIPPER_OPEN, steps=0)  # the fingers open on the way
             arm.move_to(HOME_GRASP_POINT)  # back to rest: the camera sees the scene and the empty gripper
             self._settle()
             self.drop_count += 1
@@ -413,9 +421,8 @@ class TabletopEnv:
         arm.move_to((over[0], over[1], gz), yaw)
         arm.move_to((over[0], over[1], release), yaw, stop=True)
         arm.release()
-        arm.set_gripper(GRIPPER_OPEN)
-        arm.move_to((over[0], over[1], gz), yaw)
-        arm.move_to(HOME_GRASP_POINT)
+        arm.set_gripper(GRIPPER_OPEN, steps=0)
+        arm.move_to(HOME_GRASP_POINT)  # the fingers never touch blocks, so no lift is needed first
         self._settle()
         if self._holds(held, target):
             return StepOutcome(success=True, message=f"the {held} is on the {target}")

@@ -82,6 +82,7 @@ def drop_point(
 
     ``others`` are the centres of every object except the held one (the target
     included), so the dropped object lands on the table, away from the target.
+    When nothing near the line is free, the roomiest spot of the drop area is used.
     """
     sx, sy = start
     tx, ty = target
@@ -90,13 +91,29 @@ def drop_point(
     ux, uy = dx / length, dy / length
     candidates: list[tuple[float, float]] = []
     for side in (0.0, 0.05, -0.05, 0.1, -0.1, 0.15, -0.15):
-        for frac in (0.5, 0.4, 0.3, 0.2, 0.1, 0.0, -0.1, -0.2):
-            px = sx + dx * frac - uy * side
-            py = sy + dy * frac + ux * side
-            candidates.append((px, py))
-    for px, py in candidates:
-        if not (DROP_AREA_X[0] <= px <= DROP_AREA_X[1] and DROP_AREA_Y[0] <= py <= DROP_AREA_Y[1]):
-            continue
-        if all(math.hypot(px - ox, py - oy) >= DROP_CLEARANCE[kind_of(name)] for name, (ox, oy) in others.items()):
-            return (px, py)
-    return (sx + dx * 0.5, sy + dy * 0.5)
+        for frac in (0.5, 0.4, 0.3, 0.2, 0.1, 0.0, -0.1, -0.2, -0.3):
+            candidates.append((sx + dx * frac - uy * side, sy + dy * frac + ux * side))
+    inside = [
+        (px, py)
+        for px, py in candidates
+        if DROP_AREA_X[0] <= px <= DROP_AREA_X[1] and DROP_AREA_Y[0] <= py <= DROP_AREA_Y[1]
+    ]
+    for point in inside:
+        if _slack(point, others) >= 0.0:
+            return point
+    # crowded: the spot on a grid over the drop area that keeps the most room
+    grid = [
+        (float(px), float(py))
+        for px in np.linspace(DROP_AREA_X[0], DROP_AREA_X[1], 13)
+        for py in np.linspace(DROP_AREA_Y[0], DROP_AREA_Y[1], 17)
+    ]
+    return max(inside + grid, key=lambda point: _slack(point, others))
+
+
+def _slack(point: tuple[float, float], others: Mapping[str, tuple[float, float]]) -> float:
+    """Smallest margin between ``point`` and the clearance circle of any object (>= 0: free)."""
+    px, py = point
+    return min(
+        (math.hypot(px - ox, py - oy) - DROP_CLEARANCE[kind_of(name)] for name, (ox, oy) in others.items()),
+        default=math.inf,
+    )

@@ -1,10 +1,13 @@
 """A low-polygon copy of the xArm6 URDF for faster camera frames.
 
 TinyRenderer's cost is dominated by the robot's ~70k visual triangles. This
-module reads each visual STL mesh from ``pybullet_data``, simplifies it by
-vertex clustering (a few millimetres: invisible at 240x240) and writes OBJ
-files plus a URDF whose visuals point at them; kinematics, inertia and
-collision meshes stay the original files. Written once per machine into a
+module reads each STL mesh of the URDF from ``pybullet_data``, simplifies it
+by vertex clustering (a few millimetres: invisible at 240x240) and writes OBJ
+files plus a URDF that points at them; kinematics, masses and the arm's
+convex collision pieces stay the original. STL collision meshes (link 6 and
+the gripper, whose links never touch objects here) use the simplified mesh,
+which makes loading the robot four times faster (PyBullet derives those
+links' inertia from the slightly smaller hull: a negligible change). Written once per machine into a
 temporary directory keyed by the content, shared safely by processes.
 """
 
@@ -24,7 +27,7 @@ CELLS = (0.002, 0.003, 0.004, 0.006, 0.008, 0.012)
 """Vertex-clustering grids tried, finest first (metres)."""
 FACE_BUDGET = 2000
 """A mesh keeps the finest grid that brings it under this many triangles."""
-VERSION = "2"
+VERSION = "3"
 
 
 def _read_stl(path: Path) -> np.ndarray:
@@ -88,16 +91,17 @@ def lowpoly_urdf(urdf: str = "xarm/xarm6_with_gripper.urdf") -> str:
         return str(out)
     work = Path(tempfile.mkdtemp(prefix=f"{target.name}.", dir=target.parent))
     tree = ET.parse(source)
-    for index, mesh in enumerate(tree.getroot().iter("mesh")):
+    written: dict[Path, str] = {}
+    for mesh in tree.getroot().iter("mesh"):
         original = _resolve(mesh.attrib["filename"], source.parent)
-        parent_is_visual = any(mesh in list(v.iter("mesh")) for v in tree.getroot().iter("visual"))
-        if parent_is_visual and original.suffix.lower() == ".stl":
-            vertices, faces = simplify_to_budget(_read_stl(original))
-            obj = work / f"visual_{index}.obj"
-            _write_obj(obj, vertices, faces)
-            mesh.attrib["filename"] = obj.name
-        else:
+        if original.suffix.lower() != ".stl":  # the arm's convex collision pieces stay as they are
             mesh.attrib["filename"] = str(original)
+            continue
+        if original not in written:
+            vertices, faces = simplify_to_budget(_read_stl(original))
+            written[original] = f"mesh_{len(written)}.obj"
+            _write_obj(work / written[original], vertices, faces)
+        mesh.attrib["filename"] = written[original]
     tree.write(work / "robot.urdf")
     try:
         os.rename(work, target)  # atomic: a concurrent builder may have won

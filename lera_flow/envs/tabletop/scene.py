@@ -1,15 +1,16 @@
 """Builds the tabletop scene in a PyBullet DIRECT client: table, xArm6, cubes and bowls.
 
 Only ``pybullet_data`` (the robot) and code (table, 4 cm cubes, compound-box
-bowls) are used. A scene is built once per process per object set and saved
-with ``saveState``; ``lera_flow.envs.tabletop.env`` restores it per scenario.
-Robot motion is ``robot``; start poses are ``layout``.
+bowls) are used; the robot's visuals may come from ``lowpoly``. A scene is
+built once per process per object set and saved with ``saveState``;
+``lera_flow.envs.tabletop.env`` restores it per scenario. Robot motion is
+``robot``; start poses are ``layout``.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import pybullet as pb
 import pybullet_data
@@ -71,10 +72,6 @@ class Scene:
     """Object name (``"cyan block"``) -> body id."""
     saved_state: int = -1
     home_joints: tuple[float, ...] = ()
-    names: dict[int, str] = field(default_factory=dict)
-
-    def kind(self, name: str) -> str:
-        return kind_of(name)
 
     def close(self) -> None:
         if pb.isConnected(self.client):
@@ -203,10 +200,4 @@ def build_scene(objects: tuple[str, ...], robot_urdf: str = ROBOT_URDF) -> Scene
     # The robot never collides with the table it is bolted to.
     for link in range(-1, pb.getNumJoints(robot, physicsClientId=client)):
         pb.setCollisionFilterPair(robot, table, link, -1, 0, physicsClientId=client)
-    return Scene(
-        client=client,
-        robot=robot,
-        table=table,
-        bodies=bodies,
-        names={body: name for name, body in bodies.items()},
-    )
+    return Scene(client=client, robot=robot, table=table, bodies=bodies)

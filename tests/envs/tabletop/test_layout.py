@@ -51,3 +51,17 @@ def test_drop_point_avoids_the_target_and_other_objects() -> None:
     px, py = drop_point((0.45, 0.12), (0.45, 0.0), others)
     for name, (ox, oy) in others.items():
         assert math.hypot(px - ox, py - oy) >= DROP_CLEARANCE[kind_of(name)]
+
+
+def test_crowded_drop_still_lands_away_from_the_bowl() -> None:
+    # scenario (8, 24) before the fix: every spot near the transport was taken,
+    # and the midpoint (inside the blue bowl) was used
+    others = {
+        "blue bowl": (0.494, -0.061),
+        "yellow bowl": (0.554, 0.148),
+        "blue block": (0.383, 0.106),
+        "yellow block": (0.356, 0.033),
+        "green block": (0.386, -0.149),
+    }
+    px, py = drop_point((0.371, -0.042), (0.494, -0.061), others)
+    assert math.hypot(px - 0.494, py + 0.061) >= DROP_CLEARANCE["bowl"]

@@ -218,3 +218,22 @@ def test_replanning_with_reference_hints_solves_the_suite(env: TabletopEnv) -> N
                 plan, i = [parse_hint(t) for t in hints.plan], 0
             successes += done
     assert successes == 50
+
+
+def test_reference_hints_after_a_flipped_verdict_continue_from_the_true_state() -> None:
+    env = TabletopEnv(drops=False)
+    try:
+        task = env.reset(2, 0)
+        pick = task.plan[1]
+        for action in task.plan[:2]:
+            assert env.execute(action).success
+        # the agent's imperfect checker called the successful pick a failure
+        hints = env.reference_hints(pick, Plan.of(task.plan.actions[1:]))
+        assert "actually succeeded" in hints.failure
+        assert "the gripper holds the blue block" in hints.facts
+        assert hints.plan[:2] == ("locate('blue bowl')", "place('blue bowl')")
+        for text in hints.plan:
+            assert env.execute(parse_hint(text)).success, text
+        assert all(s.satisfied for s in env.goal_status())
+    finally:
+        env.close()
