@@ -106,7 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pipeline", nargs="+", default=["lera"], help="pipeline names; 'none' = oracle")
     p.add_argument("--model", nargs="+", default=["reference"])
     p.add_argument("--tasks", default="all", help="'all' or a comma-separated list of task ids")
-    p.add_argument("--runs", type=int, default=10)
+    p.add_argument("--runs", type=int, default=None, help="runs per task (default: the environment's, 10 on the tabletop)")
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--out", default=None, help="run directory (default: runs/<timestamp>)")
     p.add_argument("--resume", action="store_true")

@@ -166,11 +166,23 @@ def _replanner(settings: EpisodeSettings) -> tuple[Replanner | None, bool, bool]
     pipeline = get_pipeline(settings)
     router = get_router(settings)
     models = stage_models(pipeline, settings.model)
+    # Plans must be in the environment's action language: its schema replaces the
+    # pipeline's default, unless the user chose one with --set action_schema=...
+    chosen = any(o.split("=", 1)[0].strip() == "action_schema" for o in settings.overrides)
+    schema = None if chosen else get_env(settings.env, settings.env_options).action_schema
 
     def replan(inputs: ReplanInputs) -> ReplanResult:
-        return run_pipeline(pipeline, inputs, router)
+        return run_pipeline(pipeline, inputs, router, action_schema=schema, search_path=settings.search_path)
 
     return replan, bool(pipeline.uses_image), any(is_reference_model(m) for m in models)
+
+
+def prepare(settings: EpisodeSettings) -> None:
+    """Build and cache what an episode of ``settings`` needs in this process (the
+    scene, by one reset; the pipeline; the router), so that the first episode
+    does not pay for it. Optional: ``run_episode`` builds them on demand."""
+    get_env(settings.env, settings.env_options).reset(settings.task, settings.run)
+    _replanner(settings)
 
 
 def run_episode(settings: EpisodeSettings) -> EpisodeRecord:
@@ -199,6 +211,7 @@ def run_episode(settings: EpisodeSettings) -> EpisodeRecord:
         env=settings.env,
         env_options=settings.env_options,
         task=settings.task,
+        family=out.task.family,
         run=settings.run,
         seed=int(out.task.info.get("seed", 100 * settings.task + settings.run)),
         pipeline=settings.pipeline,

@@ -131,12 +131,14 @@ class Agent:
             inputs = ReplanInputs(
                 instruction=task.instruction,
                 image=observation.image if observation is not None and self.uses_image else None,
-                observation=observation.text if observation is not None else "",
+                observation=observation.text
+                if observation is not None and getattr(env, "text_observations", False)
+                else "",
                 executed_actions=Plan(actions=tuple(executed)),
                 failed_action=action,
                 remaining_plan=remaining,
                 plan=plan,
-                objects=task.objects,
+                objects=task.vocabulary,
                 hints=env.reference_hints(action, remaining) if self.wants_hints else None,
             )
             started = time.perf_counter()
@@ -147,6 +149,7 @@ class Agent:
                     step=step_index,
                     failed_action=action,
                     frame_sha256=frame_sha if self.uses_image or self.save_frames else None,
+                    observation=inputs.observation,
                     old_plan=remaining,
                     new_plan=result.plan,
                     result=result,

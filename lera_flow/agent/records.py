@@ -63,6 +63,8 @@ class ReplanRecord(BaseModel):
     """Index of the step whose failure triggered it."""
     failed_action: Action
     frame_sha256: str | None = None
+    observation: str = ""
+    """The environment's text observation handed to the pipeline (VirtualHome's graph view)."""
     old_plan: Plan
     """The remaining plan that was handed in (failed action first)."""
     new_plan: Plan | None = None
@@ -79,6 +81,8 @@ class EpisodeRecord(BaseModel):
     env: str
     env_options: dict[str, Any] = {}
     task: int
+    family: str = ""
+    """The task's group for per-task tables (``Task.family``; empty: the task id)."""
     run: int
     seed: int
     pipeline: str
@@ -108,6 +112,11 @@ class EpisodeRecord(BaseModel):
     @property
     def n_replans(self) -> int:
         return len(self.replans)
+
+    @property
+    def group(self) -> str:
+        """What per-task tables and the macro-average group by."""
+        return self.family or str(self.task)
 
     @property
     def gcr(self) -> float:

@@ -18,6 +18,7 @@ from lera_flow.errors import UsageError
 
 
 def request_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    from lera_flow.envs import runs_per_task
     from lera_flow.evaluation.harness import RunRequest
     from lera_flow.router.settings import RouterSettings
 
@@ -33,7 +34,7 @@ def request_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         pipelines=list(args.pipeline),
         models=list(args.model),
         tasks=args.tasks,
-        runs=args.runs,
+        runs=args.runs if args.runs is not None else runs_per_task(args.env),
         jobs=args.jobs,
         out=out,
         resume=args.resume,

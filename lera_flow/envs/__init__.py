@@ -17,8 +17,21 @@ ENVIRONMENTS: dict[str, str] = {
 }
 
 
+DEFAULT_RUNS_PER_TASK = 10
+
+
 def make_env(name: str, **options: Any) -> Environment:
     """Build environment ``name`` with its own options (see each adapter)."""
+    return env_class(name)(**options)
+
+
+def runs_per_task(name: str) -> int:
+    """How many runs of each task a benchmark makes by default (VirtualHome: 1)."""
+    return int(getattr(env_class(name), "runs_per_task", DEFAULT_RUNS_PER_TASK))
+
+
+def env_class(name: str) -> type:
+    """The adapter class for ``name``, imported on demand (the simulator is not)."""
     try:
         target = ENVIRONMENTS[name]
     except KeyError:
@@ -30,5 +43,4 @@ def make_env(name: str, **options: Any) -> Environment:
             f"unknown environment {name!r} (known: {', '.join(ENVIRONMENTS)}){hint}"
         ) from None
     module_name, _, class_name = target.partition(":")
-    cls = getattr(importlib.import_module(module_name), class_name)
-    return cls(**options)
+    return getattr(importlib.import_module(module_name), class_name)

@@ -34,6 +34,12 @@ class Task(BaseModel):
     """Group used for per-task tables (tabletop: the task number; VirtualHome: task type)."""
     info: dict[str, Any] = {}
 
+    @property
+    def vocabulary(self) -> tuple[str, ...] | dict[str, Any]:
+        """What the plan parser resolves names against: ``info["vocabulary"]`` (surface
+        name -> canonical names) where the environment gives one, else ``objects``."""
+        return self.info.get("vocabulary") or self.objects
+
 
 class StepOutcome(BaseModel):
     """The true result of executing one action."""
@@ -68,6 +74,11 @@ class Environment(Protocol):
     name: str
     action_schema: str
     """Name of the action schema (file in ``action_schemas/``) its plans use."""
+    # Optional class attributes the agent and CLI read with getattr:
+    #   text_observations: bool = False  -- models are shown observe().text
+    #       (VirtualHome, which has no camera); the tabletop shows only the image,
+    #       as in the paper.
+    #   runs_per_task: int = 10  -- default --runs.
 
     def tasks(self) -> Sequence[Task]: ...
 

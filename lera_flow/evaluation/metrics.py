@@ -26,6 +26,11 @@ class Scored(Protocol):
     @property
     def n_replans(self) -> int: ...
 
+    @property
+    def group(self) -> str:
+        """The task group (tabletop: the task number; VirtualHome: the task type)."""
+        ...
+
 
 class Estimate(BaseModel):
     """A metric in percent with its 95% interval; ``value`` None means undefined."""
@@ -70,11 +75,16 @@ def replanning_success_rate(episodes: Sequence[Scored]) -> float | None:
     return 100.0 * sum(e.success for e in replanned) / len(replanned) if replanned else None
 
 
-def by_task(episodes: Iterable[Scored]) -> dict[int, list[Scored]]:
-    groups: dict[int, list[Scored]] = defaultdict(list)
+def _natural(group: str) -> tuple[int, int | str]:
+    return (0, int(group)) if group.isdigit() else (1, group)
+
+
+def by_task(episodes: Iterable[Scored]) -> dict[str, list[Scored]]:
+    """Episodes per task group, groups in natural order ("2" before "10")."""
+    groups: dict[str, list[Scored]] = defaultdict(list)
     for e in episodes:
-        groups[e.task].append(e)
-    return dict(sorted(groups.items()))
+        groups[e.group].append(e)
+    return dict(sorted(groups.items(), key=lambda item: _natural(item[0])))
 
 
 class _Columns:
@@ -143,9 +153,9 @@ def macro_metrics(
 
 def task_metrics(
     episodes: Sequence[Scored], *, resamples: int = 2000, seed: int = 0
-) -> dict[int, MetricSet]:
-    """The same metrics for each task on its own."""
+) -> dict[str, MetricSet]:
+    """The same metrics for each task group on its own."""
     return {
-        task: macro_metrics(group, resamples=resamples, seed=seed + task)
-        for task, group in by_task(episodes).items()
+        task: macro_metrics(group, resamples=resamples, seed=seed + index)
+        for index, (task, group) in enumerate(by_task(episodes).items(), start=1)
     }

@@ -1,8 +1,9 @@
 """Runs episodes in worker processes and hands each finished record to the parent.
 
-``--jobs 1`` runs in-process. Otherwise a ``spawn`` pool (no fork of a process
-that may hold threads or a PyBullet client) runs ``run_episode``; workers
-ignore SIGINT so Ctrl-C reaches only the parent, which terminates the pool.
+``--jobs 1`` runs in-process. Otherwise a ``forkserver`` pool (``spawn`` where
+there is none; never a plain fork of a process that may hold threads or a
+PyBullet client) runs ``run_episode``; workers ignore SIGINT so Ctrl-C reaches
+only the parent, which terminates the pool.
 Each worker builds its environment before the first episode (a warm-up);
 model-call slots and the run's budget are shared across workers (Manager objects).
 """
@@ -10,10 +11,11 @@ model-call slots and the run's budget are shared across workers (Manager objects
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 import signal
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-from lera_flow.agent.episode import EpisodeSettings, get_env, get_pipeline, get_router, run_episode
+from lera_flow.agent.episode import EpisodeSettings, prepare, run_episode
 from lera_flow.agent.records import EpisodeRecord
 from lera_flow.evaluation.limits import install_shared_limits, new_ledger
 
@@ -21,23 +23,43 @@ LOCAL_PROVIDERS = frozenset({"reference", "scripted"})
 """Providers answered in-process: no slot sharing needed."""
 
 
+def _context(env: str, remote: bool) -> Any:
+    """``forkserver`` with the heavy modules preloaded (each worker is forked from a
+    clean single-threaded server that already imported them, instead of importing
+    PyBullet and litellm again); ``spawn`` where forkserver does not exist."""
+    if "forkserver" not in mp.get_all_start_methods():
+        return mp.get_context("spawn")
+    from lera_flow.envs import ENVIRONMENTS
+
+    preload = ["lera_flow.evaluation.pool", "lera_flow.pipeline.runner", "lera_flow.router"]
+    if env in ENVIRONMENTS:
+        preload.append(ENVIRONMENTS[env].partition(":")[0])
+    if remote:
+        os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")  # before litellm loads
+        preload.append("litellm")
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload(preload)  # no effect once this process's server runs
+    return ctx
+
+
 def _init_worker(shared: Mapping[str, Any] | None, ledger: tuple[Any, Any]) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     install_shared_limits(shared, ledger)
 
 
-def _warm_up(job: tuple[Any, list[EpisodeSettings], bool]) -> None:
-    """Get this worker ready before the first episode: build the scene (one reset),
-    load each pipeline and router, import litellm if a remote provider is used;
-    then wait until every worker is ready (so one call lands on each worker)."""
-    barrier, samples, remote = job
+def _prepare(samples: Sequence[EpisodeSettings], remote: bool) -> None:
+    """Get this process ready before its first episode: build the scene (one reset),
+    load each pipeline and router, import litellm if a remote provider is used."""
     for sample in samples:
-        get_env(sample.env, sample.env_options).reset(sample.task, sample.run)
-        if not sample.is_oracle:
-            get_pipeline(sample)
-            get_router(sample)
+        prepare(sample)
     if remote:
         _warm_litellm()
+
+
+def _warm_up(job: tuple[Any, list[EpisodeSettings], bool]) -> None:
+    """A worker's warm-up; the barrier makes each worker take exactly one."""
+    barrier, samples, remote = job
+    _prepare(samples, remote)
     barrier.wait(timeout=600)
 
 
@@ -83,15 +105,16 @@ def run_episodes(
     """
     if not settings:
         return
+    remote = sorted({p for p in providers if p not in LOCAL_PROVIDERS})
     if jobs <= 1 or len(settings) == 1:
         install_shared_limits(None)
+        _prepare(_distinct(settings), bool(remote))
         if on_ready is not None:
             on_ready()
         for item in settings:
             on_record(run_episode(item))
         return
-    ctx = mp.get_context("spawn")
-    remote = sorted({p for p in providers if p not in LOCAL_PROVIDERS})
+    ctx = _context(settings[0].env, bool(remote))
     processes = min(jobs, len(settings))
     manager = ctx.Manager()
     try:

@@ -53,7 +53,7 @@ class Chart:
 
 def task_chart(summary: RunSummary) -> Chart:
     rows = [r for r in summary.rows if r.episodes]
-    tasks = sorted({t.task for r in rows for t in r.tasks})
+    tasks = list(dict.fromkeys(t.task for r in rows for t in r.tasks))  # summary order
     left, top, plot_h = 48, 16, 220
     group_w = max(24.0, 14.0 * max(1, len(rows)) + 10.0)
     width = int(left + group_w * max(1, len(tasks)) + 16)

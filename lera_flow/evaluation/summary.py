@@ -100,7 +100,8 @@ def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
 class TaskRow(BaseModel):
     model_config = ConfigDict(frozen=True)
 
-    task: int
+    task: str
+    """The task group: the task number on the tabletop, the task type in VirtualHome."""
     metrics: MetricSet
 
 

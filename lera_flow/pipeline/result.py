@@ -31,8 +31,9 @@ class ReplanInputs(BaseModel):
     """The plan from the failed action on (the failed action first)."""
     plan: Plan = Plan()
     """The whole current plan (executed + remaining)."""
-    objects: tuple[str, ...] = ()
-    """Object vocabulary for the plan parser."""
+    objects: tuple[str, ...] | dict[str, str | tuple[str, ...]] = ()
+    """Object vocabulary for the plan parser: canonical names, or surface name ->
+    canonical name(s) (several candidates make a surface name ambiguous)."""
     hints: ReferenceHints | None = Field(None, exclude=True)
     """Privileged truth for the ``reference`` provider; never rendered, never stored."""
 

@@ -53,7 +53,7 @@ def test_hints_reach_only_the_reference_provider(monkeypatch, model: str, gets_h
     seen: list[ReplanInputs] = []
     monkeypatch.setattr(episode_module, "get_router", lambda settings: object())
 
-    def fake_run_pipeline(pipeline, inputs, router):  # type: ignore[no-untyped-def]
+    def fake_run_pipeline(pipeline, inputs, router, **options):  # type: ignore[no-untyped-def]
         seen.append(inputs)
         return ReplanResult(pipeline=pipeline.name, plan=env.correct_plan())
 

@@ -8,11 +8,11 @@ from pathlib import Path
 
 
 def recompute(run_dir: Path) -> dict[tuple[str, str], dict[str, float | None]]:
-    groups: dict[tuple[str, str], dict[int, list[dict]]] = defaultdict(lambda: defaultdict(list))
+    groups: dict[tuple[str, str], dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
     for line in (run_dir / "episodes.jsonl").read_text().splitlines():
         if line.strip():
             ep = json.loads(line)
-            groups[(ep["pipeline"], ep["model"])][ep["task"]].append(ep)
+            groups[(ep["pipeline"], ep["model"])][ep.get("family") or str(ep["task"])].append(ep)
     out: dict[tuple[str, str], dict[str, float | None]] = {}
     for row, tasks in groups.items():
         srs, gcrs, sreps = [], [], []

@@ -23,6 +23,11 @@ class Ep:
     goals_satisfied: int
     goals_total: int
     n_replans: int
+    family: str = ""
+
+    @property
+    def group(self) -> str:
+        return self.family or str(self.task)
 
 
 @st.composite
@@ -81,7 +86,7 @@ def test_definitions_on_a_hand_computed_example() -> None:
     assert abs(m.SRep.value - 25.0) < 1e-9
     assert m.replanned == 3 and m.episodes == 5
     per = task_metrics(eps)
-    assert per[1].SRep.value == 0.0 and per[2].SRep.value == 50.0
+    assert per["1"].SRep.value == 0.0 and per["2"].SRep.value == 50.0
 
 
 def test_bootstrap_is_seeded_and_covers_the_estimate() -> None:
@@ -97,3 +102,21 @@ def test_unanimous_outcomes_give_a_degenerate_interval() -> None:
     eps = [Ep(t, True, 2, 2, 1) for t in (1, 2) for _ in range(5)]
     m = macro_metrics(eps)
     assert (m.SR.value, m.SR.low, m.SR.high) == (100.0, 100.0, 100.0)
+
+
+def test_tasks_are_grouped_by_family_when_they_have_one() -> None:
+    # VirtualHome: one episode per task id, grouped by task type. Grouping by id
+    # would give one-episode strata whose bootstrap interval collapses to a point.
+    eps = [Ep(task=i, success=i % 2 == 0, goals_satisfied=i % 2, goals_total=1, n_replans=0,
+              family="heat" if i < 6 else "fridge") for i in range(10)]
+    per_task = task_metrics(eps)
+    assert list(per_task) == ["fridge", "heat"]
+    assert per_task["heat"].episodes == 6 and per_task["fridge"].episodes == 4
+    overall = macro_metrics(eps)
+    assert overall.SR.low is not None and overall.SR.high is not None
+    assert overall.SR.low < overall.SR.high
+
+
+def test_numeric_task_groups_sort_naturally() -> None:
+    eps = [Ep(task=t, success=True, goals_satisfied=1, goals_total=1, n_replans=0) for t in (10, 2, 1)]
+    assert list(task_metrics(eps)) == ["1", "2", "10"]

@@ -33,6 +33,8 @@ class VirtualHomeEnv:
     name = "virtualhome"
     action_schema = "virtualhome"
     runs_per_task = 1
+    text_observations = True
+    """Models see the text view of the graph: there is no camera, only a schematic."""
 
     def __init__(self, dataset: str | None = None) -> None:
         self.dataset: ChaosDataset = load_dataset(dataset)

@@ -1,0 +1,44 @@
+"""run_episode on each real environment: the env's action schema and vocabulary reach the parser."""
+
+from __future__ import annotations
+
+from lera_flow.agent.episode import EpisodeSettings, run_episode
+from lera_flow.envs import make_env, runs_per_task
+
+
+def _first_changed_episode() -> int:
+    env = make_env("virtualhome")
+    return next(t.task_id for t in env.tasks() if t.info["variant"] != "original")
+
+
+def test_virtualhome_lera_reference_repairs_a_changed_episode_without_overrides() -> None:
+    task = _first_changed_episode()
+    record = run_episode(EpisodeSettings(env="virtualhome", task=task, run=0, pipeline="lera", model="reference"))
+    assert record.n_replans >= 1
+    assert record.success, record.failure_message
+    assert record.family in ("heat", "fridge", "dishwasher")
+    # VirtualHome has no camera: models get its text view, and the record keeps it.
+    assert record.replans[0].observation
+
+
+def test_virtualhome_oracle_fails_a_changed_episode() -> None:
+    record = run_episode(EpisodeSettings(env="virtualhome", task=_first_changed_episode(), run=0, pipeline="none"))
+    assert not record.success
+    assert record.n_replans == 0
+
+
+def test_tabletop_replans_see_only_the_image() -> None:
+    # Task 1 run 0..9: find a run with a drop, so that a replan happens.
+    for run in range(10):
+        record = run_episode(EpisodeSettings(env="tabletop", task=1, run=run, pipeline="lera", model="reference"))
+        if record.replans:
+            assert record.replans[0].observation == ""
+            assert record.replans[0].frame_sha256 is not None
+            assert record.success
+            return
+    raise AssertionError("no run of task 1 dropped the cube")
+
+
+def test_default_runs_come_from_the_environment() -> None:
+    assert runs_per_task("tabletop") == 10
+    assert runs_per_task("virtualhome") == 1
