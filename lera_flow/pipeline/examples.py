@@ -1,7 +1,8 @@
 """Built-in example inputs for previewing prompts (``lera-flow render --example``).
 
-A tabletop failure: the cyan block was dropped on the way to the red bowl. The
-camera frame is a small schematic PNG drawn with Pillow. ``example_variables``
+Tabletop: the cyan block was dropped on the way to the red bowl; the camera
+frame is a small schematic PNG drawn with Pillow. Any other environment: its
+first task whose ground-truth plan fails, run in the simulator up to the failure. ``example_variables``
 wires these inputs (and canned outputs of earlier stages) into one stage's
 template variables, the way the runner would, without calling any model.
 """
@@ -19,7 +20,6 @@ from lera_flow.pipeline.spec import Pipeline
 from lera_flow.pipeline.wiring import agent_values, stage_variables
 from lera_flow.schemas.plan import Action, Plan
 
-EXAMPLE_ENVS = ("tabletop",)
 
 _PLAN = Plan.of(
     [
@@ -84,10 +84,37 @@ def example_image() -> Image:
     return Image(png=buf.getvalue(), label="camera frame (example)")
 
 
+def simulated_inputs(env_name: str) -> ReplanInputs:
+    """Run ``env_name``'s tasks until a ground-truth action fails; the replan request at that point."""
+    from lera_flow.envs import make_env
+
+    env = make_env(env_name)
+    try:
+        for task in env.tasks():
+            env.reset(task.task_id, 0)
+            for index, action in enumerate(task.plan):
+                if env.execute(action).success:
+                    continue
+                observation = env.observe(image=True)
+                return ReplanInputs(
+                    instruction=task.instruction,
+                    image=observation.image,
+                    observation=observation.text if getattr(env, "text_observations", False) else "",
+                    executed_actions=Plan.of(task.plan.actions[:index]),
+                    failed_action=action,
+                    remaining_plan=Plan.of(task.plan.actions[index:]),
+                    plan=task.plan,
+                    objects=task.vocabulary,
+                )
+    finally:
+        env.close()
+    raise UsageError(f"no task of environment {env_name!r} fails without replanning; nothing to show")
+
+
 def example_inputs(env: str = "tabletop") -> ReplanInputs:
     """The agent's side of the example replan request for ``env``."""
-    if env not in EXAMPLE_ENVS:
-        raise UsageError(f"no built-in example for environment {env!r} (have: {', '.join(EXAMPLE_ENVS)})")
+    if env != "tabletop":
+        return simulated_inputs(env)
     return ReplanInputs(
         instruction="put the cyan block in the red bowl",
         image=example_image(),
@@ -118,7 +145,12 @@ def example_variables(
 ) -> dict[str, Any]:
     """Template variables for ``stage_id`` with the example inputs and canned earlier outputs."""
     stage = next(s for s in pipeline.stages if s.id == stage_id)
-    agent = agent_values(example_inputs(env), **schema_texts(pipeline.spec.action_schema, search_path))
+    schema = pipeline.spec.action_schema
+    if env != "tabletop":
+        from lera_flow.envs import env_class
+
+        schema = env_class(env).action_schema  # plans must be in the environment's language
+    agent = agent_values(example_inputs(env), **schema_texts(schema, search_path))
     outputs: dict[str, Any] = {}
     for other in pipeline.stages:
         if other.spec.output == "plan":

@@ -40,3 +40,13 @@ def test_render_without_example_is_a_usage_error(capsys: pytest.CaptureFixture[s
 def test_png_size_reads_the_header() -> None:
     assert png_size(example_image().png) == (240, 240)
     assert png_size(b"GIF89a") is None
+
+
+def test_render_example_for_virtualhome_uses_its_schema_and_schematic(capsys) -> None:  # type: ignore[no-untyped-def]
+    from lera_flow.cli import main as cli_main
+
+    assert cli_main(["render", "lera", "--stage", "look", "--example", "--env", "virtualhome"]) == 0
+    out = capsys.readouterr().out
+    assert "schematic, not a camera image" in out
+    assert "microwave (297)" in out or "dishwasher (431)" in out or "freezer (289)" in out
+    assert "robot may drop" not in out  # no tabletop facts leak into a household prompt
