@@ -55,10 +55,23 @@ class SourceLocation:
         return f"{self.path}:{self.line}:{self.column}"
 
 
+def _rebuild(cls: type, args: tuple, state: dict) -> "LeraFlowError":
+    """Unpickle an error without calling its (keyword-only) ``__init__``."""
+    error = cls.__new__(cls)
+    Exception.__init__(error, *args)
+    error.__dict__.update(state)
+    return error
+
+
 class LeraFlowError(Exception):
     """Root of every error lera-flow raises on purpose."""
 
     exit_code: int = 2
+
+    def __reduce__(self) -> tuple:
+        # Errors cross process boundaries (the evaluation pool): pickle them by
+        # state, since most subclasses take keyword-only arguments.
+        return (_rebuild, (type(self), self.args, self.__dict__))
 
 
 class UserError(LeraFlowError):

@@ -46,3 +46,22 @@ def test_plan_error_counts_steps_from_one(step: int | None, expected: str) -> No
 def test_cache_miss_names_stage_and_key() -> None:
     err = errors.CacheMiss(stage="look", key="ab12")
     assert "'look'" in str(err) and "ab12" in str(err)
+
+
+@pytest.mark.parametrize(
+    "error",
+    [
+        errors.CacheMiss(stage="look", key="ab12", model="openai/x"),
+        errors.ConfigError("bad", location=SourceLocation("a.yaml", 1, 2), suggestion="b"),
+        errors.TemplateError("missing variable 'x'", stage="look", template="look.j2", variable="x"),
+        errors.PlanError("unknown action 'fly'", step=1, text="fly()"),
+        errors.RateLimitError("429", provider="openai", model="gpt-4o", retryable=True),
+    ],
+)
+def test_errors_survive_pickling_across_processes(error: LeraFlowError) -> None:
+    import pickle
+
+    copy = pickle.loads(pickle.dumps(error))
+    assert type(copy) is type(error)
+    assert str(copy) == str(error)
+    assert copy.__dict__ == error.__dict__
