@@ -95,8 +95,26 @@ def register_env(name: str, options: dict[str, Any], env: Environment) -> None:
     _ENVS[_key(name, options)] = env
 
 
+def env_action_schema(name: str, options: dict[str, Any]) -> str:
+    """The action schema an environment's plans are written in (builds no simulator)."""
+    registered = _ENVS.get(_key(name, options))
+    if registered is not None:
+        return registered.action_schema
+    from lera_flow.envs import env_class
+
+    return str(env_class(name).action_schema)
+
+
+def pipeline_overrides(env: str, options: dict[str, Any], overrides: tuple[str, ...]) -> tuple[str, ...]:
+    """``overrides`` for loading a pipeline to run on ``env``: the environment's action
+    schema comes first, so plans are in its language unless the user's own
+    ``--set action_schema=...`` (applied later) says otherwise."""
+    return (f"action_schema={env_action_schema(env, options)}", *overrides)
+
+
 def get_pipeline(settings: EpisodeSettings) -> Any:
-    key = _key(settings.pipeline, settings.overrides, settings.model, settings.search_path)
+    key = _key(settings.env, settings.env_options, settings.pipeline, settings.overrides,
+               settings.model, settings.search_path)
     pipeline = _PIPELINES.get(key)
     if pipeline is None:
         from lera_flow.pipeline.loader import load_pipeline
@@ -104,7 +122,7 @@ def get_pipeline(settings: EpisodeSettings) -> Any:
         pipeline = _PIPELINES[key] = load_pipeline(
             settings.pipeline,
             search_path=settings.search_path,
-            overrides=settings.overrides,
+            overrides=pipeline_overrides(settings.env, settings.env_options, settings.overrides),
             default_model=settings.model,
         )
     return pipeline
@@ -166,13 +184,9 @@ def _replanner(settings: EpisodeSettings) -> tuple[Replanner | None, bool, bool]
     pipeline = get_pipeline(settings)
     router = get_router(settings)
     models = stage_models(pipeline, settings.model)
-    # Plans must be in the environment's action language: its schema replaces the
-    # pipeline's default, unless the user chose one with --set action_schema=...
-    chosen = any(o.split("=", 1)[0].strip() == "action_schema" for o in settings.overrides)
-    schema = None if chosen else get_env(settings.env, settings.env_options).action_schema
 
     def replan(inputs: ReplanInputs) -> ReplanResult:
-        return run_pipeline(pipeline, inputs, router, action_schema=schema, search_path=settings.search_path)
+        return run_pipeline(pipeline, inputs, router, search_path=settings.search_path)
 
     return replan, bool(pipeline.uses_image), any(is_reference_model(m) for m in models)
 

@@ -18,7 +18,7 @@ from typing import Any, Iterator
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from lera_flow.agent.episode import ORACLE, EpisodeSettings, get_env, stage_models
+from lera_flow.agent.episode import ORACLE, EpisodeSettings, get_env, pipeline_overrides, stage_models
 from lera_flow.agent.records import EpisodeRecord
 from lera_flow.errors import UsageError
 from lera_flow.evaluation.config import (
@@ -99,10 +99,8 @@ def _deferred_sigint() -> Iterator[None]:
 
 def describe_pipeline(pipeline: Any, model: str) -> dict[str, Any]:
     """The parts of a loaded pipeline that shape its calls (for run.json and resume)."""
-    try:
-        from lera_flow.stages.render import template_hash
-    except ImportError:  # pragma: no cover - stages package always present
-        template_hash = None
+    from lera_flow.stages.render import template_hash
+
     stages = []
     for stage, stage_model in zip(pipeline.stages, stage_models(pipeline, model)):
         stages.append({
@@ -112,7 +110,7 @@ def describe_pipeline(pipeline: Any, model: str) -> dict[str, Any]:
             "inputs": dict(stage.node.inputs),
             "decoding": stage.decoding.model_dump(mode="json"),
             "reasks": stage.reasks,
-            "template_hash": template_hash(stage.spec) if template_hash else None,
+            "template_hash": template_hash(stage.spec),
         })
     return {
         "name": pipeline.name,
@@ -133,8 +131,9 @@ def _resolve(req: RunRequest) -> tuple[dict[str, Any], set[str]]:
         if name == ORACLE:
             continue
         for model in req.models:
+            overrides = pipeline_overrides(req.env, req.env_options, tuple(req.overrides))
             pipeline = load_pipeline(name, search_path=tuple(req.search_path),
-                                     overrides=tuple(req.overrides), default_model=model)
+                                     overrides=overrides, default_model=model)
             resolved[f"{name} @ {model}"] = describe_pipeline(pipeline, model)
             providers.update(provider_of(m) for m in stage_models(pipeline, model))
     return resolved, providers

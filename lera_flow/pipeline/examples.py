@@ -48,25 +48,6 @@ _STAGE_OUTPUTS = {
     ),
 }
 
-_FALLBACK_TEXTS = {
-    "available_actions": (
-        "locate(obj): find an object and remember its position\n"
-        "pick(obj): grasp an object that was located; the gripper must be empty\n"
-        "place(target): put the held object on a located block or into a located bowl\n"
-        "done(): the task is finished"
-    ),
-    "key_facts": (
-        "The robot may drop an object while carrying it.\n"
-        "An object must be located before it is picked or placed on."
-    ),
-    "examples": (
-        "Task: put the red block in the blue bowl\n"
-        "New plan: locate('red block'), pick('red block'), locate('blue bowl'), "
-        "place('blue bowl'), done()"
-    ),
-}
-
-
 @lru_cache(maxsize=1)
 def example_image() -> Image:
     """A 240x240 schematic frame: table, red bowl, and the dropped cyan block."""
@@ -127,17 +108,10 @@ def example_inputs(env: str = "tabletop") -> ReplanInputs:
 
 
 def schema_texts(name: str, search_path: Iterable[str] = ()) -> dict[str, str]:
-    """``available_actions``, ``key_facts``, ``examples`` from the action schema, if loadable."""
-    try:
-        from lera_flow.schemas.action_schema import load_action_schema
-    except ImportError:
-        return dict(_FALLBACK_TEXTS)
-    schema = load_action_schema(name, tuple(search_path))
-    return {
-        "available_actions": schema.render_available_actions(),
-        "key_facts": schema.render_key_facts(),
-        "examples": schema.render_examples(),
-    }
+    """``available_actions``, ``key_facts``, ``examples`` from the action schema ``name``."""
+    from lera_flow.schemas.action_schema import load_action_schema
+
+    return load_action_schema(name, tuple(search_path)).prompt_texts()
 
 
 def example_variables(

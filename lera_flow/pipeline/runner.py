@@ -55,11 +55,7 @@ def _prepare(pipeline: Pipeline, action_schema: str | None, search_path: Sequenc
     prepared = _Prepared(
         schema=schema,
         schema_hash=schema.content_hash(),
-        schema_texts={
-            "available_actions": schema.render_available_actions(),
-            "key_facts": schema.render_key_facts(),
-            "examples": schema.render_examples(),
-        },
+        schema_texts=schema.prompt_texts(),
         template_hashes={stage.id: template_hash(stage.spec) for stage in pipeline.stages},
         models={stage.id: stage.node.model for stage in pipeline.stages},
     )

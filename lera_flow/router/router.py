@@ -133,14 +133,8 @@ class Router:
             cache.put(
                 key,
                 CachedResponse(
-                    text=reply.text,
-                    provider=name,
-                    model=request.model,
-                    model_id=reply.model_id,
+                    **completion.model_dump(include=_STORED_FIELDS),
                     stage=request.stage,
-                    prompt_tokens=reply.prompt_tokens,
-                    completion_tokens=reply.completion_tokens,
-                    cost_usd=reply.cost_usd,
                     latency_s=round(latency, 6),
                     created_at=CachedResponse.now(),
                 ),
@@ -170,6 +164,10 @@ class Router:
                 with self.limiter.slot(name):
                     reply = provider.complete(request, provider=name)
         return reply, attempts
+
+
+_STORED_FIELDS = {"text", "provider", "model", "model_id", "prompt_tokens", "completion_tokens", "cost_usd"}
+"""What a cache value copies from a fresh ``Completion`` (the rest is per call)."""
 
 
 def _from_cache(hit: CachedResponse, provider: str, model: str, key: str, lookup_s: float) -> Completion:

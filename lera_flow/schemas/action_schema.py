@@ -182,6 +182,15 @@ class ActionSchema(ActionSchemaFields):
 
     # -- prompt text ---------------------------------------------------------
 
+    def prompt_texts(self) -> dict[str, str]:
+        """The pipeline inputs rendered from this schema: ``available_actions``,
+        ``key_facts`` and ``examples``."""
+        return {
+            "available_actions": self.render_available_actions(),
+            "key_facts": self.render_key_facts(),
+            "examples": self.render_examples(),
+        }
+
     def render_available_actions(self) -> str:
         """One line per action: ``- pick(obj: block): description``."""
         lines = []

@@ -42,3 +42,14 @@ def test_tabletop_replans_see_only_the_image() -> None:
 def test_default_runs_come_from_the_environment() -> None:
     assert runs_per_task("tabletop") == 10
     assert runs_per_task("virtualhome") == 1
+
+
+def test_the_environment_schema_is_an_override_the_user_can_still_beat() -> None:
+    from lera_flow.agent.episode import pipeline_overrides
+
+    assert pipeline_overrides("virtualhome", {}, ()) == ("action_schema=virtualhome",)
+    # The user's own --set comes later, so it wins when the loader applies them in order.
+    assert pipeline_overrides("tabletop", {}, ("action_schema=mine",)) == (
+        "action_schema=tabletop",
+        "action_schema=mine",
+    )
