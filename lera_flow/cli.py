@@ -29,6 +29,17 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_env_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--env-opt",
+        dest="env_options",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an environment option, e.g. drop_probability=1 (repeatable; `lera-flow envs` lists them)",
+    )
+
+
 def _add_model_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--cache-mode",
@@ -110,10 +121,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--out", default=None, help="run directory (default: runs/<timestamp>)")
     p.add_argument("--resume", action="store_true")
-    p.add_argument("--checker-flip-p", type=float, default=0.0)
-    p.add_argument("--save-frames", action="store_true")
-    p.add_argument("--max-replans", type=int, default=5)
+    p.add_argument("--checker-flip-p", type=float, default=None,
+                   help="shorthand for --agent-opt checker_flip_p=P (default 0)")
+    p.add_argument("--save-frames", action="store_true", default=None,
+                   help="shorthand for --agent-opt save_frames=true")
+    p.add_argument("--max-replans", type=int, default=None,
+                   help="shorthand for --agent-opt max_replans=N (default 5)")
+    p.add_argument(
+        "--agent-opt",
+        dest="agent_options",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an agent option, e.g. oracle_policy=skip (repeatable; `lera-flow envs` lists them)",
+    )
     p.add_argument("--no-progress", action="store_true")
+    _add_env_options(p)
     _add_common(p)
     _add_model_options(p)
 
@@ -122,6 +145,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("tasks", help="list an environment's tasks")
     p.add_argument("--env", default="tabletop")
+    _add_env_options(p)
+
+    p = sub.add_parser("envs", help="list the environments, their options and the agent options")
+    p.add_argument("--json", action="store_true", help="print the listing as JSON")
 
     p = sub.add_parser("cache", help="inspect or move the response cache")
     cache_sub = p.add_subparsers(dest="cache_command", metavar="ACTION", required=True)

@@ -72,3 +72,17 @@ def fake_openai() -> Iterator[FakeOpenAIServer]:
         yield server
     finally:
         server.stop()
+
+
+@pytest.fixture(autouse=True)
+def _fake_environment_entry(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    """Make the test-only ``fake`` environment (``tests.agent.fake_env``) known by name,
+    as an installed third-party environment would be."""
+    from lera_flow import envs
+
+    monkeypatch.setitem(envs.BUILTIN_ENVIRONMENTS, "fake", "tests.agent.fake_env:ENTRY")
+    envs.environment_targets.cache_clear()
+    envs.get_entry.cache_clear()
+    yield
+    envs.environment_targets.cache_clear()
+    envs.get_entry.cache_clear()

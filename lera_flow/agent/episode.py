@@ -19,13 +19,14 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from lera_flow.agent.checker import Checker
 from lera_flow.agent.loop import Agent, Replanner
+from lera_flow.agent.options import AgentOptions
 from lera_flow.agent.records import EpisodeRecord, FailureCategory
 from lera_flow.envs.base import Environment
 from lera_flow.messages import Image
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
 
 ORACLE = "none"
-"""Pipeline name of the Oracle agent: no replanning, a failed action is skipped."""
+"""Pipeline name of the Oracle agent: no replanning (see ``AgentOptions.oracle_policy``)."""
 
 _ENVS: dict[str, Environment] = {}
 _PIPELINES: dict[str, Any] = {}
@@ -49,10 +50,7 @@ class EpisodeSettings(BaseModel):
     search_path: tuple[str, ...] = ()
     router: dict[str, Any] = Field(default_factory=lambda: {"cache_mode": "off"})
     """Keyword arguments of ``lera_flow.router.RouterSettings`` (cache mode and dir too)."""
-    checker_flip_p: float = Field(0.0, ge=0.0, le=1.0)
-    max_replans: int = Field(5, ge=0)
-    save_frames: bool = False
-    """Render and keep a frame after every step, not only the frames a model sees."""
+    agent: AgentOptions = AgentOptions()
     frames_dir: str | None = None
     """Where frames are written as ``<sha256>.png``; None keeps only their hashes."""
 
@@ -61,11 +59,29 @@ class EpisodeSettings(BaseModel):
         return self.pipeline == ORACLE
 
     def agent_settings(self) -> dict[str, Any]:
-        return {
-            "checker_flip_p": self.checker_flip_p,
-            "max_replans": self.max_replans,
-            "overrides": list(self.overrides),
-        }
+        settings = resolved_agent_options(self.env, self.agent).model_dump(mode="json")
+        settings["overrides"] = list(self.overrides)
+        return settings
+
+
+def resolved_agent_options(env: str, agent: AgentOptions) -> AgentOptions:
+    """``agent`` with the Oracle policy filled in from the environment's default."""
+    if agent.oracle_policy is not None:
+        return agent
+    from lera_flow.envs import environment_names, get_entry
+
+    policy = get_entry(env).oracle_policy if env in environment_names() else "skip"
+    return agent.model_copy(update={"oracle_policy": policy})
+
+
+def normalized_env_options(env: str, options: dict[str, Any]) -> dict[str, Any]:
+    """Every option of a registered environment, validated, defaults included (a
+    ``UsageError`` names a bad one); an environment injected by a test keeps its own."""
+    from lera_flow.envs import environment_names, get_entry
+
+    if env not in environment_names():
+        return dict(options)
+    return get_entry(env).parse_options(options).model_dump(mode="json")
 
 
 def is_reference_model(model: str | None) -> bool:
@@ -86,7 +102,7 @@ def get_env(name: str, options: dict[str, Any]) -> Environment:
     if env is None:
         from lera_flow.envs import make_env
 
-        env = _ENVS[key] = make_env(name, **options)
+        env = _ENVS[key] = make_env(name, options)
     return env
 
 
@@ -100,9 +116,9 @@ def env_action_schema(name: str, options: dict[str, Any]) -> str:
     registered = _ENVS.get(_key(name, options))
     if registered is not None:
         return registered.action_schema
-    from lera_flow.envs import env_class
+    from lera_flow.envs import get_entry
 
-    return str(env_class(name).action_schema)
+    return get_entry(name).action_schema
 
 
 def pipeline_overrides(env: str, options: dict[str, Any], overrides: tuple[str, ...]) -> tuple[str, ...]:
@@ -207,12 +223,13 @@ def run_episode(settings: EpisodeSettings) -> EpisodeRecord:
     agent = Agent(
         env,
         replanner=replanner,
-        checker=Checker(settings.checker_flip_p, task=settings.task, run=settings.run),
+        checker=Checker(settings.agent.checker_flip_p, task=settings.task, run=settings.run),
         uses_image=uses_image,
         wants_hints=wants_hints,
-        max_replans=settings.max_replans,
-        save_frames=settings.save_frames,
+        max_replans=settings.agent.max_replans,
+        save_frames=settings.agent.save_frames,
         frame_sink=_frame_writer(settings.frames_dir),
+        oracle_policy=resolved_agent_options(settings.env, settings.agent).oracle_policy or "skip",
     )
     out = agent.run(settings.task, settings.run)
     satisfied = sum(1 for g in out.goals if g.satisfied)
@@ -220,7 +237,7 @@ def run_episode(settings: EpisodeSettings) -> EpisodeRecord:
     failure: FailureCategory | None = None
     if not success:
         reason = out.end_reason
-        failure = reason if reason not in ("done", "plan_exhausted") else "goal_not_reached"
+        failure = reason if reason not in ("done", "plan_exhausted", "oracle_stopped") else "goal_not_reached"
     return EpisodeRecord(
         env=settings.env,
         env_options=settings.env_options,

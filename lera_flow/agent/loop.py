@@ -2,7 +2,9 @@
 
 ``Agent`` talks to an ``Environment`` and to a *replanner* (a callable from
 ``ReplanInputs`` to ``ReplanResult``, normally a pipeline bound to a router).
-Without a replanner it is the paper's Oracle agent: a failed action is skipped.
+Without a replanner it is the Oracle agent: after a reported failure it stops
+(``oracle_policy="stop"``, the official LERa code) or skips the action
+(``"skip"``, the paper's text).
 Building the environment, pipeline and router for an episode is
 ``lera_flow.agent.episode``; this module only runs the loop.
 """
@@ -44,6 +46,8 @@ class Agent:
     ``wants_hints``: the replanner is the privileged ``reference`` provider, so it
     receives ``env.reference_hints``; a real model never does.
     ``save_frames``: also render and keep a frame after every step.
+    ``oracle_policy``: without a replanner, ``stop`` at the first reported failure
+    or ``skip`` the failed action and go on.
     """
 
     def __init__(
@@ -57,7 +61,10 @@ class Agent:
         max_replans: int = 5,
         save_frames: bool = False,
         frame_sink: FrameSink | None = None,
+        oracle_policy: str = "skip",
     ) -> None:
+        if oracle_policy not in ("stop", "skip"):
+            raise ValueError(f"oracle_policy must be 'stop' or 'skip', got {oracle_policy!r}")
         self.env = env
         self.replanner = replanner
         self.checker = checker
@@ -66,6 +73,7 @@ class Agent:
         self.max_replans = max_replans
         self.save_frames = save_frames
         self.frame_sink = frame_sink
+        self.oracle_policy = oracle_policy
 
     def _frame(self, image: Image | None) -> str | None:
         if image is None:
@@ -107,7 +115,7 @@ class Agent:
                     true_success=outcome.success,
                     checker_success=believed,
                     message=outcome.message,
-                    skipped=failed and self.replanner is None,
+                    skipped=failed and self.replanner is None and self.oracle_policy == "skip",
                     frame_sha256=frame_sha,
                 )
             )
@@ -118,7 +126,11 @@ class Agent:
                     break
                 i += 1
                 continue
-            if self.replanner is None:  # Oracle: move on to the next action
+            if self.replanner is None:  # the Oracle
+                if self.oracle_policy == "stop":
+                    out.end_reason = "oracle_stopped"
+                    out.failure_message = f"{action} was reported failed; the Oracle stops there"
+                    break
                 i += 1
                 continue
             if not replanning:

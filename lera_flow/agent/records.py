@@ -24,7 +24,8 @@ FailureCategory = Literal[
 """Why an episode failed. ``None`` in a record means it succeeded."""
 
 EndReason = Literal[
-    "done", "plan_exhausted", "invalid_plan", "provider_error", "budget_exceeded", "replan_limit"
+    "done", "plan_exhausted", "invalid_plan", "provider_error", "budget_exceeded", "replan_limit",
+    "oracle_stopped",
 ]
 """What stopped the action loop (independent of whether the goals hold)."""
 
@@ -89,7 +90,8 @@ class EpisodeRecord(BaseModel):
     """Pipeline name as requested; ``none`` is the Oracle agent."""
     model: str
     settings: dict[str, Any] = {}
-    """Agent settings that shaped the episode (checker flip p, replan limit, overrides)."""
+    """Agent options that shaped the episode (``AgentOptions``, with the Oracle policy
+    resolved) and the pipeline overrides."""
     instruction: str
     initial_plan: Plan
     initial_frame_sha256: str | None = None

@@ -17,6 +17,37 @@ from datetime import datetime
 from lera_flow.errors import UsageError
 
 
+SHORTHAND_AGENT_FLAGS = {"checker_flip_p": "--checker-flip-p", "max_replans": "--max-replans",
+                         "save_frames": "--save-frames"}
+
+
+def env_options_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    """The ``--env-opt`` values validated by the environment's options model."""
+    from lera_flow.envs import get_entry
+    from lera_flow.options import parse_assignments
+
+    entry = get_entry(args.env)
+    return parse_assignments(getattr(args, "env_options", []), entry.options, flag="--env-opt",
+                             owner=f"environment {entry.name!r}")
+
+
+def agent_options_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    """``AgentOptions`` from ``--agent-opt`` and the shorthand flags (given twice is an error)."""
+    from lera_flow.agent.options import AgentOptions
+    from lera_flow.options import parse_assignments, split_assignment
+
+    pairs = list(getattr(args, "agent_options", []))
+    named = {split_assignment(pair, "--agent-opt")[0] for pair in pairs}
+    for field, flag in SHORTHAND_AGENT_FLAGS.items():
+        value = getattr(args, field, None)
+        if value is None:
+            continue
+        if field in named:
+            raise UsageError(f"{flag} and --agent-opt {field}=... both given; keep one")
+        pairs.append(f"{field}={value}")
+    return parse_assignments(pairs, AgentOptions, flag="--agent-opt", owner="the agent")
+
+
 def request_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     from lera_flow.envs import runs_per_task
     from lera_flow.evaluation.harness import RunRequest
@@ -27,10 +58,10 @@ def request_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     out = args.out or f"runs/{datetime.now().strftime('%Y%m%d-%H%M%S')}"
     if args.jobs < 1:
         raise UsageError(f"--jobs must be at least 1 (got {args.jobs})")
-    if not 0.0 <= args.checker_flip_p <= 1.0:
-        raise UsageError(f"--checker-flip-p must be in [0, 1] (got {args.checker_flip_p})")
     return RunRequest(
         env=args.env,
+        env_options=env_options_from_args(args).model_dump(mode="json"),
+        agent=agent_options_from_args(args),
         pipelines=list(args.pipeline),
         models=list(args.model),
         tasks=args.tasks,
@@ -38,9 +69,6 @@ def request_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         jobs=args.jobs,
         out=out,
         resume=args.resume,
-        checker_flip_p=args.checker_flip_p,
-        max_replans=args.max_replans,
-        save_frames=args.save_frames,
         overrides=list(args.overrides),
         search_path=list(args.search_path),
         router=router,

@@ -1,35 +1,28 @@
-"""``lera-flow tasks [--env NAME]``: print an environment's task suite.
+"""``lera-flow tasks [--env NAME] [--env-opt KEY=VALUE]``: print an environment's task suite.
 
-Dispatches by environment name: the environment package named in
-``lera_flow.envs.ENVIRONMENTS`` provides ``describe_tasks() -> str`` (for
-example ``lera_flow.envs.tabletop.describe_tasks``), so a new environment
-plugs in without editing this file.
+The environment's entry provides ``describe_tasks(options) -> str`` (light: it
+imports no simulator), so a new environment plugs in without editing this file.
 """
 
 from __future__ import annotations
 
 import argparse
-import difflib
-import importlib
 
-from lera_flow.envs import ENVIRONMENTS
 from lera_flow.errors import UsageError
 
 
-def describe(env: str) -> str:
-    """The task listing of environment ``env``."""
-    if env not in ENVIRONMENTS:
-        close = difflib.get_close_matches(env, ENVIRONMENTS, n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise UsageError(f"unknown environment {env!r} (known: {', '.join(ENVIRONMENTS)}){hint}")
-    module_name = ENVIRONMENTS[env].partition(":")[0]
-    module = importlib.import_module(module_name)
-    describe_tasks = getattr(module, "describe_tasks", None)
-    if describe_tasks is None:
-        raise UsageError(f"environment {env!r} ({module_name}) does not provide describe_tasks()")
-    return str(describe_tasks())
+def describe(env: str, env_options: list[str] | None = None) -> str:
+    """The task listing of environment ``env`` under the given ``--env-opt`` values."""
+    from lera_flow.commands.run import env_options_from_args
+    from lera_flow.envs import get_entry
+
+    entry = get_entry(env)
+    options = env_options_from_args(argparse.Namespace(env=env, env_options=env_options or []))
+    if entry.describe_tasks is None:
+        raise UsageError(f"environment {env!r} does not describe its tasks")
+    return str(entry.describe_tasks(options))
 
 
 def main(args: argparse.Namespace) -> int:
-    print(describe(args.env))
+    print(describe(args.env, args.env_options))
     return 0

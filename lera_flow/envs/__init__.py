@@ -1,46 +1,75 @@
-"""Environment registry: environment names to lazily imported adapter classes.
+"""Environment registry: names to ``EnvironmentEntry`` values, found by entry point.
 
-Importing this package imports no simulator; ``make_env`` imports one on demand.
+An environment registers under the ``lera_flow.environments`` entry-point group
+(``name = "package.module:ENTRY"``, an ``EnvironmentEntry``); a third-party
+package adds one by being installed. The built-ins are listed here too, so a
+checkout that was never installed still finds them. Importing this package
+imports no simulator; ``make_env`` imports one on demand.
 """
 
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from functools import lru_cache
+from typing import Any, Mapping
 
-from lera_flow.envs.base import Environment
+from lera_flow.envs.base import EnvOptions, Environment
+from lera_flow.envs.entry import EnvironmentEntry
 from lera_flow.errors import UsageError
 
-ENVIRONMENTS: dict[str, str] = {
-    "tabletop": "lera_flow.envs.tabletop:TabletopEnv",
-    "virtualhome": "lera_flow.envs.virtualhome:VirtualHomeEnv",
+ENTRY_POINT_GROUP = "lera_flow.environments"
+BUILTIN_ENVIRONMENTS: dict[str, str] = {
+    "tabletop": "lera_flow.envs.tabletop:ENTRY",
+    "virtualhome": "lera_flow.envs.virtualhome:ENTRY",
 }
 
 
-DEFAULT_RUNS_PER_TASK = 10
+@lru_cache(maxsize=1)
+def environment_targets() -> dict[str, str]:
+    """Environment name -> ``'module:attr'`` of its entry (entry points win over built-ins)."""
+    from importlib.metadata import entry_points
+
+    targets = dict(BUILTIN_ENVIRONMENTS)
+    for point in entry_points(group=ENTRY_POINT_GROUP):
+        targets[point.name] = point.value
+    return targets
 
 
-def make_env(name: str, **options: Any) -> Environment:
-    """Build environment ``name`` with its own options (see each adapter)."""
-    return env_class(name)(**options)
+def environment_names() -> list[str]:
+    return sorted(environment_targets())
+
+
+@lru_cache(maxsize=None)
+def get_entry(name: str) -> EnvironmentEntry:
+    """The entry of environment ``name`` (imports its light package, not its simulator)."""
+    targets = environment_targets()
+    try:
+        target = targets[name]
+    except KeyError:
+        from lera_flow.config_models import did_you_mean
+
+        close = did_you_mean(name, targets)
+        hint = f"; did you mean {close!r}?" if close else ""
+        raise UsageError(
+            f"unknown environment {name!r} (known: {', '.join(sorted(targets))}){hint}"
+        ) from None
+    module_name, _, attr = target.partition(":")
+    try:
+        entry = getattr(importlib.import_module(module_name), attr)
+    except (ImportError, AttributeError) as exc:
+        raise UsageError(f"environment {name!r} is registered as {target!r}, which cannot be loaded: {exc}") from None
+    if not isinstance(entry, EnvironmentEntry):
+        raise UsageError(f"environment {name!r}: {target!r} is not an EnvironmentEntry")
+    return entry
+
+
+def make_env(name: str, options: EnvOptions | Mapping[str, Any] | None = None, **values: Any) -> Environment:
+    """Build environment ``name`` with its options (a model, a mapping, or keywords)."""
+    if values:
+        options = {**dict(options or {}), **values}
+    return get_entry(name).build(options)
 
 
 def runs_per_task(name: str) -> int:
     """How many runs of each task a benchmark makes by default (VirtualHome: 1)."""
-    return int(getattr(env_class(name), "runs_per_task", DEFAULT_RUNS_PER_TASK))
-
-
-def env_class(name: str) -> type:
-    """The adapter class for ``name``, imported on demand (the simulator is not)."""
-    try:
-        target = ENVIRONMENTS[name]
-    except KeyError:
-        import difflib
-
-        close = difflib.get_close_matches(name, ENVIRONMENTS, n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise UsageError(
-            f"unknown environment {name!r} (known: {', '.join(ENVIRONMENTS)}){hint}"
-        ) from None
-    module_name, _, class_name = target.partition(":")
-    return getattr(importlib.import_module(module_name), class_name)
+    return get_entry(name).runs_per_task

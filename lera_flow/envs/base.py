@@ -17,6 +17,16 @@ from lera_flow.messages import Image, ReferenceHints
 from lera_flow.schemas.plan import Action, Plan
 
 
+class EnvOptions(BaseModel):
+    """Base of every environment's options model (``--env-opt KEY=VALUE``).
+
+    Each environment subclasses it with typed, documented fields; the values a
+    run used are recorded in ``run.json`` and in every episode record.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
 class Task(BaseModel):
     """One task of an environment's suite."""
 

@@ -37,9 +37,8 @@ class Experiment(BaseModel):
     tasks: list[int]
     runs: int
     seed_rule: str = "seed = 100 * task + run"
-    checker_flip_p: float = 0.0
-    max_replans: int = 5
-    save_frames: bool = False
+    agent_options: dict[str, Any] = Field(default_factory=dict)
+    """``AgentOptions`` with the Oracle policy resolved."""
     overrides: list[str] = []
     resolved_pipelines: dict[str, Any] = Field(default_factory=dict)
     """'<pipeline> @ <model>' -> the loaded pipeline (stages, models, decoding, template hashes)."""

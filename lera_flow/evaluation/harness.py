@@ -18,7 +18,16 @@ from typing import Any, Iterator
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from lera_flow.agent.episode import ORACLE, EpisodeSettings, get_env, pipeline_overrides, stage_models
+from lera_flow.agent.episode import (
+    ORACLE,
+    EpisodeSettings,
+    get_env,
+    normalized_env_options,
+    pipeline_overrides,
+    resolved_agent_options,
+    stage_models,
+)
+from lera_flow.agent.options import AgentOptions
 from lera_flow.agent.records import EpisodeRecord
 from lera_flow.errors import UsageError
 from lera_flow.evaluation.config import (
@@ -55,9 +64,7 @@ class RunRequest(BaseModel):
     jobs: int = Field(1, ge=1)
     out: str
     resume: bool = False
-    checker_flip_p: float = Field(0.0, ge=0.0, le=1.0)
-    max_replans: int = Field(5, ge=0)
-    save_frames: bool = False
+    agent: AgentOptions = AgentOptions()
     overrides: list[str] = []
     search_path: list[str] = []
     router: dict[str, Any] = Field(default_factory=lambda: {"cache_mode": "off"})
@@ -145,7 +152,9 @@ def _check_unique(values: list[str], flag: str) -> None:
         raise UsageError(f"{flag}: {', '.join(dupes)} given more than once")
 
 
-def build_config(req: RunRequest, tasks: list[int], resolved: dict[str, Any]) -> RunConfig:
+def build_config(
+    req: RunRequest, tasks: list[int], resolved: dict[str, Any], agent_options: dict[str, Any]
+) -> RunConfig:
     from lera_flow.router.settings import redact_url
 
     execution = {k: v for k, v in req.router.items() if k != "api_key"}
@@ -155,8 +164,7 @@ def build_config(req: RunRequest, tasks: list[int], resolved: dict[str, Any]) ->
     return RunConfig(
         experiment=Experiment(
             env=req.env, env_options=req.env_options, pipelines=req.pipelines, models=req.models,
-            tasks=tasks, runs=req.runs, checker_flip_p=req.checker_flip_p,
-            max_replans=req.max_replans, save_frames=req.save_frames, overrides=req.overrides,
+            tasks=tasks, runs=req.runs, agent_options=agent_options, overrides=req.overrides,
             resolved_pipelines=resolved,
         ),
         execution=execution,
@@ -167,12 +175,14 @@ def build_config(req: RunRequest, tasks: list[int], resolved: dict[str, Any]) ->
 def execute_run(req: RunRequest) -> RunOutcome:
     _check_unique(req.pipelines, "--pipeline")
     _check_unique(req.models, "--model")
+    req = req.model_copy(update={"env_options": normalized_env_options(req.env, req.env_options)})
     run_dir = Path(req.out)
     env = get_env(req.env, req.env_options)
     tasks = parse_tasks(req.tasks, [t.task_id for t in env.tasks()])
     keys = scenario_keys(req.pipelines, req.models, tasks, req.runs)
     resolved, providers = _resolve(req)
-    config = build_config(req, tasks, resolved)
+    agent = resolved_agent_options(req.env, req.agent)
+    config = build_config(req, tasks, resolved, agent.model_dump(mode="json"))
 
     old = load_run_config(run_dir)
     if old is not None and not req.resume:
@@ -194,8 +204,7 @@ def execute_run(req: RunRequest) -> RunOutcome:
         EpisodeSettings(
             env=req.env, env_options=req.env_options, task=task, run=run, pipeline=pipeline,
             overrides=tuple(req.overrides), model=model, search_path=tuple(req.search_path),
-            router=req.router, checker_flip_p=req.checker_flip_p, max_replans=req.max_replans,
-            save_frames=req.save_frames, frames_dir=str(run_dir / FRAMES_DIR),
+            router=req.router, agent=agent, frames_dir=str(run_dir / FRAMES_DIR),
         )
         for pipeline, model, task, run in todo
     ]

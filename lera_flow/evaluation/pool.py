@@ -29,11 +29,11 @@ def _context(env: str, remote: bool) -> Any:
     PyBullet and litellm again); ``spawn`` where forkserver does not exist."""
     if "forkserver" not in mp.get_all_start_methods():
         return mp.get_context("spawn")
-    from lera_flow.envs import ENVIRONMENTS
+    from lera_flow.envs import environment_names, get_entry
 
     preload = ["lera_flow.evaluation.pool", "lera_flow.pipeline.runner", "lera_flow.router"]
-    if env in ENVIRONMENTS:
-        preload.append(ENVIRONMENTS[env].partition(":")[0])
+    if env in environment_names():
+        preload.append(get_entry(env).factory.partition(":")[0])
     if remote:
         os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")  # before litellm loads
         preload.append("litellm")

@@ -121,9 +121,9 @@ def example_variables(
     stage = next(s for s in pipeline.stages if s.id == stage_id)
     schema = pipeline.spec.action_schema
     if env != "tabletop":
-        from lera_flow.envs import env_class
+        from lera_flow.envs import get_entry
 
-        schema = env_class(env).action_schema  # plans must be in the environment's language
+        schema = get_entry(env).action_schema  # plans must be in the environment's language
     agent = agent_values(example_inputs(env), **schema_texts(schema, search_path))
     outputs: dict[str, Any] = {}
     for other in pipeline.stages:

@@ -14,7 +14,8 @@ from typing import Sequence
 import numpy as np
 from PIL import Image as PILImage
 
-from lera_flow.envs.base import GoalStatus, Observation, StepOutcome, Task
+from lera_flow.envs.base import EnvOptions, GoalStatus, Observation, StepOutcome, Task
+from lera_flow.envs.entry import EnvironmentEntry
 from lera_flow.messages import Image, ReferenceHints
 from lera_flow.schemas.plan import Action, Plan
 
@@ -143,3 +144,21 @@ class FakeEnv:
 
     def close(self) -> None:
         pass
+
+
+class FakeOptions(EnvOptions):
+    """No options: tests build ``FakeEnv`` directly and register the instance."""
+
+
+def build_fake_env(options: FakeOptions) -> FakeEnv:
+    return FakeEnv()
+
+
+ENTRY = EnvironmentEntry(
+    name="fake",
+    description="symbolic blocks world for tests",
+    factory="tests.agent.fake_env:build_fake_env",
+    options=FakeOptions,
+    action_schema="tabletop",
+    runs_per_task=10,
+)

@@ -7,6 +7,7 @@ import pickle
 import pytest
 
 from lera_flow.agent import episode as episode_module
+from lera_flow.agent.options import AgentOptions
 from lera_flow.agent.episode import EpisodeSettings, register_env, run_episode
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
 
@@ -33,11 +34,11 @@ def test_failure_category_follows_the_outcome() -> None:
 
 def test_checker_flips_come_from_the_agent_stream() -> None:
     register_env("fake", {}, FakeEnv(drops={}))
-    flipped = [run_episode(EpisodeSettings(env="fake", task=3, run=r, pipeline="none", checker_flip_p=0.3))
+    flipped = [run_episode(EpisodeSettings(env="fake", task=3, run=r, pipeline="none", agent=AgentOptions(checker_flip_p=0.3)))
                for r in range(8)]
     steps = [s for rec in flipped for s in rec.steps]
     assert any(s.checker_success != s.true_success for s in steps)
-    again = run_episode(EpisodeSettings(env="fake", task=3, run=0, pipeline="none", checker_flip_p=0.3))
+    again = run_episode(EpisodeSettings(env="fake", task=3, run=0, pipeline="none", agent=AgentOptions(checker_flip_p=0.3)))
     assert [s.checker_success for s in again.steps] == [s.checker_success for s in flipped[0].steps]
 
 

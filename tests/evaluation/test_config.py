@@ -28,7 +28,7 @@ def test_same_experiment_passes_even_with_other_execution(tmp_path) -> None:
     ("change", "field"),
     [
         ({"runs": 4}, "experiment.runs"),
-        ({"checker_flip_p": 0.1}, "experiment.checker_flip_p"),
+        ({"agent_options": {"checker_flip_p": 0.1}}, "experiment.agent_options.checker_flip_p"),
         ({"models": ["openai/gpt-4o"]}, "experiment.models"),
         ({"resolved_pipelines": {"lera @ reference": {"stages": [{"id": "look", "template_hash": "b"}]}}},
          "experiment.resolved_pipelines.lera @ reference.stages"),

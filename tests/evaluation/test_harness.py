@@ -7,6 +7,7 @@ import json
 import pytest
 
 from lera_flow.errors import RunConfigMismatch, UsageError
+from lera_flow.agent.options import AgentOptions
 from lera_flow.evaluation.harness import RunRequest, execute_run
 
 from tests.evaluation import fake_world
@@ -62,8 +63,8 @@ def test_resume_refuses_a_different_config_and_reuse_needs_resume(tmp_path, monk
         execute_run(request(tmp_path / "r", runs=2))
     with pytest.raises(RunConfigMismatch, match=r"experiment\.runs"):
         execute_run(request(tmp_path / "r", runs=3, resume=True))
-    with pytest.raises(RunConfigMismatch, match=r"experiment\.checker_flip_p"):
-        execute_run(request(tmp_path / "r", runs=2, resume=True, checker_flip_p=0.1))
+    with pytest.raises(RunConfigMismatch, match=r"experiment\.agent_options\.checker_flip_p"):
+        execute_run(request(tmp_path / "r", runs=2, resume=True, agent=AgentOptions(checker_flip_p=0.1)))
     # execution settings may change on resume
     assert execute_run(request(tmp_path / "r", runs=2, resume=True, jobs=3)).new_episodes == 0
 
@@ -96,7 +97,7 @@ def test_ctrl_c_leaves_a_resumable_directory(tmp_path, monkeypatch) -> None:
 
 def test_save_frames_keeps_a_frame_after_every_step(tmp_path, monkeypatch) -> None:
     env = fake_world.install(monkeypatch)
-    outcome = execute_run(request(tmp_path / "f", pipelines=["none"], runs=1, save_frames=True))
+    outcome = execute_run(request(tmp_path / "f", pipelines=["none"], runs=1, agent=AgentOptions(save_frames=True)))
     frames = {p.stem for p in (outcome.run_dir / "frames").glob("*.png")}
     for record in outcome.records:
         assert record.initial_frame_sha256 in frames

@@ -9,24 +9,28 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from lera_flow.envs.entry import EnvironmentEntry
+from lera_flow.envs.tabletop.options import TabletopOptions
 from lera_flow.envs.tabletop.tasks import TASK_SPECS, TASK_TABLE, TASKS, GoalPair, TaskSpec
 
 if TYPE_CHECKING:
     from lera_flow.envs.tabletop.env import TabletopEnv, scenario_seed
 
 __all__ = [
+    "ENTRY",
     "TASKS",
     "TASK_SPECS",
     "TASK_TABLE",
     "GoalPair",
     "TabletopEnv",
+    "TabletopOptions",
     "TaskSpec",
     "describe_tasks",
     "scenario_seed",
 ]
 
 
-def describe_tasks() -> str:
+def describe_tasks(options: TabletopOptions | None = None) -> str:
     """The task table as text: id, instruction, objects, goal pairs, ground-truth plan."""
     lines = [f"tabletop: {len(TASKS)} tasks x 10 runs (seed = 100*task + run)", ""]
     for task in TASKS:
@@ -35,6 +39,17 @@ def describe_tasks() -> str:
         lines.append(f"    goals:   {'; '.join(task.goals)}")
         lines.append(f"    plan ({len(task.plan)} actions): {task.plan}")
     return "\n".join(lines)
+
+
+ENTRY = EnvironmentEntry(
+    name="tabletop",
+    description="PyBullet tabletop of the LERa paper: an xArm6, blocks and bowls, 10 tasks x 10 runs",
+    factory="lera_flow.envs.tabletop.env:TabletopEnv",
+    options=TabletopOptions,
+    action_schema="tabletop",
+    runs_per_task=10,
+    describe_tasks=describe_tasks,
+)
 
 
 def __getattr__(name: str) -> Any:

@@ -23,6 +23,7 @@ from lera_flow.envs.tabletop import checker
 from lera_flow.envs.tabletop.camera import CameraSpec, add_noise, encode_png, render_rgb
 from lera_flow.envs.tabletop.layout import Pose, drop_point, sample_start_poses
 from lera_flow.envs.tabletop.lowpoly import lowpoly_urdf
+from lera_flow.envs.tabletop.options import TabletopOptions
 from lera_flow.envs.tabletop.planner import TABLE, Move, SymbolicState, plan_moves
 from lera_flow.envs.tabletop.robot import GRIPPER_CLOSED, GRIPPER_OPEN, HOME_GRASP_POINT, Arm, InverseKinematics
 from lera_flow.envs.tabletop.scene import (
@@ -78,25 +79,25 @@ class TabletopEnv:
 
     def __init__(
         self,
-        drops: bool = True,
-        drop_probability: float = 0.5,
-        drop_places: int = 3,
-        render_noise: float = 0.0,
+        options: TabletopOptions | None = None,
+        *,
         camera: CameraSpec | None = None,
-        lowpoly_robot: bool = True,
+        **values: object,
     ) -> None:
-        if not 0.0 <= drop_probability <= 1.0:
-            raise UsageError(f"drop_probability must be in [0, 1] (got {drop_probability})")
-        if drop_places < 0:
-            raise UsageError(f"drop_places must be >= 0 (got {drop_places})")
-        if render_noise < 0:
-            raise UsageError(f"render_noise must be >= 0 (got {render_noise})")
-        self.drops = drops
-        self.drop_probability = drop_probability
-        self.drop_places = drop_places
-        self.render_noise = render_noise
+        """``options`` (or its fields as keywords, e.g. ``TabletopEnv(drops=False)``)."""
+        if options is None or values:
+            from lera_flow.options import validate_options
+
+            base = options.model_dump() if options is not None else {}
+            options = validate_options({**base, **values}, TabletopOptions, flag="--env-opt",
+                                       owner="environment 'tabletop'")
+        self.options = options
+        self.drops = options.drops
+        self.drop_probability = options.drop_probability
+        self.drop_places = options.drop_places
+        self.render_noise = options.render_noise
         self.camera = camera or CameraSpec()
-        self.lowpoly_robot = lowpoly_robot
+        self.lowpoly_robot = options.lowpoly_robot
         self._ik: InverseKinematics | None = None
         self._scenes: dict[tuple[str, ...], tuple[Scene, Arm]] = {}
         self._scene: Scene | None = None

@@ -17,6 +17,7 @@ from lera_flow.envs.virtualhome.dataset import ChaosDataset, Episode, load_datas
 from lera_flow.envs.virtualhome.executor import CheckedExecutor
 from lera_flow.envs.virtualhome.graph import SceneFactory
 from lera_flow.envs.virtualhome.observation import observation_text
+from lera_flow.envs.virtualhome.options import VirtualHomeOptions
 from lera_flow.envs.virtualhome.reference import reference_actions, scene_facts
 from lera_flow.envs.virtualhome.schematic import draw_schematic
 from lera_flow.envs.virtualhome.script import plan_from_lines
@@ -36,8 +37,16 @@ class VirtualHomeEnv:
     text_observations = True
     """Models see the text view of the graph: there is no camera, only a schematic."""
 
-    def __init__(self, dataset: str | None = None) -> None:
-        self.dataset: ChaosDataset = load_dataset(dataset)
+    def __init__(self, options: VirtualHomeOptions | None = None, **values: Any) -> None:
+        """``options`` (or its fields as keywords, e.g. ``VirtualHomeEnv(dataset=path)``)."""
+        if options is None or values:
+            from lera_flow.options import validate_options
+
+            base = options.model_dump() if options is not None else {}
+            options = validate_options({**base, **values}, VirtualHomeOptions, flag="--env-opt",
+                                       owner="environment 'virtualhome'")
+        self.options = options
+        self.dataset: ChaosDataset = load_dataset(options.dataset)
         self._factory = SceneFactory(self.dataset.scene)  # imports the simulator
         self._executor = CheckedExecutor()
         self._episodes = {e.episode_id: e for e in self.dataset.episodes}
