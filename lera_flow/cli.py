@@ -182,7 +182,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(module.main(args) or 0)
     except LeraFlowError as exc:
-        print(f"lera-flow {args.command}: error: {exc}", file=sys.stderr)
+        from lera_flow.redaction import redact
+
+        print(f"lera-flow {args.command}: error: {redact(str(exc))}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:
         print(f"lera-flow {args.command}: interrupted", file=sys.stderr)

@@ -176,7 +176,8 @@ class PlanError(LeraFlowError):
 
 
 class ProviderError(LeraFlowError):
-    """A model provider failed. Never carries credentials."""
+    """A model provider failed. Never carries credentials: the message is passed
+    through ``lera_flow.redaction.redact`` (with ``secrets``) when it is made."""
 
     exit_code = 1
 
@@ -187,12 +188,15 @@ class ProviderError(LeraFlowError):
         provider: str,
         model: str,
         retryable: bool = False,
+        secrets: tuple[str | None, ...] = (),
     ) -> None:
+        from lera_flow.redaction import redact
+
         self.provider = provider
         self.model = model
         self.retryable = retryable
         hint = "a retry may help" if retryable else "a retry will not help"
-        super().__init__(f"{provider} ({model}): {message} [{hint}]")
+        super().__init__(redact(f"{provider} ({model}): {message} [{hint}]", secrets))
 
 
 class AuthenticationError(ProviderError):

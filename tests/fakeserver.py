@@ -56,6 +56,14 @@ class FakeReply:
         return cls(behaviour="error", status=401, text="invalid api key")
 
     @classmethod
+    def unauthorized_echoing_key(cls) -> "FakeReply":
+        """401 whose message quotes the request's Authorization header, as OpenAI's does
+        (``Incorrect API key provided: Bearer sk-...``)."""
+        return cls(behaviour="error", status=401,
+                   text="Incorrect API key provided: {authorization}. You can find your API key at "
+                        "https://platform.example/account/api-keys.")
+
+    @classmethod
     def hang(cls, seconds: float = 30.0) -> "FakeReply":
         return cls(behaviour="hang", delay_s=seconds)
 
@@ -269,9 +277,10 @@ class _Handler(BaseHTTPRequestHandler):
             return
         if reply.behaviour == "error":
             kind = "rate_limit_error" if reply.status == 429 else "server_error"
+            text = reply.text.replace("{authorization}", request.headers.get("authorization", ""))
             self._send_json(
                 reply.status,
-                {"error": {"message": reply.text, "type": kind, "code": reply.status}},
+                {"error": {"message": text, "type": kind, "code": reply.status}},
                 reply.headers,
             )
             return

@@ -14,6 +14,7 @@ import re
 import time
 from typing import Any
 
+from lera_flow.redaction import redact
 from lera_flow.errors import (
     AuthenticationError,
     BadResponseError,
@@ -23,16 +24,13 @@ from lera_flow.errors import (
     RateLimitError,
 )
 
-_URL_CREDENTIALS = re.compile(r"(\w+://)[^/\s@]+@")
 _URL_QUERY = re.compile(r"(\w+://[^\s?`'\"]+)\?[^\s`'\"]*")
 
 
 def scrub(text: str, secret: str | None = None) -> str:
-    """One line of ``text`` without ``secret``, URL credentials or URL queries."""
+    """One line of ``text`` without ``secret``, other secrets, URL credentials or queries."""
     line = text.strip().splitlines()[0] if text.strip() else ""
-    if secret:
-        line = line.replace(secret, "***")
-    line = _URL_CREDENTIALS.sub(r"\1", line)
+    line = redact(line, (secret,))
     line = _URL_QUERY.sub(r"\1", line)
     return line[:300]
 
@@ -116,6 +114,6 @@ def map_litellm_error(
         kind, retryable = ProviderUnavailable, status >= 500 or status == 0
     else:
         kind, retryable = ProviderError, False
-    error = kind(message, provider=provider, model=model, retryable=retryable)
+    error = kind(message, provider=provider, model=model, retryable=retryable, secrets=(secret,))
     error.retry_after_s = retry_after_seconds(exc)  # type: ignore[attr-defined]
     return error
