@@ -2,14 +2,17 @@
 
 ``load_yaml_source`` returns a ``YamlSource``: the data (dicts, lists, scalars)
 plus the 1-based line/column of each key and value, so later checks can say
-``file:line:column``. It rejects tabs in indentation, duplicate keys and
-non-scalar keys with a ``ConfigError`` (subclass chosen by the caller).
+``file:line:column``. It rejects tabs in indentation, duplicate keys,
+non-scalar keys, anchors and aliases (no "billion laughs"), nesting deeper
+than ``MAX_DEPTH`` and files over ``MAX_BYTES`` with a ``ConfigError``
+(subclass chosen by the caller), before anything recursive runs.
 Turning the data into pydantic models is ``lera_flow.config_models``.
 """
 
 from __future__ import annotations
 
 import os
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -19,6 +22,11 @@ from yaml.constructor import SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from lera_flow.errors import ConfigError, SourceLocation
+
+MAX_BYTES = 2 * 1024 * 1024
+"""Largest configuration file read (pipelines and stage specs are a few kB)."""
+MAX_DEPTH = 50
+"""Deepest nesting of mappings and lists accepted."""
 
 DataPath = tuple[str | int, ...]
 """Where a value sits in the document: keys and list indexes from the root."""
@@ -69,19 +77,55 @@ def load_yaml_source(
 ) -> YamlSource:
     """Read and parse ``path``; every problem is raised as ``error`` with a location."""
     shown = display_path(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise error("file not found", location=SourceLocation(shown)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise error(f"cannot read file: {exc}", location=SourceLocation(shown)) from None
+    text = read_config_text(path, error=error)
     return parse_yaml_source(text, shown, error=error)
+
+
+def read_config_text(path: str | os.PathLike[str], *, error: type[ConfigError] = ConfigError,
+                     max_bytes: int = MAX_BYTES) -> str:
+    """The UTF-8 text of a regular file of at most ``max_bytes``; anything else is ``error``."""
+    shown = SourceLocation(display_path(path))
+    target = Path(path)
+    try:
+        info = target.stat()
+    except FileNotFoundError:
+        raise error("file not found", location=shown) from None
+    except OSError as exc:
+        raise error(f"cannot read file: {exc.strerror or exc}", location=shown) from None
+    if not stat.S_ISREG(info.st_mode):
+        raise error(f"is {describe_file_kind(info.st_mode)}, not a regular file", location=shown)
+    if info.st_size > max_bytes:
+        raise error(f"file is {info.st_size:,} bytes; the limit is {max_bytes:,}", location=shown)
+    try:
+        with target.open("rb") as handle:
+            data = handle.read(max_bytes + 1)
+    except OSError as exc:
+        raise error(f"cannot read file: {exc.strerror or exc}", location=shown) from None
+    if len(data) > max_bytes:
+        raise error(f"file is over the limit of {max_bytes:,} bytes", location=shown)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"not UTF-8 text (byte {exc.start} cannot be decoded)", location=shown) from None
+
+
+def describe_file_kind(mode: int) -> str:
+    """``'a directory'``, ``'a FIFO'``, ... for an ``st_mode`` that is not a regular file."""
+    for test, name in ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return name
+    return "not a regular file"
 
 
 def parse_yaml_source(text: str, path: str, *, error: type[ConfigError] = ConfigError) -> YamlSource:
     """Parse YAML ``text`` that came from ``path`` (used in messages only)."""
     _reject_tab_indentation(text, path, error)
+    if len(text.encode("utf-8", "surrogatepass")) > MAX_BYTES:
+        raise error(f"text is over the limit of {MAX_BYTES:,} bytes", location=SourceLocation(path))
     try:
+        check_structure(text, path, error)
         root = _compose(text)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
@@ -115,6 +159,30 @@ def _compose(text: str) -> Node | None:
         except yaml.YAMLError:
             pass
     return yaml.compose(text, Loader=yaml.SafeLoader)
+
+
+def check_structure(text: str, path: str, error: type[ConfigError]) -> None:
+    """Refuse aliases and deep nesting by reading parser events (no recursion, no
+    expansion), so neither a "billion laughs" file nor a 5000-deep one gets further."""
+    loader = _FAST_LOADER or yaml.SafeLoader
+    depth = 0
+    for event in yaml.parse(text, Loader=loader):
+        if isinstance(event, yaml.AliasEvent):
+            raise error(
+                f"alias '*{event.anchor}' is not supported",
+                location=_loc(path, event.start_mark),
+                expected="plain values (lera-flow files do not use YAML anchors and aliases)",
+            )
+        if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise error(
+                    f"nesting is deeper than {MAX_DEPTH} levels",
+                    location=_loc(path, event.start_mark),
+                    expected=f"at most {MAX_DEPTH} nested mappings or lists",
+                )
+        elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
 
 
 def _reject_tab_indentation(text: str, path: str, error: type[ConfigError]) -> None:

@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
 from lera_flow.errors import ConfigError, PipelineError
@@ -75,3 +80,74 @@ def test_empty_file_and_missing_file_raise_the_callers_error_class(tmp_path) -> 
 def test_scalars_keep_their_yaml_types() -> None:
     src = parse_yaml_source("f: 0.5\ni: 3\ns: '3'\nn: null\nb: true\n", "v.yaml")
     assert src.data == {"f": 0.5, "i": 3, "s": "3", "n": None, "b": True}
+
+
+LIMITED = """
+import resource, sys
+resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))  # 1 GiB: the bomb needs far more
+from lera_flow.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def _run_limited(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-c", LIMITED, *args], capture_output=True, text=True,
+                          timeout=120, cwd=str(Path(__file__).resolve().parent.parent))
+
+
+def test_an_alias_bomb_is_refused_in_bounded_memory_and_time() -> None:
+    done = _run_limited("validate", "tests/bad_inputs/config/pipelines/billion_laughs.yaml")
+    assert done.returncode == 2, done.stderr
+    assert "alias '*a' is not supported" in done.stderr and "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize(
+    ("text", "problem"),
+    [
+        ("".join(" " * i + f"k{i}:\n" for i in range(3000)) + " " * 3000 + "v\n", "the limit is 2,097,152"),
+        ("".join(" " * i + f"k{i}:\n" for i in range(1200)) + " " * 1200 + "v\n", "deeper than 50"),
+        ("a: " + "[" * 1000 + "]" * 1000 + "\n", "nesting depth"),
+        ("- " * 5000 + "x\n", "deeper than 50"),
+    ],
+    ids=["block-3000-deep", "block-1200-deep", "flow-1000-deep", "list-5000-deep"],
+)
+def test_deep_or_huge_files_are_located_errors_not_recursion(tmp_path: Path, text: str, problem: str) -> None:
+    path = tmp_path / "deep.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=problem):
+        load_yaml_source(path)
+
+
+def test_a_deep_hints_file_is_a_one_line_error(tmp_path: Path) -> None:
+    hints = tmp_path / "hints.yaml"
+    hints.write_text("plan: " + "[" * 5000 + "]" * 5000 + "\n")
+    done = _run_limited("replan", "--instruction", "x", "--plan", "done()", "--hints", str(hints),
+                        "--cache-mode", "off")
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert str(hints.name) in done.stderr and "nesting" in done.stderr
+
+
+def test_an_alias_in_a_set_override_is_refused() -> None:
+    from lera_flow.errors import PipelineError
+    from lera_flow.pipeline.loader import load_pipeline
+
+    with pytest.raises(PipelineError, match="alias"):
+        load_pipeline("lera", overrides=["stages.look.inputs=&x [*x]"])
+
+
+@pytest.mark.parametrize("kind", ["directory", "fifo"])
+def test_a_path_that_is_not_a_file_says_what_it_is(tmp_path: Path, kind: str) -> None:
+    path = tmp_path / "thing.yaml"
+    if kind == "directory":
+        path.mkdir()
+    else:
+        os.mkfifo(path)
+    with pytest.raises(ConfigError, match=f"is a {kind if kind == 'directory' else 'FIFO'}"):
+        load_yaml_source(path)
+
+
+def test_a_file_that_is_not_utf8_is_a_located_error(tmp_path: Path) -> None:
+    path = tmp_path / "latin1.yaml"
+    path.write_bytes("name: caf\xe9\n".encode("latin-1"))
+    with pytest.raises(ConfigError, match="not UTF-8"):
+        load_yaml_source(path)

@@ -22,15 +22,11 @@ NO_HINTS_FAILURE = "unknown: no privileged state was given (--hints FILE)"
 
 def load_hints(path: str) -> ReferenceHints:
     """``ReferenceHints`` from a YAML or JSON file with ``plan`` (list or text), ``facts``, ``failure``."""
-    source = Path(path)
-    if not source.is_file():
-        raise UsageError(f"hints file not found: {source}")
-    import yaml
+    from lera_flow.errors import ConfigError
+    from lera_flow.yaml_source import load_yaml_source
 
-    try:
-        data = yaml.safe_load(source.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise UsageError(f"{source}: not YAML/JSON: {exc}") from None
+    source = Path(path)
+    data = load_yaml_source(source, error=ConfigError).data
     if not isinstance(data, dict) or "plan" not in data:
         raise UsageError(f"{source}: expected a mapping with 'plan' (and optional 'facts', 'failure')")
     if isinstance(data["plan"], str):

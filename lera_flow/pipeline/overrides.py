@@ -15,7 +15,7 @@ import yaml
 from lera_flow.config_models import did_you_mean, fields_at, type_at
 from lera_flow.errors import PipelineError, SourceLocation, UsageError
 from lera_flow.pipeline.spec import PipelineSpec
-from lera_flow.yaml_source import DataPath, Span, YamlSource
+from lera_flow.yaml_source import DataPath, Span, YamlSource, check_structure
 
 
 def apply_overrides(source: YamlSource, overrides: Iterable[str]) -> None:
@@ -24,10 +24,11 @@ def apply_overrides(source: YamlSource, overrides: Iterable[str]) -> None:
         _apply_one(source, text)
 
 
-def _parse_value(raw: str) -> Any:
+def _parse_value(raw: str, where: str) -> Any:
     if not raw.strip():
         return ""
     try:
+        check_structure(raw, where, PipelineError)
         value = yaml.safe_load(raw)
     except yaml.YAMLError:
         return raw
@@ -70,7 +71,7 @@ def _apply_one(source: YamlSource, text: str) -> None:
             )
         path = path + (part,)
         if last:
-            node[part] = _parse_value(raw)
+            node[part] = _parse_value(raw, f"--set {text}")
         else:
             node = node.setdefault(part, {})
         source.spans[path] = Span(where, where)

@@ -9,7 +9,6 @@ many replies were used, which no request key can capture.
 
 from __future__ import annotations
 
-import json
 import os
 import threading
 from pathlib import Path
@@ -24,16 +23,11 @@ Replies = Union[Sequence[Reply], Mapping[str, Sequence[Reply]]]
 
 def load_replies(path: str | os.PathLike[str]) -> Replies:
     """Replies from a YAML or JSON file: a list of strings, or stage -> list of strings."""
-    source = Path(path)
-    if not source.is_file():
-        raise UsageError(f"scripted replies file not found: {source}")
-    text = source.read_text(encoding="utf-8")
-    if source.suffix == ".json":
-        data = json.loads(text)
-    else:
-        import yaml
+    from lera_flow.errors import ConfigError
+    from lera_flow.yaml_source import load_yaml_source
 
-        data = yaml.safe_load(text)
+    source = Path(path)
+    data = load_yaml_source(source, error=ConfigError).data  # JSON is read as YAML too
     if isinstance(data, list) and all(isinstance(r, str) for r in data):
         return data
     if isinstance(data, dict) and all(

@@ -45,3 +45,7 @@
 - {file: stages/image_in_system.yaml, error: TemplateError, at: "image_in_system.j2:3", message: ["only be placed in the user message"]}
 - {file: stages/unknown_block.yaml, error: TemplateError, at: "unknown_block.j2:4", message: ["unknown block 'usr'", "Did you mean 'user'?"]}
 - {file: stages/reask_template_unknown_variable.yaml, error: TemplateError, at: "reask_template_unknown_variable.yaml:6:17", message: ["variable 'eror'", "Did you mean 'error'?"]}
+- {file: pipelines/billion_laughs.yaml, error: PipelineError, at: "billion_laughs.yaml:3:8", message: ["alias '*a' is not supported", "anchors and aliases"]}
+- {file: pipelines/self_alias.yaml, error: PipelineError, at: "self_alias.yaml:2:13", message: ["alias '*x' is not supported"]}
+- {file: pipelines/deep_flow_list.yaml, error: PipelineError, at: "deep_flow_list.yaml:2:1008", message: ["maximum nesting depth"]}
+- {file: pipelines/deep_block_mapping.yaml, error: PipelineError, at: "deep_block_mapping.yaml:52:51", message: ["nesting is deeper than 50 levels"]}

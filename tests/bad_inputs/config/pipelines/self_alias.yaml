@@ -1,0 +1,2 @@
+name: self
+stages: &x [*x]
