@@ -13,6 +13,7 @@ Catch ``LeraFlowError`` to catch them all. The tree::
     │   │   └── TemplateError     Jinja2 syntax error, missing variable, or an
     │   │                         attempt to escape the sandbox
     │   ├── UsageError            a bad command-line argument or API argument
+    │   │   └── ImageError        an image that is not a complete PNG/JPEG, or too big
     │   └── RunConfigMismatch     ``--resume`` against a run made with another config
     ├── PlanError                 model output that is not a valid plan; carries
     │                             ``step`` (0-based index or None) and ``reason``
@@ -152,6 +153,10 @@ class TemplateError(ConfigError):
 
 class UsageError(UserError):
     """A bad command-line or API argument."""
+
+
+class ImageError(UsageError):
+    """An image from outside is not a complete, decodable PNG or JPEG within the limits."""
 
 
 class RunConfigMismatch(UserError):

@@ -34,18 +34,10 @@ class Image(BaseModel):
 
     @classmethod
     def from_file(cls, path: str, label: str = "camera frame") -> "Image":
-        """Read an image file; non-PNG files are converted with Pillow."""
-        with open(path, "rb") as fh:
-            data = fh.read()
-        if not data.startswith(b"\x89PNG\r\n\x1a\n"):
-            import io
+        """Read and verify a PNG or JPEG file (``lera_flow.images.read_image_file``)."""
+        from lera_flow.images import read_image_file
 
-            from PIL import Image as PILImage
-
-            buf = io.BytesIO()
-            PILImage.open(io.BytesIO(data)).convert("RGB").save(buf, format="PNG")
-            data = buf.getvalue()
-        return cls(png=data, label=label)
+        return read_image_file(path, label=label)
 
 
 class TextPart(BaseModel):

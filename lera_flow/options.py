@@ -35,15 +35,18 @@ def parse_assignments(
     flag: str,
     owner: str,
     base: Mapping[str, Any] | None = None,
+    base_labels: Mapping[str, str] | None = None,
 ) -> M:
     """Validate ``KEY=VALUE`` strings (on top of ``base``) into ``model``.
+
+    ``base_labels`` says how a ``base`` value was given (``'--max-replans -1'``), for messages.
 
     Values stay strings; pydantic's lax mode turns ``'1'`` into an int or a
     float and ``'true'``/``'false'`` into a bool, as the field's type asks.
     ``owner`` names whose options these are in messages ("environment 'tabletop'").
     """
     values: dict[str, Any] = dict(base or {})
-    given: dict[str, str] = {}
+    given: dict[str, str] = dict(base_labels or {})
     known = option_names(model)
     for pair in pairs:
         key, value = split_assignment(pair, flag)
@@ -54,8 +57,8 @@ def parse_assignments(
                 f"(options: {', '.join(known) or 'none'})" + (f"; did you mean {hint!r}?" if hint else "")
             )
         if key in given:
-            raise UsageError(f"{flag} {key} is given twice ({key}={given[key]} and {pair})")
-        given[key] = pair
+            raise UsageError(f"{flag} {key} is given twice ({given[key]} and {pair}); keep one")
+        given[key] = f"{flag} {pair}"
         values[key] = None if value.lower() in ("none", "null") and _accepts_none(model, key) else value
     return validate_options(values, model, flag=flag, owner=owner, given=given)
 
@@ -74,7 +77,7 @@ def validate_options(
     except ValidationError as exc:
         error = exc.errors(include_url=False)[0]
         key = str(error["loc"][0]) if error["loc"] else ""
-        shown = (given or {}).get(key, f"{key}={values.get(key)!r}" if key else "")
+        shown = (given or {}).get(key, f"{flag} {key}={values.get(key)!r}" if key else flag)
         message = str(error["msg"])
         message = message[:1].lower() + message[1:]
         field = model.model_fields.get(key)
@@ -82,10 +85,28 @@ def validate_options(
         if error["type"] == "extra_forbidden":
             hint = did_you_mean(key, option_names(model))
             raise UsageError(
-                f"{flag} {shown}: {owner} has no option {key!r}"
-                + (f"; did you mean {hint!r}?" if hint else "")
+                f"{shown}: {owner} has no option {key!r}" + (f"; did you mean {hint!r}?" if hint else "")
             ) from None
-        raise UsageError(f"{flag} {shown}: {message}{about}") from None
+        raise UsageError(f"{shown}: {message}{about}") from None
+
+
+def validate_flags(values: Mapping[str, Any], model: type[M], flags: Mapping[str, str]) -> M:
+    """``model`` from command-line values; the first problem is a ``UsageError`` that
+    names the flag (``flags``: field -> flag) and the value given."""
+    try:
+        return model.model_validate(dict(values))
+    except ValidationError as exc:
+        error = exc.errors(include_url=False)[0]
+        key = str(error["loc"][0]) if error["loc"] else ""
+        message = str(error["msg"])
+        message = message[:1].lower() + message[1:]
+        value = _short(error.get("input"))
+        raise UsageError(f"{flags.get(key, key)} {value}: {message}") from None
+
+
+def _short(value: Any, limit: int = 40) -> str:
+    text = str(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def option_names(model: type[BaseModel]) -> list[str]:

@@ -221,6 +221,10 @@ class _Builder:
             return self.constructor.construct_object(node, deep=True)
         except yaml.YAMLError as exc:
             raise self.error(f"bad value: {exc}", location=self._at(node)) from None
+        except ValueError:  # e.g. an integer of more than 4300 digits
+            shown = str(node.value)
+            shown = shown if len(shown) <= 40 else f"{shown[:20]}... ({len(shown)} characters)"
+            raise self.error(f"bad value {shown}: too large to read", location=self._at(node)) from None
 
     def _mapping(self, node: MappingNode, where: DataPath) -> dict[str, Any]:
         result: dict[str, Any] = {}

@@ -68,6 +68,7 @@ def main(args: argparse.Namespace) -> int:
     from lera_flow.router.build import build_router
     from lera_flow.schemas.render import render_plan
 
+    settings = RouterSettings.from_args(args)
     if args.failed < 1:
         raise UsageError("--failed is 1-based: the first action is 1")
     hints: Any = load_hints(args.hints) if args.hints else None
@@ -84,7 +85,7 @@ def main(args: argparse.Namespace) -> int:
             "it re-issues the remaining plan",
             file=sys.stderr,
         )
-    router = build_router(RouterSettings.from_args(args))
+    router = build_router(settings)
     try:
         result = replan_result(
             instruction=args.instruction,

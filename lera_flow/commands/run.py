@@ -34,18 +34,17 @@ def env_options_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-
 def agent_options_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """``AgentOptions`` from ``--agent-opt`` and the shorthand flags (given twice is an error)."""
     from lera_flow.agent.options import AgentOptions
-    from lera_flow.options import parse_assignments, split_assignment
+    from lera_flow.options import parse_assignments
 
-    pairs = list(getattr(args, "agent_options", []))
-    named = {split_assignment(pair, "--agent-opt")[0] for pair in pairs}
+    base: dict[str, object] = {}
+    labels: dict[str, str] = {}
     for field, flag in SHORTHAND_AGENT_FLAGS.items():
         value = getattr(args, field, None)
-        if value is None:
-            continue
-        if field in named:
-            raise UsageError(f"{flag} and --agent-opt {field}=... both given; keep one")
-        pairs.append(f"{field}={value}")
-    return parse_assignments(pairs, AgentOptions, flag="--agent-opt", owner="the agent")
+        if value is not None:
+            base[field] = value
+            labels[field] = flag if value is True else f"{flag} {value}"
+    return parse_assignments(getattr(args, "agent_options", []), AgentOptions, flag="--agent-opt",
+                             owner="the agent", base=base, base_labels=labels)
 
 
 def request_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]

@@ -13,6 +13,10 @@ from lera_flow.agent.episode import ORACLE
 from lera_flow.agent.records import EpisodeKey
 from lera_flow.errors import UsageError
 
+MAX_EPISODES = 100_000
+"""Largest run: its keys, records and summaries are held in memory. Bigger sweeps
+are several runs (``--tasks``/``--runs`` slices, or one ``--out`` per model)."""
+
 
 def parse_tasks(spec: str, available: Sequence[int]) -> list[int]:
     """``all`` or a comma-separated list of task ids (ranges like ``2-4`` too)."""
@@ -26,16 +30,16 @@ def parse_tasks(spec: str, available: Sequence[int]) -> list[int]:
         try:
             if "-" in part:
                 lo, hi = (int(x) for x in part.split("-", 1))
-                ids = list(range(lo, hi + 1))
+                ids = [t for t in available if lo <= t <= hi]
+                if not ids:
+                    raise UsageError(f"--tasks: no task in {part} (tasks: {_span(available)})")
             else:
                 ids = [int(part)]
         except ValueError:
             raise UsageError(f"--tasks: {part!r} is not a task id (use 'all' or e.g. 1,3,5)") from None
         for task in ids:
             if task not in available:
-                raise UsageError(
-                    f"--tasks: no task {task} (tasks: {', '.join(map(str, sorted(available)))})"
-                )
+                raise UsageError(f"--tasks: no task {task} (tasks: {_span(available)})")
             if task not in chosen:
                 chosen.append(task)
     if not chosen:
@@ -50,6 +54,14 @@ def scenario_keys(
     runs once, under the first model, however many models are given."""
     if runs < 1:
         raise UsageError(f"--runs must be at least 1 (got {runs})")
+    per_model = sum(1 if p == ORACLE else len(models) for p in pipelines)
+    total = per_model * len(tasks) * runs
+    if total > MAX_EPISODES:
+        raise UsageError(
+            f"this run would have {total:,} episodes ({len(tasks)} task(s) x {runs:,} run(s) x "
+            f"{per_model} pipeline/model pair(s)); the limit is {MAX_EPISODES:,} per run directory: "
+            "split it with --tasks or fewer --runs"
+        )
     return [
         (p, m, t, r)
         for p in pipelines
@@ -57,6 +69,14 @@ def scenario_keys(
         for t in tasks
         for r in range(runs)
     ]
+
+
+def _span(available: Sequence[int]) -> str:
+    ids = sorted(available)
+    if len(ids) > 12 and ids == list(range(ids[0], ids[-1] + 1)):
+        return f"{ids[0]}..{ids[-1]}"
+    shown = ", ".join(map(str, ids[:12]))
+    return shown + (f", ... ({len(ids)} in all)" if len(ids) > 12 else "")
 
 
 def sort_key(key: EpisodeKey, pipelines: Sequence[str], models: Sequence[str]) -> tuple[int, int, int, int]:

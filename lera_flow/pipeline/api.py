@@ -9,7 +9,6 @@ the whole ``ReplanResult`` (stage records included) and never raises those.
 
 from __future__ import annotations
 
-import io
 import os
 import re
 from functools import lru_cache
@@ -27,28 +26,14 @@ _QUOTED = re.compile(r"'((?:[^'\\]|\\.)*)'|\"((?:[^\"\\]|\\.)*)\"")
 
 
 def as_image(value: ImageLike | None) -> Image | None:
-    """An ``Image`` from an Image, PNG/JPEG bytes or a file path."""
+    """An ``Image`` from an Image, PNG/JPEG bytes or a file path (decoded and verified)."""
+    from lera_flow.images import decode_image, read_image_file
+
     if value is None or isinstance(value, Image):
         return value
     if isinstance(value, (bytes, bytearray)):
-        data = bytes(value)
-        if not data.startswith(b"\x89PNG\r\n\x1a\n"):
-            from PIL import Image as PILImage
-
-            buf = io.BytesIO()
-            try:
-                PILImage.open(io.BytesIO(data)).convert("RGB").save(buf, format="PNG")
-            except OSError as exc:
-                raise UsageError(f"the image bytes are not an image Pillow can read: {exc}") from None
-            data = buf.getvalue()
-        return Image(png=data)
-    path = Path(os.fspath(value))
-    if not path.is_file():
-        raise UsageError(f"image file not found: {path}")
-    try:
-        return Image.from_file(str(path))
-    except OSError as exc:
-        raise UsageError(f"cannot read the image {path}: {exc}") from None
+        return decode_image(bytes(value), source="the image bytes")
+    return read_image_file(os.fspath(value))
 
 
 def objects_in(text: str) -> tuple[str, ...]:

@@ -17,22 +17,35 @@ from lera_flow.cache.modes import CacheMode
 from lera_flow.cache.store import DEFAULT_DIRECTORY
 
 
+FLAGS: dict[str, str] = {
+    "model": "--model",
+    "api_base": "--api-base",
+    "timeout_s": "--timeout",
+    "retries": "--retries",
+    "max_concurrency": "--max-concurrency",
+    "budget_usd": "--budget",
+    "cache_mode": "--cache-mode (or LERA_FLOW_CACHE)",
+    "cache_dir": "--cache-dir (or LERA_FLOW_CACHE_DIR)",
+}
+"""The command-line flag behind each field, for error messages."""
+
+
 class RouterSettings(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     model: str | None = Field(None, description="the run's default model (litellm string)")
     api_base: str | None = Field(None, description="base URL of an OpenAI-compatible server")
     api_key: SecretStr | None = Field(
         None, exclude=True, description="passed to litellm; default: the provider's env variable"
     )
-    timeout_s: float = Field(60.0, gt=0.0, description="seconds per attempt")
+    timeout_s: float = Field(60.0, gt=0.0, le=3600.0, description="seconds per attempt")
     retries: int = Field(3, ge=0, le=20, description="retries after the first attempt")
     backoff_initial_s: float = Field(0.5, ge=0.0, description="first backoff; doubles per retry")
     backoff_max_s: float = Field(20.0, ge=0.0, description="cap of one exponential backoff wait")
     max_retry_after_s: float = Field(
         120.0, ge=0.0, description="a Retry-After longer than this fails at once"
     )
-    max_concurrency: int = Field(4, ge=1, description="parallel calls per provider (this process)")
+    max_concurrency: int = Field(4, ge=1, le=1024, description="parallel calls per provider (this process)")
     budget_usd: float | None = Field(None, ge=0.0, description="stop new calls past this known cost")
     max_calls: int | None = Field(None, ge=0, description="stop new provider calls past this many")
     cache_mode: CacheMode = "record"
@@ -58,7 +71,9 @@ class RouterSettings(BaseModel):
             "cache_dir": getattr(args, "cache_dir", DEFAULT_DIRECTORY),
         }
         values.update(overrides)
-        return cls.model_validate(values)
+        from lera_flow.options import validate_flags
+
+        return validate_flags(values, cls, FLAGS)
 
 
 def redact_url(url: str | None) -> str | None:

@@ -13,7 +13,7 @@ import io
 import math
 
 import numpy as np
-import pybullet as pb
+from lera_flow.envs.tabletop.bullet import pb
 from PIL import Image as PILImage
 from pydantic import BaseModel, ConfigDict
 

@@ -16,7 +16,7 @@ import math
 from typing import Sequence
 
 import numpy as np
-import pybullet as pb
+from lera_flow.envs.tabletop.bullet import pb
 
 from lera_flow.envs.base import GoalStatus, Observation, StepOutcome, Task
 from lera_flow.envs.tabletop import checker

@@ -21,7 +21,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
-import pybullet_data
+from lera_flow.envs.tabletop.bullet import pybullet_data
 
 CELLS = (0.002, 0.003, 0.004, 0.006, 0.008, 0.012)
 """Vertex-clustering grids tried, finest first (metres)."""

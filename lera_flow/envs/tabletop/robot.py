@@ -16,8 +16,8 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-import pybullet as pb
-import pybullet_data
+from lera_flow.envs.tabletop.bullet import pb
+from lera_flow.envs.tabletop.bullet import pybullet_data
 
 from lera_flow.envs.tabletop.scene import ROBOT_URDF, TIME_STEP, Scene
 

@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import pybullet as pb
-import pybullet_data
+from lera_flow.envs.tabletop.bullet import pb
+from lera_flow.envs.tabletop.bullet import pybullet_data
 
 from lera_flow.errors import SimulationError
 
