@@ -40,6 +40,13 @@ def search_dirs(kind: DataKind, extra: Iterable[str | os.PathLike[str]] = ()) ->
     return dirs
 
 
+def escapes_folder(reference: str) -> bool:
+    """True for a file reference that is absolute or climbs out with ``..``: stage specs
+    name their template, and pipelines their stages, inside their own folders."""
+    path = Path(reference)
+    return path.is_absolute() or reference.startswith("~") or ".." in path.parts
+
+
 def find(kind: DataKind, name: str, extra: Iterable[str | os.PathLike[str]] = ()) -> Path | None:
     """Resolve a name (``lera``) or a path (``my/lera.yaml``) to a file, or None."""
     as_path = Path(name)

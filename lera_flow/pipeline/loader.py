@@ -119,6 +119,12 @@ class _Validator:
             )
 
     def _load_spec(self, stage_id: str, node: StageNode) -> StageSpec:
+        if resources.escapes_folder(node.uses):
+            raise self.error(
+                f"stage {stage_id!r} uses {node.uses!r}, a path outside the search path",
+                ("stages", stage_id, "uses"),
+                expected="a stage name (found on the search path) or a relative path without '..'",
+            )
         path = find_stage_spec(node.uses, self.search)
         if path is None:
             choices = resources.available("stages", self.search)

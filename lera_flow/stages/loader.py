@@ -66,6 +66,12 @@ def _load_stage_spec_file(path: Path) -> StageSpec:
     source = load_yaml_source(path, error=StageSpecError)
     spec = parse_model(source, StageSpec, error=StageSpecError)
     spec = spec.model_copy(update={"source": path.resolve()})
+    if resources.escapes_folder(spec.template):
+        raise StageSpecError(
+            f"template {spec.template!r} points outside the spec's folder",
+            location=source.location(("template",)),
+            expected="a file name or a relative path inside the folder of the spec, without '..'",
+        )
     if not template_path(spec).is_file():
         raise StageSpecError(
             f"template file {spec.template!r} not found next to the spec",

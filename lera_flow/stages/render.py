@@ -23,6 +23,7 @@ from lera_flow.config_models import did_you_mean
 from lera_flow.errors import SourceLocation, TemplateError
 from lera_flow.messages import ChatMessage, ContentPart, Image, ImagePart, TextPart
 from lera_flow.schemas.plan import Action, Plan
+from lera_flow.stages.sandbox import GUARD_NAME, LoopGuard, RenderLimitExceeded, collect
 from lera_flow.stages.spec import StageSpec
 from lera_flow.stages.templates import (
     IMAGE_FUNCTION,
@@ -69,10 +70,11 @@ def render_stage(
         return "".join(out)
 
     context[IMAGE_FUNCTION] = image_part
+    guard = context[GUARD_NAME] = LoopGuard()
     try:
         ctx = tpl.template.new_context(context)
-        system = _block(tpl, "system", ctx) if tpl.has_system else ""
-        user = _block(tpl, "user", ctx)
+        system = collect(tpl.template.blocks["system"](ctx), guard).strip() if tpl.has_system else ""
+        user = collect(tpl.template.blocks["user"](ctx), guard).strip()
     except Exception as exc:  # noqa: BLE001 - every template failure becomes a TemplateError
         raise _template_error(exc, stage, tpl) from None
     if len(placed) != len(images):
@@ -94,8 +96,10 @@ def render_stage(
 def render_reask(spec: StageSpec, error: str, previous: str) -> ChatMessage:
     """The user message sent after the answer ``previous`` failed to parse with ``error``."""
     tpl = compiled(spec)
+    guard = LoopGuard()
     try:
-        text = tpl.reask.render(error=error, previous=previous).strip()
+        ctx = tpl.reask.new_context({"error": error, "previous": previous, GUARD_NAME: guard})
+        text = collect(tpl.reask.root_render_func(ctx), guard).strip()
     except Exception as exc:  # noqa: BLE001
         raise TemplateError(f"reask_template failed: {exc}", stage=spec.name, template=tpl.shown) from None
     return ChatMessage.of_text("user", text)
@@ -111,10 +115,6 @@ def template_hash(spec: StageSpec) -> str:
     digest.update(b"\x00")
     digest.update(tpl.source.encode("utf-8"))
     return digest.hexdigest()
-
-
-def _block(tpl: CompiledTemplate, name: str, ctx: Any) -> str:
-    return "".join(tpl.template.blocks[name](ctx)).strip()
 
 
 def _split(text: str, marker: str, images: list[Image]) -> tuple[ContentPart, ...]:
@@ -189,6 +189,8 @@ def _template_error(exc: BaseException, stage: str, tpl: CompiledTemplate) -> Te
         return TemplateError(problem, stage=stage, template=tpl.path.name, variable=variable, location=location)
     if isinstance(exc, SecurityError):
         return TemplateError(f"blocked by the sandbox: {exc}", stage=stage, template=tpl.path.name, location=location)
+    if isinstance(exc, RenderLimitExceeded):
+        return TemplateError(f"render stopped: {exc}", stage=stage, template=tpl.path.name, location=location)
     if isinstance(exc, ImageAsText):
         return TemplateError(str(exc), stage=stage, template=tpl.path.name, location=location)
     if isinstance(exc, jinja2.TemplateError):

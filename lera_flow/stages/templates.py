@@ -16,12 +16,12 @@ from pathlib import Path
 from typing import Any, Iterator
 
 import jinja2
-from jinja2 import StrictUndefined, meta, nodes
-from jinja2.sandbox import ImmutableSandboxedEnvironment
+from jinja2 import meta, nodes
 
 from lera_flow.config_models import did_you_mean
 from lera_flow.errors import SourceLocation, TemplateError
 from lera_flow.schemas.plan import Plan
+from lera_flow.stages.sandbox import BoundedSandbox, guard_loops, make_sandbox
 from lera_flow.stages.spec import StageSpec
 from lera_flow.yaml_source import display_path
 
@@ -75,20 +75,14 @@ def _finalize(value: Any) -> Any:
     return value
 
 
-def _make_environment() -> ImmutableSandboxedEnvironment:
-    env = ImmutableSandboxedEnvironment(
-        undefined=StrictUndefined,
-        autoescape=False,
-        trim_blocks=True,
-        lstrip_blocks=True,
-        finalize=_finalize,
-    )
-    env.filters["numbered"] = numbered
-    env.filters["as_list"] = as_list
-    return env
-
-
-ENVIRONMENT = _make_environment()
+ENVIRONMENT: BoundedSandbox = make_sandbox(_finalize, {"numbered": numbered, "as_list": as_list})
+UNSUPPORTED_TAGS: dict[type, str] = {
+    nodes.Include: "{% include %}",
+    nodes.Import: "{% import %}",
+    nodes.FromImport: "{% from ... import %}",
+    nodes.Extends: "{% extends %}",
+}
+"""A stage is one self-contained template file: these would read other files."""
 
 
 @dataclass(frozen=True)
@@ -137,11 +131,17 @@ def compile_stage_template(
     hit = _CACHE.get(key)
     if hit is not None and hit.stamp == stamp and hit.path == path:
         return hit
-    source = path.read_text(encoding="utf-8")
+    from lera_flow.errors import ConfigError
+    from lera_flow.yaml_source import read_config_text
+
+    try:
+        source = read_config_text(path)
+    except ConfigError as exc:  # not UTF-8, too big, not a regular file
+        raise TemplateError(exc.problem, stage=spec.name, template=path.name, location=exc.location) from None
     checker = _Checker(spec, shown, path.name)
     ast = checker.parse(source)
     checker.check(ast)
-    template = _from_ast(ast, str(path))
+    template = checker.compile(ast, str(path))
     reask = _compile_reask(spec, reask_location)
     result = CompiledTemplate(
         path=path,
@@ -161,15 +161,11 @@ def _compile_reask(
 ) -> jinja2.Template:
     text = spec.reask_template if spec.reask_template is not None else DEFAULT_REASK
     where = "reask_template"
-    try:
-        ast = ENVIRONMENT.parse(text)
-    except jinja2.TemplateSyntaxError as exc:
-        raise TemplateError(
-            f"syntax error in reask_template: {exc.message}",
-            stage=spec.name,
-            template=where,
-            location=location,
-        ) from None
+    checker = _Checker(spec, str(location.path) if location else where, where, location=location)
+    ast = checker.parse(text)
+    checker.check_tags(ast)
+    checker.check_filters(ast)
+    checker.check_private_access(ast)
     unknown = sorted(meta.find_undeclared_variables(ast) - REASK_VARIABLES - set(ENVIRONMENT.globals))
     if unknown:
         raise TemplateError(
@@ -180,36 +176,54 @@ def _compile_reask(
             location=location,
             suggestion=did_you_mean(unknown[0], REASK_VARIABLES),
         )
-    return _from_ast(ast, "<reask_template>")
-
-
-def _from_ast(ast: nodes.Template, filename: str) -> jinja2.Template:
-    """Compile a checked AST; generated code carries ``filename`` so errors map to lines."""
-    code = ENVIRONMENT.compile(ast, filename=filename)
-    return ENVIRONMENT.template_class.from_code(
-        ENVIRONMENT, code, ENVIRONMENT.make_globals(None), None
-    )
+    return checker.compile(ast, "<reask_template>")
 
 
 class _Checker:
     """Static checks on a parsed template, each raising a located ``TemplateError``."""
 
-    def __init__(self, spec: StageSpec, shown: str, name: str) -> None:
+    def __init__(
+        self, spec: StageSpec, shown: str, name: str, *, location: SourceLocation | None = None
+    ) -> None:
         self.spec = spec
         self.shown = shown
         self.name = name
+        self.location = location
+        """Where the text sits when it is not a file of its own (a spec's reask_template)."""
 
     def fail(self, problem: str, line: int | None, **kw: Any) -> TemplateError:
-        return TemplateError(
-            problem, stage=self.spec.name, template=self.name,
-            location=SourceLocation(self.shown, line), **kw,
-        )
+        where = self.location if self.location is not None else SourceLocation(self.shown, line)
+        return TemplateError(problem, stage=self.spec.name, template=self.name, location=where, **kw)
 
     def parse(self, source: str) -> nodes.Template:
         try:
             return ENVIRONMENT.parse(source, filename=self.shown)
         except jinja2.TemplateSyntaxError as exc:
             raise self.fail(f"syntax error: {exc.message}", exc.lineno) from None
+
+    def compile(self, ast: nodes.Template, filename: str) -> jinja2.Template:
+        """Compile a checked AST with its loops guarded; generated code carries
+        ``filename`` so render errors map to template lines."""
+        try:
+            code = ENVIRONMENT.compile(guard_loops(ast), filename=filename)
+        except jinja2.TemplateAssertionError as exc:  # what the static checks above did not catch
+            raise self.fail(exc.message or str(exc), exc.lineno) from None
+        return ENVIRONMENT.template_class.from_code(ENVIRONMENT, code, ENVIRONMENT.make_globals(None), None)
+
+    def check_filters(self, ast: nodes.Template) -> None:
+        """Unknown filters and tests, found before Jinja's compiler trips over them."""
+        for kind, known, noun in ((nodes.Filter, ENVIRONMENT.filters, "filter"),
+                                  (nodes.Test, ENVIRONMENT.tests, "test")):
+            for node in ast.find_all(kind):
+                if node.name not in known:
+                    raise self.fail(f"unknown {noun} {node.name!r}", node.lineno,
+                                    suggestion=did_you_mean(node.name, known))
+
+    def check_tags(self, ast: nodes.Template) -> None:
+        for kind, tag in UNSUPPORTED_TAGS.items():
+            for node in ast.find_all(kind):
+                raise self.fail(f"{tag} is not supported: a stage template is one self-contained file",
+                                node.lineno)
 
     def check(self, ast: nodes.Template) -> None:
         blocks = {b.name: b for b in ast.find_all(nodes.Block)}
@@ -229,11 +243,13 @@ class _Checker:
                             "text outside {% block system %} / {% block user %} is never sent",
                             child.lineno,
                         )
-        self._check_private_access(ast)
+        self.check_tags(ast)
+        self.check_filters(ast)
+        self.check_private_access(ast)
         self._check_variables(ast)
         self._check_images(blocks)
 
-    def _check_private_access(self, ast: nodes.Template) -> None:
+    def check_private_access(self, ast: nodes.Template) -> None:
         for node in ast.find_all((nodes.Getattr, nodes.Getitem, nodes.Filter)):
             name: Any = None
             if isinstance(node, nodes.Getattr):

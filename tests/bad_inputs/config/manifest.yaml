@@ -49,3 +49,12 @@
 - {file: pipelines/self_alias.yaml, error: PipelineError, at: "self_alias.yaml:2:13", message: ["alias '*x' is not supported"]}
 - {file: pipelines/deep_flow_list.yaml, error: PipelineError, at: "deep_flow_list.yaml:2:1008", message: ["maximum nesting depth"]}
 - {file: pipelines/deep_block_mapping.yaml, error: PipelineError, at: "deep_block_mapping.yaml:52:51", message: ["nesting is deeper than 50 levels"]}
+- {file: stages/include_tag.yaml, error: TemplateError, at: "include_tag.j2:3", message: ["{% include %} is not supported"]}
+- {file: stages/import_tag.yaml, error: TemplateError, at: "import_tag.j2:1", message: ["{% import %} is not supported"]}
+- {file: stages/extends_tag.yaml, error: TemplateError, at: "extends_tag.j2:1", message: ["{% extends %} is not supported"]}
+- {file: stages/filter_typo.yaml, error: TemplateError, at: "filter_typo.j2:3", message: ["unknown filter 'uper'", "Did you mean 'upper'?"]}
+- {file: stages/template_escapes_dotdot.yaml, error: StageSpecError, at: "template_escapes_dotdot.yaml:5:11", message: ["points outside the spec's folder"]}
+- {file: stages/template_absolute.yaml, error: StageSpecError, at: "template_absolute.yaml:5:11", message: ["points outside the spec's folder"]}
+- {file: stages/reask_template_private.yaml, error: TemplateError, at: "reask_template_private.yaml:6:17", message: ["private attribute", "blocked by the sandbox"]}
+- {file: stages/reask_template_include.yaml, error: TemplateError, at: "reask_template_include.yaml:6:17", message: ["{% include %} is not supported"]}
+- {file: pipelines/uses_escape.yaml, error: PipelineError, at: "uses_escape.yaml:5:11", message: ["a path outside the search path"]}

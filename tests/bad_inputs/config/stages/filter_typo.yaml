@@ -1,0 +1,5 @@
+name: filter_typo
+inputs:
+  instruction: {kind: text}
+output: text
+template: filter_typo.j2

@@ -1,0 +1,5 @@
+name: template_absolute
+inputs:
+  instruction: {kind: text}
+output: text
+template: /etc/hostname

@@ -1,0 +1,5 @@
+name: template_escapes_dotdot
+inputs:
+  instruction: {kind: text}
+output: text
+template: ../../../../README.md
