@@ -117,6 +117,7 @@ def describe_pipeline(pipeline: Any, model: str) -> dict[str, Any]:
             "inputs": dict(stage.node.inputs),
             "decoding": stage.decoding.model_dump(mode="json"),
             "reasks": stage.reasks,
+            "max_output_chars": stage.max_output_chars,
             "template_hash": template_hash(stage.spec),
         })
     return {

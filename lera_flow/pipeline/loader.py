@@ -292,6 +292,7 @@ class _Validator:
             spec=spec,
             decoding=decoding,
             reasks=0 if spec.output != "plan" else (node.reasks if node.reasks is not None else spec.reasks),
+            max_output_chars=node.max_output_chars or spec.max_output_chars,
             model=model,
         )
 

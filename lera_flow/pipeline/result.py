@@ -54,7 +54,9 @@ class StageRecord(BaseModel):
     prompt_text: str = ""
     """The rendered text of the first attempt (images replaced by a placeholder)."""
     raw_output: str = ""
-    """The model's text of the last attempt."""
+    """The model's text of the last attempt, cut to the stage's ``max_output_chars``."""
+    raw_output_chars: int | None = None
+    """The full length of that text when it was cut (None: stored whole)."""
     attempts: int = 1
     parse_errors: tuple[str, ...] = ()
     latency_s: float = 0.0

@@ -106,6 +106,17 @@ class _StageCall:
         self.first_messages = messages
         self.completions: list[Completion] = []
         self.parse_errors: list[str] = []
+        self.last_text = ""
+        self.last_full_chars: int | None = None
+
+    def answer(self, completion: Completion) -> str:
+        """Take one answer; the text to use, cut to the stage's cap."""
+        self.completions.append(completion)
+        cap = self.stage.max_output_chars
+        text = completion.text
+        self.last_full_chars = len(text) if len(text) > cap else None
+        self.last_text = text[:cap]
+        return self.last_text
 
     def record(self) -> StageRecord:
         done = self.completions
@@ -118,7 +129,8 @@ class _StageCall:
             model=self.model,
             messages_sha256=messages_digest(self.first_messages),
             prompt_text=prompt_text(self.first_messages),
-            raw_output=done[-1].text if done else "",
+            raw_output=self.last_text,
+            raw_output_chars=self.last_full_chars,
             attempts=len(done),
             parse_errors=tuple(self.parse_errors),
             latency_s=sum(c.latency_s for c in done),
@@ -191,12 +203,12 @@ def run_pipeline(
                 records.append(call.record())
                 kind = "budget_exceeded" if isinstance(exc, BudgetExceeded) else "provider_error"
                 return _failed(pipeline, records, kind, exc)
-            call.completions.append(completion)
+            text = call.answer(completion)
             if stage.spec.output != "plan":
-                outputs[stage.id] = completion.text
+                outputs[stage.id] = text
                 break
             try:
-                outputs[stage.id] = parse_plan(completion.text, prepared.schema, inputs.objects)
+                outputs[stage.id] = parse_plan(text, prepared.schema, inputs.objects)
                 break
             except PlanError as exc:
                 call.parse_errors.append(str(exc))
@@ -205,7 +217,7 @@ def run_pipeline(
                         raise
                     records.append(call.record())
                     return _failed(pipeline, records, "invalid_plan", exc)
-                messages = messages + _reask_messages(stage, exc, completion.text)
+                messages = messages + _reask_messages(stage, exc, text)
         records.append(call.record())
 
     plan = outputs.get(pipeline.output_stage)

@@ -50,6 +50,9 @@ class StageNode(BaseModel):
     model: str | None = Field(None, description="litellm model string; default: the run's model")
     decoding: DecodingOverride = DecodingOverride()
     reasks: int | None = Field(None, ge=0, le=10)
+    max_output_chars: int | None = Field(
+        None, ge=100, le=10_000_000, description="cap of the stage's answer (default: the spec's)"
+    )
     inputs: dict[str, str] = Field(
         default_factory=dict, description="slot -> 'input.<name>' or '<stage>.output'"
     )
@@ -77,6 +80,7 @@ class ResolvedStage(BaseModel):
     spec: StageSpec
     decoding: Decoding
     reasks: int
+    max_output_chars: int
     model: str | None = None
     """The node's model with ``${model}`` resolved to the run's default model;
     None means the runner uses the run's model."""

@@ -18,6 +18,8 @@ InputKind = Literal["text", "plan", "action", "image", "images"]
 """Kinds of values a stage input accepts (and a pipeline input provides)."""
 
 OutputKind = Literal["text", "plan"]
+DEFAULT_MAX_OUTPUT_CHARS = 20_000
+"""About 5,000 tokens: far above a plan or an explanation, far below a runaway answer."""
 
 
 class StageInput(BaseModel):
@@ -40,6 +42,11 @@ class StageSpec(BaseModel):
     template: str = Field(description="Jinja2 template file, relative to the spec file")
     decoding: Decoding = Decoding()
     reasks: int = Field(2, ge=0, le=10, description="re-asks when a plan fails to parse")
+    max_output_chars: int = Field(
+        DEFAULT_MAX_OUTPUT_CHARS, ge=100, le=10_000_000,
+        description="longer answers are cut to this many characters before they are parsed, "
+        "passed on, re-asked with or stored (the full length is recorded)",
+    )
     reask_template: str | None = Field(
         None,
         description="Jinja2 text of the follow-up user message after a plan failed to parse; "

@@ -203,3 +203,26 @@ def test_missing_model_is_a_config_error() -> None:
 
     with pytest.raises(PipelineError, match="no model"):
         run_pipeline(load_pipeline("ra"), inputs(), Router())
+
+
+def test_an_oversized_answer_is_cut_before_it_is_passed_on_re_asked_or_stored() -> None:
+    """A runaway 4 MB answer in every stage: each request stays small, the record notes the length."""
+    huge = "The scene. " + "blah " * 800_000
+    with FakeOpenAIServer(FakeReply.of(huge)) as server:
+        result = run_pipeline(load_pipeline("lera", default_model="openai/fake-vlm"), inputs(),
+                              fake_router(server, None))
+        sizes = [len(r.raw) for r in server.chat_requests]
+    assert result.failure is not None and result.failure.kind == "invalid_plan"
+    caps = {s.id: s.max_output_chars for s in load_pipeline("lera").stages}
+    for stage in result.stages:
+        assert len(stage.raw_output) == caps[stage.stage]
+        assert stage.raw_output_chars == len(huge)
+    assert len(sizes) == 2 + 1 + 2  # look, explain, replan + 2 re-asks
+    assert max(sizes) < 8 * max(caps.values())  # requests carry excerpts, never the 4 MB
+    assert len(result.model_dump_json()) < 20 * max(caps.values())
+
+
+def test_the_output_cap_is_configurable_per_stage() -> None:
+    pipeline = load_pipeline("lera", overrides=["stages.explain.max_output_chars=500"])
+    caps = {s.id: s.max_output_chars for s in pipeline.stages}
+    assert caps["explain"] == 500 and caps["look"] > 500
