@@ -14,7 +14,10 @@ Catch ``LeraFlowError`` to catch them all. The tree::
     │   │                         attempt to escape the sandbox
     │   ├── UsageError            a bad command-line argument or API argument
     │   │   └── ImageError        an image that is not a complete PNG/JPEG, or too big
-    │   └── RunConfigMismatch     ``--resume`` against a run made with another config
+    │   ├── RunConfigMismatch     ``--resume`` against a run made with another config
+    │   └── StorageError          a file or folder lera-flow must write cannot be
+    │                             (read-only, full disk, a file where a folder is
+    │                             expected, a name too long); says what to do
     ├── PlanError                 model output that is not a valid plan; carries
     │                             ``step`` (0-based index or None) and ``reason``
     ├── ProviderError             a model provider failed; carries ``provider``,
@@ -161,6 +164,11 @@ class ImageError(UsageError):
 
 class RunConfigMismatch(UserError):
     """``--resume`` was asked of a run directory made with a different config."""
+
+
+class StorageError(UserError):
+    """A file or folder lera-flow must read or write cannot be; the message names it
+    and says what to do."""
 
 
 class PlanError(LeraFlowError):

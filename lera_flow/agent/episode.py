@@ -180,13 +180,16 @@ def _frame_writer(frames_dir: str | None) -> Callable[[Image], None] | None:
     directory = Path(frames_dir)
 
     def write(image: Image) -> None:
+        from lera_flow.storage import storage_error, write_atomic
+
         target = directory / f"{image.sha256}.png"
         if target.exists():
             return
-        directory.mkdir(parents=True, exist_ok=True)
-        tmp = directory / f".{image.sha256}.{os.getpid()}.tmp"
-        tmp.write_bytes(image.png)
-        os.replace(tmp, target)  # content-addressed: concurrent writers agree
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise storage_error(exc, directory, doing="create") from None
+        write_atomic(target, image.png)  # content-addressed: concurrent writers agree
 
     return write
 

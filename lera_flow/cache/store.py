@@ -9,6 +9,7 @@ providers; the router decides when to read and write (see ``modes``).
 from __future__ import annotations
 
 import os
+import sqlite3
 import threading
 from datetime import datetime, timezone
 from pathlib import Path
@@ -56,7 +57,10 @@ class CacheStats(BaseModel):
 
 
 class ResponseCache:
-    """Recorded answers under ``directory``; opened lazily, never for mode ``off``."""
+    """Recorded answers under ``directory``; opened lazily, never for mode ``off``.
+
+    Only ``record`` (the one mode that writes) creates the directory; reading a
+    cache that does not exist finds nothing, and leaves nothing behind."""
 
     def __init__(self, directory: str | os.PathLike[str] = DEFAULT_DIRECTORY, mode: CacheMode = "record") -> None:
         if mode not in CACHE_MODES:
@@ -66,25 +70,59 @@ class ResponseCache:
         self._store: Any = None
         self._lock = threading.Lock()
 
+    @property
+    def exists(self) -> bool:
+        """A cache has been recorded here (the folder holds a ``cache.db``)."""
+        return bool(self._guarded(lambda: (self.directory / "cache.db").is_file()))
+
     def _open(self) -> Any:
         if self._store is None:
             with self._lock:
                 if self._store is None:
                     import diskcache
 
+                    if self.directory.exists() and not self.directory.is_dir():
+                        raise CacheError(f"the response cache {self.directory} is a file, not a folder; "
+                                         "point --cache-dir at a folder")
                     try:
                         store = diskcache.Cache(
                             str(self.directory), eviction_policy="none", size_limit=2**40
                         )
                         store.stats(enable=True)
+                    except sqlite3.DatabaseError as exc:
+                        raise self._broken(exc) from None
                     except (OSError, diskcache.Timeout) as exc:
-                        raise CacheError(f"cannot open the response cache at {self.directory}: {exc}") from exc
+                        raise CacheError(f"cannot open the response cache at {self.directory}: "
+                                         f"{getattr(exc, 'strerror', None) or exc}") from None
                     self._store = store
         return self._store
 
+    def _broken(self, exc: Exception) -> CacheError:
+        """The error for an unreadable ``cache.db``: what happened and how to rebuild."""
+        if "full" in str(exc).lower():
+            return CacheError(f"the response cache at {self.directory} cannot be written: {exc}; "
+                              "free some space, or use another --cache-dir")
+        return CacheError(
+            f"the response cache at {self.directory} is damaged ({exc}); rebuild it with "
+            f"`rm -r {self.directory}` (the next record run starts a new one; `lera-flow cache import` "
+            "restores answers from a cassette), or use another --cache-dir"
+        )
+
+    def _guarded(self, action: Any) -> Any:
+        try:
+            return action()
+        except sqlite3.DatabaseError as exc:
+            raise self._broken(exc) from None
+        except OSError as exc:
+            from lera_flow.storage import storage_error
+
+            raise storage_error(exc, self.directory, doing="use the response cache in") from None
+
     def get(self, key: str) -> CachedResponse | None:
         """The recorded answer for ``key``, or None (counted as a hit or a miss)."""
-        raw = self._open().get(key)
+        if self._store is None and self.mode != "record" and not self.exists:
+            return None  # nothing recorded here, and a read must not create the folder
+        raw = self._guarded(lambda: self._open().get(key))
         if raw is None:
             return None
         try:
@@ -93,22 +131,28 @@ class ResponseCache:
             raise CacheError(f"corrupt cache entry {key} in {self.directory}: {exc}") from exc
 
     def put(self, key: str, value: CachedResponse) -> None:
-        self._open().set(key, value.model_dump_json())
+        self._guarded(lambda: self._open().set(key, value.model_dump_json()))
 
     def __contains__(self, key: str) -> bool:
-        return key in self._open()
+        if self._store is None and not self.exists:
+            return False
+        return bool(self._guarded(lambda: key in self._open()))
 
     def items(self) -> Iterator[tuple[str, CachedResponse]]:
         """Every entry, sorted by key (stable files for cassettes)."""
+        if self._store is None and not self.exists:
+            return
         store = self._open()
-        for key in sorted(k for k in store.iterkeys() if isinstance(k, str)):
+        for key in sorted(k for k in self._guarded(lambda: list(store.iterkeys())) if isinstance(k, str)):
             raw = store.get(key, retry=True)
             if raw is not None:
                 yield key, CachedResponse.model_validate_json(raw)
 
     def stats(self) -> CacheStats:
+        if self._store is None and not self.exists:
+            return CacheStats(directory=str(self.directory), entries=0, size_bytes=0, hits=0, misses=0)
         store = self._open()
-        hits, misses = store.stats()
+        hits, misses = self._guarded(store.stats)
         return CacheStats(
             directory=str(self.directory),
             entries=len(store),
@@ -119,8 +163,10 @@ class ResponseCache:
 
     def clear(self) -> int:
         """Delete every entry and reset the counters; returns how many were deleted."""
+        if self._store is None and not self.exists:
+            return 0
         store = self._open()
-        removed = int(store.clear(retry=True))
+        removed = int(self._guarded(lambda: store.clear(retry=True)))
         store.stats(enable=True, reset=True)
         return removed
 

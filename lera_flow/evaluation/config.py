@@ -86,20 +86,28 @@ def _git_commit() -> str | None:
 
 
 def load_run_config(run_dir: str | os.PathLike[str]) -> RunConfig | None:
+    from lera_flow.storage import storage_error
+
     path = Path(run_dir) / RUN_FILE
     if not path.exists():
         return None
     try:
-        return RunConfig.model_validate_json(path.read_text(encoding="utf-8"))
+        text = path.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise storage_error(exc, path, doing="read") from None
+    except UnicodeDecodeError:
+        raise UserError(f"{path}: not a lera-flow run config (not UTF-8 text)") from None
+    try:
+        return RunConfig.model_validate_json(text)
     except ValueError as exc:
-        raise UserError(f"{path}: not a lera-flow run config ({exc})") from None
+        first = str(exc).strip().splitlines()
+        raise UserError(f"{path}: not a lera-flow run config ({first[0] if first else exc})") from None
 
 
 def write_run_config(run_dir: str | os.PathLike[str], config: RunConfig) -> None:
-    path = Path(run_dir) / RUN_FILE
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(config.model_dump_json(indent=2) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+    from lera_flow.storage import write_atomic
+
+    write_atomic(Path(run_dir) / RUN_FILE, config.model_dump_json(indent=2) + "\n", fsync=True)
 
 
 def _short(value: Any) -> str:

@@ -45,6 +45,7 @@ from lera_flow.evaluation.store import EPISODES_FILE, EpisodeStore
 from lera_flow.evaluation.suite import parse_tasks, scenario_keys
 from lera_flow.evaluation.summary import RunSummary, summarize
 from lera_flow.evaluation.writers import write_summaries
+from lera_flow.storage import check_directory, ensure_directory, remove_stale_temporaries
 
 INFRASTRUCTURE_FAILURES = frozenset({"provider_error", "budget_exceeded"})
 """Failure categories that say the run itself had trouble (exit code 1)."""
@@ -177,7 +178,7 @@ def execute_run(req: RunRequest) -> RunOutcome:
     _check_unique(req.pipelines, "--pipeline")
     _check_unique(req.models, "--model")
     req = req.model_copy(update={"env_options": normalized_env_options(req.env, req.env_options)})
-    run_dir = Path(req.out)
+    run_dir = check_directory(req.out)  # a folder we cannot write fails before any work
     env = get_env(req.env, req.env_options)
     tasks = parse_tasks(req.tasks, [t.task_id for t in env.tasks()])
     keys = scenario_keys(req.pipelines, req.models, tasks, req.runs)
@@ -185,6 +186,7 @@ def execute_run(req: RunRequest) -> RunOutcome:
     agent = resolved_agent_options(req.env, req.agent)
     config = build_config(req, tasks, resolved, agent.model_dump(mode="json"))
 
+    ensure_directory(run_dir)
     old = load_run_config(run_dir)
     if old is not None and not req.resume:
         raise UsageError(f"{run_dir} already holds a run; add --resume to continue it, or pick another --out")
@@ -192,7 +194,7 @@ def execute_run(req: RunRequest) -> RunOutcome:
         raise UsageError(f"{run_dir} has {EPISODES_FILE} but no run.json; it is not a lera-flow run directory")
     if old is not None:
         check_same_experiment(old, config, str(run_dir))
-    run_dir.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(run_dir)  # what a killed run left half-written
     if old is None:
         write_run_config(run_dir, config)
 

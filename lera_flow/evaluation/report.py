@@ -19,6 +19,7 @@ from lera_flow.agent.records import EpisodeRecord
 from lera_flow.evaluation.summary import RunSummary
 from lera_flow.evaluation.writers import fmt_cost, fmt_estimate, fmt_rate, fmt_tokens, fmt_value
 from lera_flow.schemas.plan import Plan
+from lera_flow.storage import write_atomic
 
 REPORT_FILE = "report.html"
 FRAMES_DIR = "frames"
@@ -150,7 +151,5 @@ def render_report(
         anchor=episode_anchor,
     )
     path = root / REPORT_FILE
-    tmp = root / f".{REPORT_FILE}.tmp"
-    tmp.write_text(html, encoding="utf-8")
-    os.replace(tmp, path)
+    write_atomic(path, html)
     return path

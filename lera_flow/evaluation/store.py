@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import IO
 
 from pydantic import ValidationError
 
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
 from lera_flow.errors import UserError
+from lera_flow.storage import storage_error
 
 EPISODES_FILE = "episodes.jsonl"
 
@@ -24,7 +24,7 @@ class EpisodeStore:
 
     def __init__(self, run_dir: str | os.PathLike[str]) -> None:
         self.path = Path(run_dir) / EPISODES_FILE
-        self._fh: IO[bytes] | None = None
+        self._fd: int | None = None
 
     def load(self, *, repair: bool = False) -> list[EpisodeRecord]:
         """Every complete record, first occurrence per key.
@@ -35,7 +35,10 @@ class EpisodeStore:
         """
         if not self.path.exists():
             return []
-        data = self.path.read_bytes()
+        try:
+            data = self.path.read_bytes()
+        except OSError as exc:
+            raise storage_error(exc, self.path, doing="read") from None
         complete = data.rfind(b"\n") + 1
         records: list[EpisodeRecord] = []
         seen: set[EpisodeKey] = set()
@@ -53,24 +56,40 @@ class EpisodeStore:
                 seen.add(record.key)
                 records.append(record)
         if repair and complete < len(data):
-            with open(self.path, "r+b") as fh:
-                fh.truncate(complete)
-                fh.flush()
-                os.fsync(fh.fileno())
+            try:
+                with open(self.path, "r+b") as fh:
+                    fh.truncate(complete)
+                    fh.flush()
+                    os.fsync(fh.fileno())
+            except OSError as exc:
+                raise storage_error(exc, self.path, doing="repair") from None
         return records
 
     def append(self, record: EpisodeRecord) -> None:
-        if self._fh is None:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._fh = open(self.path, "ab")
-        self._fh.write(record.model_dump_json().encode("utf-8") + b"\n")
-        self._fh.flush()
-        os.fsync(self._fh.fileno())
+        """Write one record durably. If the disk refuses part of it, the partial line is
+        cut back off, so the file holds whole lines and ``--resume`` redoes that episode."""
+        line = record.model_dump_json().encode("utf-8") + b"\n"
+        try:
+            if self._fd is None:
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+                self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+            start = os.lseek(self._fd, 0, os.SEEK_END)
+            try:
+                view = memoryview(line)
+                while view:
+                    view = view[os.write(self._fd, view):]
+                os.fsync(self._fd)
+            except OSError:
+                os.ftruncate(self._fd, start)
+                raise
+        except OSError as exc:
+            self.close()
+            raise storage_error(exc, self.path) from None
 
     def close(self) -> None:
-        if self._fh is not None:
-            self._fh.close()
-            self._fh = None
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
 
     def __enter__(self) -> "EpisodeStore":
         return self

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from lera_flow.evaluation.metrics import Estimate, MetricSet
 from lera_flow.evaluation.summary import RowSummary, RunSummary, Usage
+from lera_flow.storage import write_atomic
 
 SUMMARY_FILES = ("summary.md", "summary.csv", "summary.json")
 
@@ -148,14 +149,8 @@ def render_csv(summary: RunSummary) -> str:
     return buf.getvalue()
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
-
-
 def write_summaries(run_dir: str | os.PathLike[str], summary: RunSummary) -> None:
     root = Path(run_dir)
-    _atomic_write(root / "summary.md", render_markdown(summary))
-    _atomic_write(root / "summary.csv", render_csv(summary))
-    _atomic_write(root / "summary.json", summary.model_dump_json(indent=2) + "\n")
+    write_atomic(root / "summary.md", render_markdown(summary))
+    write_atomic(root / "summary.csv", render_csv(summary))
+    write_atomic(root / "summary.json", summary.model_dump_json(indent=2) + "\n")
