@@ -2,7 +2,8 @@
 
 Every subcommand's work lives in ``lera_flow.commands.<name>.main(args)``,
 imported only when that subcommand runs, so ``--help`` stays fast and never
-imports litellm or pybullet. A ``LeraFlowError`` becomes one readable line on
+imports litellm or pybullet. Every flag has help text with its default, and
+every command an example. A ``LeraFlowError`` becomes one readable line on
 stderr and its exit code (2 for user/config errors); anything else is a bug
 and keeps its traceback.
 """
@@ -18,6 +19,22 @@ from typing import Sequence
 CACHE_MODES = ("live", "record", "replay", "off")
 
 
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Examples (the epilog) kept as written; each flag's default appended to its help."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if "%(default)" in text or default in (None, False, [], argparse.SUPPRESS) or not action.option_strings:
+            return text
+        shown = " ".join(map(str, default)) if isinstance(default, (list, tuple)) else default
+        return f"{text} (default: {shown})"
+
+
+def _examples(*lines: str) -> str:
+    return "examples:\n" + "\n".join(f"  {line}" for line in lines)
+
+
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--search-path",
@@ -29,7 +46,12 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_json(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--json", action="store_true", help=f"print {what} as JSON instead of text")
+
+
 def _add_env_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--env", default="tabletop", help="environment name (`lera-flow envs` lists them)")
     p.add_argument(
         "--env-opt",
         dest="env_options",
@@ -40,69 +62,107 @@ def _add_env_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _add_model_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--cache-mode",
-        choices=CACHE_MODES,
-        default=os.environ.get("LERA_FLOW_CACHE", "record"),
-        help="response cache mode (default: $LERA_FLOW_CACHE or 'record')",
-    )
-    p.add_argument("--cache-dir", default=os.environ.get("LERA_FLOW_CACHE_DIR", ".lera_cache"))
-    p.add_argument("--api-base", default=None, help="base URL of an OpenAI-compatible server")
-    p.add_argument("--timeout", type=float, default=60.0, help="seconds per model call")
-    p.add_argument("--retries", type=int, default=3, help="retries per model call")
-    p.add_argument("--max-concurrency", type=int, default=4, help="parallel calls per provider")
-    p.add_argument("--budget", type=float, default=None, help="stop new calls past this cost (USD)")
+def _add_overrides(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--set",
         dest="overrides",
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="override a pipeline field, e.g. stages.look.model=openai/gpt-4o",
+        help="override a pipeline field, e.g. stages.look.model=openai/gpt-4o (repeatable)",
     )
+
+
+def _add_model_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--cache-mode",
+        choices=CACHE_MODES,
+        default=os.environ.get("LERA_FLOW_CACHE", "record"),
+        help="response cache: live (no cache), record (read and write), replay (read only; "
+        "a miss is an error), off; set LERA_FLOW_CACHE to change the default",
+    )
+    p.add_argument(
+        "--cache-dir",
+        default=os.environ.get("LERA_FLOW_CACHE_DIR", ".lera_cache"),
+        help="folder of the response cache (also LERA_FLOW_CACHE_DIR)",
+    )
+    p.add_argument("--api-base", default=None, help="base URL of an OpenAI-compatible server, e.g. "
+                   "http://localhost:8000/v1 (default: the provider's own)")
+    p.add_argument("--timeout", type=float, default=60.0, help="seconds per model call attempt")
+    p.add_argument("--retries", type=int, default=3, help="retries per model call (429, 5xx, timeouts)")
+    p.add_argument("--max-concurrency", type=int, default=4, help="model calls in flight per provider")
+    p.add_argument("--budget", type=float, default=None,
+                   help="stop new calls once this known cost in USD is spent (default: no budget)")
+    _add_overrides(p)
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="lera-flow",
         description="Replanning with visual feedback: LERa pipelines as YAML graphs of prompt stages.",
+        formatter_class=HelpFormatter,
+        epilog=_examples(
+            "lera-flow run --env tabletop --pipeline none lera --model reference --jobs 2",
+            "lera-flow <command> --help   (every command has examples)",
+        ),
     )
     parser.add_argument("--version", action="store_true", help="print the version and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    p = sub.add_parser("validate", help="check pipeline, stage and action-schema files")
-    p.add_argument("files", nargs="+", metavar="FILE")
+    def command(name: str, summary: str, *examples: str) -> argparse.ArgumentParser:
+        return sub.add_parser(name, help=summary, description=summary, formatter_class=HelpFormatter,
+                              epilog=_examples(*examples))
+
+    p = command("validate", "check pipeline, stage spec, template and action-schema files",
+                "lera-flow validate pipelines/lera.yaml", "lera-flow validate my_project/",
+                "lera-flow validate stages/look.j2")
+    p.add_argument("files", nargs="+", metavar="PATH",
+                   help="files to check; a folder checks every YAML and .j2 file below it")
     _add_common(p)
 
-    p = sub.add_parser("schema", help="print JSON Schema for editors")
-    p.add_argument("kind", nargs="?", default="pipeline", choices=("pipeline", "stage", "action-schema"))
+    p = command("schema", "print the JSON Schema of a file kind, for editor completion",
+                "lera-flow schema pipeline > pipeline.schema.json")
+    p.add_argument("kind", nargs="?", default="pipeline", choices=("pipeline", "stage", "action-schema"),
+                   help="which file kind (default: pipeline)")
     _add_common(p)
 
-    p = sub.add_parser("show", help="print a pipeline's stages, wiring and models")
+    p = command("pipelines", "list the pipelines found (shipped ones and the search path)",
+                "lera-flow pipelines", "lera-flow pipelines --search-path my_project --json")
+    _add_json(p, "the list")
+    _add_common(p)
+
+    p = command("show", "print a pipeline's stages, wiring and models",
+                "lera-flow show lera", "lera-flow show lera --model openai/gpt-4o --set stages.look.model=openai/gpt-4o-mini")
     p.add_argument("pipeline", help="pipeline name or file")
     p.add_argument("--model", default="reference", help="the run's default model")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    _add_overrides(p)
+    _add_json(p, "the resolved pipeline")
     _add_common(p)
 
-    p = sub.add_parser("render", help="show the exact messages a stage would send (no call)")
+    p = command("render", "show the exact messages a stage would send (no model is called)",
+                "lera-flow render lera --stage look --example",
+                "lera-flow render lera --stage replan --example --env virtualhome")
     p.add_argument("pipeline", help="pipeline name or file")
     p.add_argument("--stage", required=True, help="stage id in the pipeline")
-    p.add_argument("--example", action="store_true", help="fill inputs with a built-in example")
+    p.add_argument("--example", action="store_true", help="fill the inputs with a built-in example")
     p.add_argument("--env", default="tabletop", help="environment whose example is used")
     _add_common(p)
 
-    p = sub.add_parser("replan", help="one-off replan: instruction, image, plan -> new plan")
-    p.add_argument("--pipeline", default="lera")
-    p.add_argument("--model", default="reference")
-    p.add_argument("--instruction", required=True)
-    p.add_argument("--image", help="camera image file (PNG or JPEG)")
+    p = command("replan", "one replan for a real robot: instruction, image and plan in, new plan out",
+                "lera-flow replan --instruction 'put the cyan block in the red bowl' --image frame.png \\",
+                "    --plan \"locate('cyan block'), pick('cyan block'), locate('red bowl'), place('red bowl'), done()\" \\",
+                "    --failed 4 --model openai/gpt-4o")
+    p.add_argument("--pipeline", default="lera", help="pipeline name or file")
+    p.add_argument("--model", default="reference", help="litellm model string, or reference")
+    p.add_argument("--instruction", required=True, help="the task the robot was given")
+    p.add_argument("--image", help="camera image file (PNG or JPEG), for pipelines that look")
     p.add_argument("--plan", required=True, help="the current plan, e.g. \"locate('a'), pick('a')\"")
-    p.add_argument("--executed", default="", help="actions already executed")
+    p.add_argument("--executed", default="", help="actions already executed (default: those before --failed)")
     p.add_argument("--failed", type=int, default=1, help="1-based index of the failed action in --plan")
-    p.add_argument("--objects", default=None, help="comma-separated object vocabulary")
-    p.add_argument("--action-schema", default=None)
-    p.add_argument("--json", action="store_true", help="print the whole result as JSON")
+    p.add_argument("--objects", default=None,
+                   help="comma-separated object vocabulary (default: the names quoted in --plan)")
+    p.add_argument("--action-schema", default=None, help="action schema of the plan (default: the pipeline's)")
+    _add_json(p, "the whole result")
     p.add_argument(
         "--hints",
         default=None,
@@ -112,15 +172,19 @@ def build_parser() -> argparse.ArgumentParser:
     _add_common(p)
     _add_model_options(p)
 
-    p = sub.add_parser("run", help="benchmark pipelines x models over an environment's scenarios")
-    p.add_argument("--env", default="tabletop")
-    p.add_argument("--pipeline", nargs="+", default=["lera"], help="pipeline names; 'none' = oracle")
-    p.add_argument("--model", nargs="+", default=["reference"])
-    p.add_argument("--tasks", default="all", help="'all' or a comma-separated list of task ids")
-    p.add_argument("--runs", type=int, default=None, help="runs per task (default: the environment's, 10 on the tabletop)")
-    p.add_argument("--jobs", type=int, default=1)
+    p = command("run", "benchmark pipelines x models over an environment's scenarios",
+                "lera-flow run --env tabletop --pipeline none lera --model reference --jobs 2",
+                "lera-flow run --pipeline lera baseline --model openai/gpt-4o --budget 5 --out runs/gpt4o",
+                "lera-flow run --env-opt drop_probability=1 --env-opt drop_places=1 --pipeline lera",
+                "lera-flow run --out runs/gpt4o --resume ...   (continue a stopped run)")
+    p.add_argument("--pipeline", nargs="+", default=["lera"], help="pipeline names or files; 'none' is the Oracle")
+    p.add_argument("--model", nargs="+", default=["reference"], help="litellm model strings, or reference")
+    p.add_argument("--tasks", default="all", help="'all' or task ids, e.g. 1,3,5 or 2-4")
+    p.add_argument("--runs", type=int, default=None,
+                   help="runs per task (default: the environment's; 10 on the tabletop)")
+    p.add_argument("--jobs", type=int, default=1, help="worker processes")
     p.add_argument("--out", default=None, help="run directory (default: runs/<timestamp>)")
-    p.add_argument("--resume", action="store_true")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out, skipping finished episodes")
     p.add_argument("--checker-flip-p", type=float, default=None,
                    help="shorthand for --agent-opt checker_flip_p=P (default 0)")
     p.add_argument("--save-frames", action="store_true", default=None,
@@ -135,22 +199,41 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="an agent option, e.g. oracle_policy=skip (repeatable; `lera-flow envs` lists them)",
     )
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar or progress lines")
+    _add_json(p, "the summary")
     _add_env_options(p)
     _add_common(p)
     _add_model_options(p)
 
-    p = sub.add_parser("compare", help="side-by-side summary of run directories")
-    p.add_argument("runs", nargs="+", metavar="RUN_DIR")
+    p = command("compare", "put the Table-I rows of several runs side by side",
+                "lera-flow compare runs/gpt4o runs/gemini", "lera-flow compare runs/a runs/b --json")
+    p.add_argument("runs", nargs="+", metavar="RUN_DIR", help="run directories (the first is the baseline)")
+    p.add_argument("--force", action="store_true", help="compare runs of different environments anyway")
+    _add_json(p, "the comparison")
 
-    p = sub.add_parser("tasks", help="list an environment's tasks")
-    p.add_argument("--env", default="tabletop")
+    p = command("trace", "print one episode of a run: its steps, replans and stage outputs",
+                "lera-flow trace runs/20261214-101500 --task 3 --run 0",
+                "lera-flow trace runs/gpt4o --task 3 --run 0 --pipeline lera --json")
+    p.add_argument("run_dir", metavar="RUN_DIR", help="a run directory")
+    p.add_argument("--task", type=int, required=True, help="task id")
+    p.add_argument("--run", type=int, default=0, help="run number")
+    p.add_argument("--pipeline", default=None, help="which pipeline's episode (default: the only one, "
+                   "or the first that is not the Oracle)")
+    p.add_argument("--model", default=None, help="which model's episode (default: the run's first)")
+    _add_json(p, "the episode record")
+
+    p = command("tasks", "list an environment's tasks",
+                "lera-flow tasks", "lera-flow tasks --env virtualhome", "lera-flow tasks --json | head")
     _add_env_options(p)
+    _add_json(p, "the tasks")
 
-    p = sub.add_parser("envs", help="list the environments, their options and the agent options")
-    p.add_argument("--json", action="store_true", help="print the listing as JSON")
+    p = command("envs", "list the environments, their options and the agent options",
+                "lera-flow envs", "lera-flow envs --json")
+    _add_json(p, "the listing")
 
-    p = sub.add_parser("cache", help="inspect or move the response cache")
+    p = command("cache", "inspect the response cache or move it to and from cassettes",
+                "lera-flow cache stats", "lera-flow cache export tests/cassettes/my-run.cassette.jsonl",
+                "lera-flow cache import tests/cassettes/my-run.cassette.jsonl")
     cache_sub = p.add_subparsers(dest="cache_command", metavar="ACTION", required=True)
     for name, help_text in (
         ("stats", "entries, size, hits"),
@@ -158,10 +241,11 @@ def build_parser() -> argparse.ArgumentParser:
         ("export", "write entries to a JSONL cassette"),
         ("import", "read a JSONL cassette into the cache"),
     ):
-        cp = cache_sub.add_parser(name, help=help_text)
-        cp.add_argument("--cache-dir", default=os.environ.get("LERA_FLOW_CACHE_DIR", ".lera_cache"))
+        cp = cache_sub.add_parser(name, help=help_text, description=help_text, formatter_class=HelpFormatter)
+        cp.add_argument("--cache-dir", default=os.environ.get("LERA_FLOW_CACHE_DIR", ".lera_cache"),
+                        help="folder of the response cache (also LERA_FLOW_CACHE_DIR)")
         if name in ("export", "import"):
-            cp.add_argument("file", metavar="FILE")
+            cp.add_argument("file", metavar="FILE", help="the cassette file (JSONL)")
     return parser
 
 
@@ -180,7 +264,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     from lera_flow.errors import LeraFlowError
 
     try:
-        return int(module.main(args) or 0)
+        code = int(module.main(args) or 0)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:  # `lera-flow tasks | head`: the reader is gone; not an error of ours
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
     except LeraFlowError as exc:
         from lera_flow.redaction import redact
 

@@ -12,6 +12,7 @@ Turning the data into pydantic models is ``lera_flow.config_models``.
 from __future__ import annotations
 
 import os
+import re
 import stat
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -136,7 +137,8 @@ def parse_yaml_source(text: str, path: str, *, error: type[ConfigError] = Config
             where = exc.context_mark
             problem += f" ({exc.context} that starts at line {where.line + 1}, column {where.column + 1})"
         loc = _loc(path, mark) if mark is not None else SourceLocation(path)
-        raise error(f"YAML syntax error: {problem}", location=loc) from None
+        hint = _indentation_hint(text, mark.line) if mark is not None and _INDENTATION_PROBLEM.search(problem) else ""
+        raise error(f"YAML syntax error: {problem}{hint}", location=loc) from None
     except yaml.YAMLError as exc:
         raise error(f"YAML syntax error: {exc}", location=SourceLocation(path)) from None
     if root is None:
@@ -183,6 +185,27 @@ def check_structure(text: str, path: str, error: type[ConfigError]) -> None:
                 )
         elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
             depth -= 1
+
+
+_INDENTATION_PROBLEM = re.compile(r"did not find expected key|mapping values are not allowed|"
+                                  r"expected <block end>|could not find expected ':'")
+
+
+def _indentation_hint(text: str, line_index: int) -> str:
+    """``; check the indentation: ...`` naming this line's indent and the line above's."""
+    lines = text.splitlines()
+    if not 0 <= line_index < len(lines):
+        return ""
+    here = lines[line_index]
+    above_index = next((i for i in range(line_index - 1, -1, -1)
+                        if lines[i].strip() and not lines[i].lstrip().startswith("#")), None)
+    indent = len(here) - len(here.lstrip(" "))
+    if above_index is None:
+        return f"; check the indentation: this line is indented by {indent} spaces"
+    above = lines[above_index]
+    above_indent = len(above) - len(above.lstrip(" "))
+    return (f"; check the indentation: line {line_index + 1} is indented by {indent} spaces, "
+            f"line {above_index + 1} above ({above.strip()[:40]!r}) by {above_indent}")
 
 
 def _reject_tab_indentation(text: str, path: str, error: type[ConfigError]) -> None:

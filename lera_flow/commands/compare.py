@@ -1,14 +1,20 @@
 """``lera-flow compare runs/A runs/B ...``: Table-I rows of several runs side by side.
 
 For each (pipeline, model) row it shows SR/GCR/SRep per run, the difference to
-the first run that has the row, and whether the 95% intervals overlap.
-Reads only each run's ``summary.json``.
+the first run that has the row, and whether the 95% intervals overlap. Before
+that it checks that the runs are comparable (environment and its options,
+tasks, runs per task, episode counts): each mismatch is a warning, and runs of
+different environments are refused without ``--force``. Reads each run's
+``summary.json`` and ``run.json``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import sys
 from pathlib import Path
+from typing import Any
 
 from lera_flow.errors import UsageError
 
@@ -28,45 +34,111 @@ def load_summaries(dirs: list[str]):  # type: ignore[no-untyped-def]
     return out
 
 
-def compare_table(named) -> str:  # type: ignore[no-untyped-def]
-    from lera_flow.evaluation.writers import fmt_estimate
+def load_experiments(dirs: list[str]) -> list[dict[str, Any]]:
+    """Each run's ``run.json`` experiment ({} when a run has none to read)."""
+    from lera_flow.evaluation.config import load_run_config
 
-    rows: list[tuple[str, str]] = []
+    return [config.experiment.model_dump(mode="json") if (config := load_run_config(d)) else {} for d in dirs]
+
+
+def mismatches(dirs: list[str], experiments: list[dict[str, Any]], named: list[Any]) -> tuple[list[str], bool]:
+    """Warnings for everything that differs from the first run, and whether the environments differ."""
+    warnings: list[str] = []
+    first_dir, first = dirs[0], experiments[0]
+    env_differs = False
+    for d, exp, (_, summary) in zip(dirs[1:], experiments[1:], named[1:]):
+        for field, label in (("env", "environment"), ("env_options", "environment options"),
+                             ("tasks", "tasks"), ("runs", "runs per task"),
+                             ("agent_options", "agent options")):
+            if exp.get(field) != first.get(field):
+                warnings.append(f"{label} differ: {first_dir} has {_short(first.get(field))}, "
+                                f"{d} has {_short(exp.get(field))}")
+                env_differs = env_differs or field == "env"
+    counts = [s.episodes for _, s in named]
+    if len(set(counts)) > 1:
+        warnings.append("episode counts differ: " + ", ".join(f"{d} {n}" for d, n in zip(dirs, counts)))
+    incomplete = [d for d, (_, s) in zip(dirs, named) if s.episodes < s.expected_episodes]
+    if incomplete:
+        warnings.append(f"incomplete runs (resume them for a fair comparison): {', '.join(incomplete)}")
+    return warnings, env_differs
+
+
+def _short(value: Any) -> str:
+    text = json.dumps(value, sort_keys=True)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def pipeline_names(experiment: dict[str, Any]) -> dict[str, str]:
+    """Pipeline as given (a name or a path) -> its name, from run.json."""
+    names: dict[str, str] = {}
+    for key, described in experiment.get("resolved_pipelines", {}).items():
+        given = key.rsplit(" @ ", 1)[0]
+        if isinstance(described, dict) and described.get("name"):
+            names[given] = str(described["name"])
+    return names
+
+
+def compare_rows(named, names: dict[str, str] | None = None) -> list[dict[str, Any]]:  # type: ignore[no-untyped-def]
+    """One row per (pipeline, model, metric): each run's estimate, deltas to the first, overlaps."""
+    keys: list[tuple[str, str]] = []
     for _, summary in named:
         for row in summary.rows:
-            if (row.pipeline, row.model) not in rows:
-                rows.append((row.pipeline, row.model))
+            if (row.pipeline, row.model) not in keys:
+                keys.append((row.pipeline, row.model))
+    out = []
+    for pipeline, model in keys:
+        found = [next((r for r in s.rows if r.pipeline == pipeline and r.model == model), None) for _, s in named]
+        first = next(r for r in found if r is not None)
+        for metric in ("SR", "GCR", "SRep"):
+            base = getattr(first.metrics, metric)
+            values, deltas, overlaps = [], [], []
+            for r in found:
+                est = getattr(r.metrics, metric) if r is not None else None
+                values.append(est)
+                if r is not None and r is not first and est.value is not None and base.value is not None:
+                    deltas.append(round(est.value - base.value, 2))
+                    overlaps.append(est.overlaps(base))
+            out.append({"agent": (names or {}).get(pipeline, first.agent_label), "model": first.model_label,
+                        "metric": metric, "estimates": values, "deltas": deltas, "overlaps": overlaps})
+    return out
+
+
+def compare_table(named, names: dict[str, str] | None = None) -> str:  # type: ignore[no-untyped-def]
+    from lera_flow.evaluation.writers import fmt_estimate
+
     head = "| Agent | Model | Metric | " + " | ".join(Path(d).name or d for d, _ in named)
     head += " | Δ vs first | 95% intervals overlap |"
     lines = [head, "|---|---|---|" + "---:|" * len(named) + "---:|---|"]
-    for pipeline, model in rows:
-        found = [
-            next((r for r in s.rows if r.pipeline == pipeline and r.model == model), None)
-            for _, s in named
-        ]
-        first = next(r for r in found if r is not None)
-        for metric in ("SR", "GCR", "SRep"):
-            cells, deltas, overlaps = [], [], []
-            base = getattr(first.metrics, metric)
-            for r in found:
-                if r is None:
-                    cells.append("-")
-                    continue
-                est = getattr(r.metrics, metric)
-                cells.append(fmt_estimate(est))
-                if r is not first and est.value is not None and base.value is not None:
-                    deltas.append(f"{est.value - base.value:+.2f}")
-                    ov = est.overlaps(base)
-                    overlaps.append("?" if ov is None else ("yes" if ov else "NO"))
-            lines.append(
-                f"| {first.agent_label} | {first.model_label} | {metric} | " + " | ".join(cells)
-                + f" | {', '.join(deltas) or '-'} | {', '.join(overlaps) or '-'} |"
-            )
+    for row in compare_rows(named, names):
+        cells = [fmt_estimate(e) if e is not None else "-" for e in row["estimates"]]
+        deltas = ", ".join(f"{d:+.2f}" for d in row["deltas"]) or "-"
+        overlaps = ", ".join("?" if o is None else ("yes" if o else "NO") for o in row["overlaps"]) or "-"
+        lines.append(f"| {row['agent']} | {row['model']} | {row['metric']} | " + " | ".join(cells)
+                     + f" | {deltas} | {overlaps} |")
     return "\n".join(lines)
 
 
 def main(args: argparse.Namespace) -> int:
-    if len(args.runs) < 2:
+    dirs = list(args.runs)
+    if len(dirs) < 2:
         raise UsageError("compare needs at least two run directories")
-    print(compare_table(load_summaries(list(args.runs))))
+    named = load_summaries(dirs)
+    experiments = load_experiments(dirs)
+    warnings, env_differs = mismatches(dirs, experiments, named)
+    if env_differs and not args.force:
+        envs = ", ".join(f"{d}: {e.get('env', '?')}" for d, e in zip(dirs, experiments))
+        raise UsageError(f"the runs are of different environments ({envs}); their numbers do not compare. "
+                         "Add --force to compare them anyway")
+    names: dict[str, str] = {}
+    for experiment in experiments:
+        names.update(pipeline_names(experiment))
+    if args.json:
+        rows = [{**r, "estimates": [e.model_dump(mode="json") if e is not None else None for e in r["estimates"]]}
+                for r in compare_rows(named, names)]
+        print(json.dumps({"runs": dirs, "warnings": warnings, "rows": rows}, indent=2))
+        return 0
+    table = compare_table(named, names)
+    for warning in warnings:
+        print(f"lera-flow compare: warning: {warning}", file=sys.stderr)
+    print(table)
     return 0

@@ -68,7 +68,10 @@ def main(args: argparse.Namespace) -> int:
     from lera_flow.router.build import build_router
     from lera_flow.schemas.render import render_plan
 
+    from lera_flow.router.preflight import check_run
+
     settings = RouterSettings.from_args(args)
+    check_run([args.model], settings, args.search_path)
     if args.failed < 1:
         raise UsageError("--failed is 1-based: the first action is 1")
     hints: Any = load_hints(args.hints) if args.hints else None

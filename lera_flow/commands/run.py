@@ -89,7 +89,20 @@ def main(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         raise
+    from lera_flow.evaluation.causes import failure_causes, plural
+    from lera_flow.evaluation.harness import INFRASTRUCTURE_FAILURES
+
     summary = outcome.summary
+    failures = outcome.infrastructure_failures
+    causes = failure_causes(outcome.records, INFRASTRUCTURE_FAILURES)
+    if args.json:
+        import json
+
+        payload = {"run_dir": str(outcome.run_dir), "report": str(outcome.report),
+                   "new_episodes": outcome.new_episodes, "summary": json.loads(summary.model_dump_json()),
+                   "failure_causes": [{"episodes": n, "cause": cause} for n, cause in causes]}
+        print(json.dumps(payload, indent=2))
+        return 1 if failures else 0
     print(table_one(summary))
     print()
     print(
@@ -97,8 +110,9 @@ def main(args: argparse.Namespace) -> int:
         f"({outcome.new_episodes} run now) in {summary.elapsed_s or 0.0:.1f} s; "
         f"summaries: {outcome.run_dir}/summary.md"
     )
-    failures = outcome.infrastructure_failures
     if failures:
-        print(f"{failures} episodes ended in provider errors or a spent budget (exit code 1)")
+        print(f"{plural(failures, 'episode')} ended in provider errors or a spent budget (exit code 1):")
+        for count, cause in causes:
+            print(f"  {count} × {cause}")
     print(f"report: {outcome.report}")
     return 1 if failures else 0

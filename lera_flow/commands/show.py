@@ -61,5 +61,12 @@ def main(args: argparse.Namespace) -> int:
         overrides=args.overrides,
         default_model=args.model,
     )
-    print(describe(pipeline))
+    if args.json:
+        import json
+
+        from lera_flow.evaluation.harness import describe_pipeline
+
+        print(json.dumps(describe_pipeline(pipeline, args.model), indent=2))
+    else:
+        print(describe(pipeline))
     return 0

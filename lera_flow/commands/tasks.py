@@ -23,6 +23,24 @@ def describe(env: str, env_options: list[str] | None = None) -> str:
     return str(entry.describe_tasks(options))
 
 
+def task_list(env: str, env_options: list[str] | None = None) -> list[dict]:  # type: ignore[type-arg]
+    """Every task of ``env`` as plain data (builds the environment)."""
+    from lera_flow.commands.run import env_options_from_args
+    from lera_flow.envs import get_entry
+
+    options = env_options_from_args(argparse.Namespace(env=env, env_options=env_options or []))
+    environment = get_entry(env).build(options)
+    try:
+        return [task.model_dump(mode="json") for task in environment.tasks()]
+    finally:
+        environment.close()
+
+
 def main(args: argparse.Namespace) -> int:
-    print(describe(args.env, args.env_options))
+    if args.json:
+        import json
+
+        print(json.dumps(task_list(args.env, args.env_options), indent=2))
+    else:
+        print(describe(args.env, args.env_options))
     return 0

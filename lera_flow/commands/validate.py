@@ -1,8 +1,10 @@
-"""``lera-flow validate FILE...``: check pipeline, stage spec and action schema files.
+"""``lera-flow validate PATH...``: check pipelines, stage specs, templates and action schemas.
 
-Each file's kind comes from its folder (``pipelines/``, ``stages/``,
-``action_schemas/``) or else from its top-level keys. Prints ``ok: FILE`` for
-a good file and the located error for a bad one; exit 2 if any is bad.
+Each YAML file's kind comes from its folder (``pipelines/``, ``stages/``,
+``action_schemas/``) or else from its top-level keys; a ``.j2`` template is
+checked through the stage spec that uses it (or, without one, on its own); a
+folder is checked file by file. Prints ``ok: FILE`` for a good file and the
+located error for a bad one; exit 2 if any is bad.
 """
 
 from __future__ import annotations
@@ -43,8 +45,50 @@ def detect_kind(path: Path) -> FileKind:
     )
 
 
-def validate_file(path: Path, search_path: list[str]) -> FileKind:
+CHECKED_SUFFIXES = (".yaml", ".yml", ".j2")
+
+
+def expand(paths: list[str]) -> list[Path]:
+    """The files to check: each file as given, each folder's YAML and template files."""
+    out: list[Path] = []
+    for name in paths:
+        path = Path(name)
+        if path.is_dir():
+            found = sorted(p for p in path.rglob("*") if p.suffix in CHECKED_SUFFIXES and p.is_file())
+            if not found:
+                raise ConfigError(f"{name}: a folder with no .yaml, .yml or .j2 file to check")
+            out += found
+        else:
+            out.append(path)
+    return out
+
+
+def validate_template(path: Path) -> str:
+    """Check a ``.j2`` file through every stage spec beside it that names it, else on its own."""
+    from lera_flow.stages.loader import load_stage_spec_file
+
+    users = []
+    for candidate in sorted(path.parent.glob("*.y*ml")):
+        try:
+            data = load_yaml_source(candidate).data
+        except ConfigError:
+            continue
+        if isinstance(data, dict) and data.get("template") == path.name:
+            users.append(candidate)
+    for spec in users:
+        load_stage_spec_file(spec)
+    if users:
+        return "template of " + ", ".join(p.name for p in users)
+    from lera_flow.stages.templates import check_template_text
+
+    check_template_text(path)
+    return "template (no stage spec beside it names it: syntax, tags and filters checked)"
+
+
+def validate_file(path: Path, search_path: list[str]) -> str:
     """Load ``path`` as its kind; raise the load error if it is wrong."""
+    if path.suffix == ".j2":
+        return validate_template(path)
     kind = detect_kind(path)
     if kind == "pipeline":
         from lera_flow.pipeline.loader import load_pipeline
@@ -65,11 +109,12 @@ def validate_file(path: Path, search_path: list[str]) -> FileKind:
 
 def main(args: argparse.Namespace) -> int:
     bad = 0
-    for name in args.files:
-        path = Path(name)
+    files = expand(list(args.files))
+    for path in files:
+        name = str(path)
         try:
             if not path.is_file():
-                raise ConfigError("file not found", expected="a YAML file")
+                raise ConfigError("file not found", expected="a YAML or .j2 file, or a folder")
             validate_file(path, list(args.search_path))
         except LeraFlowError as exc:
             bad += 1
@@ -79,5 +124,5 @@ def main(args: argparse.Namespace) -> int:
         else:
             print(f"ok: {name}")
     if bad:
-        print(f"{bad} of {len(args.files)} file(s) have errors", file=sys.stderr)
+        print(f"{bad} of {len(files)} file(s) have errors", file=sys.stderr)
     return 2 if bad else 0

@@ -131,11 +131,15 @@ def describe_pipeline(pipeline: Any, model: str) -> dict[str, Any]:
 
 
 def _resolve(req: RunRequest) -> tuple[dict[str, Any], set[str]]:
+    """Every pipeline x model loaded and described, and the models their stages call;
+    the models, the API base, the credentials and the search path are checked here."""
     from lera_flow.pipeline.loader import load_pipeline
-    from lera_flow.router import provider_of
+    from lera_flow.router.preflight import check_run, check_search_path
+    from lera_flow.router.settings import RouterSettings
 
+    check_search_path(req.search_path)
     resolved: dict[str, Any] = {}
-    providers: set[str] = set()
+    models: set[str] = set()
     for name in req.pipelines:
         if name == ORACLE:
             continue
@@ -144,8 +148,9 @@ def _resolve(req: RunRequest) -> tuple[dict[str, Any], set[str]]:
             pipeline = load_pipeline(name, search_path=tuple(req.search_path),
                                      overrides=overrides, default_model=model)
             resolved[f"{name} @ {model}"] = describe_pipeline(pipeline, model)
-            providers.update(provider_of(m) for m in stage_models(pipeline, model))
-    return resolved, providers
+            models.update(stage_models(pipeline, model))
+    check_run(models, RouterSettings.model_validate(req.router), req.search_path)
+    return resolved, models
 
 
 def _check_unique(values: list[str], flag: str) -> None:
@@ -182,7 +187,10 @@ def execute_run(req: RunRequest) -> RunOutcome:
     env = get_env(req.env, req.env_options)
     tasks = parse_tasks(req.tasks, [t.task_id for t in env.tasks()])
     keys = scenario_keys(req.pipelines, req.models, tasks, req.runs)
-    resolved, providers = _resolve(req)
+    resolved, models = _resolve(req)
+    from lera_flow.router import provider_of
+
+    providers = {provider_of(m) for m in models}
     agent = resolved_agent_options(req.env, req.agent)
     config = build_config(req, tasks, resolved, agent.model_dump(mode="json"))
 

@@ -72,6 +72,11 @@ class ReplanFailure(BaseModel):
 
     kind: FailureKind
     message: str
+    error: str = ""
+    """The exception's class name (``AuthenticationError``, ``PlanError``, ...)."""
+    stage: str = ""
+    """The stage whose call or answer failed."""
+    model: str = ""
 
 
 class ReplanResult(BaseModel):

@@ -202,7 +202,7 @@ def run_pipeline(
                     raise
                 records.append(call.record())
                 kind = "budget_exceeded" if isinstance(exc, BudgetExceeded) else "provider_error"
-                return _failed(pipeline, records, kind, exc)
+                return _failed(pipeline, records, kind, exc, stage.id, stage_model)
             text = call.answer(completion)
             if stage.spec.output != "plan":
                 outputs[stage.id] = text
@@ -216,7 +216,7 @@ def run_pipeline(
                     if raise_errors:
                         raise
                     records.append(call.record())
-                    return _failed(pipeline, records, "invalid_plan", exc)
+                    return _failed(pipeline, records, "invalid_plan", exc, stage.id, stage_model)
                 messages = messages + _reask_messages(stage, exc, text)
         records.append(call.record())
 
@@ -226,9 +226,11 @@ def run_pipeline(
     return ReplanResult(pipeline=pipeline.name, plan=plan, stages=tuple(records))
 
 
-def _failed(pipeline: Pipeline, records: list[StageRecord], kind: Any, exc: Exception) -> ReplanResult:
+def _failed(
+    pipeline: Pipeline, records: list[StageRecord], kind: Any, exc: Exception, stage: str, model: str
+) -> ReplanResult:
     return ReplanResult(
         pipeline=pipeline.name,
-        failure=ReplanFailure(kind=kind, message=str(exc)),
+        failure=ReplanFailure(kind=kind, message=str(exc), error=type(exc).__name__, stage=stage, model=model),
         stages=tuple(records),
     )

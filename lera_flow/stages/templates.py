@@ -179,6 +179,27 @@ def _compile_reask(
     return checker.compile(ast, "<reask_template>")
 
 
+def check_template_text(path: Path) -> None:
+    """Check a template file that no stage spec names: syntax, blocks, tags, filters,
+    private access (its variables cannot be checked without the spec's inputs)."""
+    from lera_flow.errors import ConfigError
+    from lera_flow.stages.spec import StageSpec
+    from lera_flow.yaml_source import read_config_text
+
+    shown = display_path(path)
+    alone = StageSpec(name=path.stem, inputs={}, output="text", template=path.name)
+    checker = _Checker(alone, shown, path.name)
+    try:
+        source = read_config_text(path)
+    except ConfigError as exc:
+        raise TemplateError(exc.problem, stage=alone.name, template=path.name, location=exc.location) from None
+    ast = checker.parse(source)
+    checker.check_tags(ast)
+    checker.check_filters(ast)
+    checker.check_private_access(ast)
+    checker.compile(ast, str(path))
+
+
 class _Checker:
     """Static checks on a parsed template, each raising a located ``TemplateError``."""
 

@@ -23,3 +23,24 @@ def test_compare_two_runs(tmp_path, monkeypatch, capsys) -> None:
     assert good_sr.count(" - ") >= 1  # 'good' is missing from run B
     assert main(["compare", str(tmp_path / "A")]) == 2
     assert main(["compare", str(tmp_path / "A"), str(tmp_path / "nope")]) == 2
+
+
+def test_compare_warns_on_every_mismatch_and_refuses_other_environments(tmp_path, monkeypatch, capsys) -> None:
+    import json
+
+    fake_world.install(monkeypatch)
+    common = ["--model", "reference", "--cache-mode", "off", "--no-progress", "--pipeline", "none"]
+    assert main(["run", "--env", "fake", "--runs", "6", "--out", str(tmp_path / "A"), *common]) == 0
+    assert main(["run", "--env", "fake", "--runs", "3", "--out", str(tmp_path / "B"), *common]) == 0
+    assert main(["run", "--env", "tabletop", "--tasks", "1", "--runs", "1", "--out", str(tmp_path / "T"),
+                 *common]) == 0
+    capsys.readouterr()
+    assert main(["compare", str(tmp_path / "A"), str(tmp_path / "B")]) == 0
+    err = capsys.readouterr().err
+    assert "runs per task differ" in err and "episode counts differ" in err
+    assert main(["compare", str(tmp_path / "A"), str(tmp_path / "T")]) == 2
+    assert "different environments" in capsys.readouterr().err
+    assert main(["compare", str(tmp_path / "A"), str(tmp_path / "T"), "--force", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert any("environment differ" in w for w in data["warnings"])
+    assert {r["metric"] for r in data["rows"]} == {"SR", "GCR", "SRep"}

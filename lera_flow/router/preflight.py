@@ -1,0 +1,88 @@
+"""Checks before the first episode or request: model strings, ``--api-base``, credentials, search path.
+
+``check_run(models, settings, search_path)`` raises a one-line ``UsageError``
+(or ``AuthenticationError`` for missing credentials) before anything is
+spent. Credentials are checked the way litellm itself reports them
+(``litellm.validate_environment``); litellm is imported only when a remote
+provider is in use.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Iterable
+from urllib.parse import urlsplit
+
+from lera_flow.errors import AuthenticationError, UsageError
+from lera_flow.router.reference import is_reference
+from lera_flow.router.router import provider_of
+from lera_flow.router.settings import RouterSettings, redact_url
+
+LOCAL_PROVIDERS = frozenset({"reference", "scripted"})
+
+
+def check_model_string(model: str) -> None:
+    """A model string litellm can route (``provider/name``), or one of ours."""
+    if not model or model != model.strip() or any(c.isspace() for c in model):
+        raise UsageError(f"--model {model!r}: a model string has no spaces, e.g. openai/gpt-4o")
+    if is_reference(model) or provider_of(model) in LOCAL_PROVIDERS:
+        return
+    head, sep, name = model.partition("/")
+    if sep and (not head or not name):
+        raise UsageError(f"--model {model!r}: expected provider/name, e.g. openai/gpt-4o")
+    from lera_flow.router.litellm_provider import import_litellm
+
+    litellm = import_litellm()
+    try:
+        litellm.get_llm_provider(model)
+    except Exception:  # noqa: BLE001 - litellm raises BadRequestError for an unknown provider
+        raise UsageError(
+            f"--model {model!r}: litellm knows no provider {head!r}; use a litellm model string "
+            "such as openai/gpt-4o, gemini/gemini-1.5-pro, ollama/llava, or openai/<name> with --api-base"
+        ) from None
+
+
+def check_api_base(url: str | None) -> None:
+    if url is None:
+        return
+    parts = urlsplit(url)
+    if parts.scheme not in ("http", "https") or not parts.hostname:
+        raise UsageError(f"--api-base {redact_url(url)!r} is not an http(s) URL, e.g. http://localhost:8000/v1")
+
+
+def check_credentials(model: str, settings: RouterSettings) -> None:
+    """Raise ``AuthenticationError`` when litellm reports the provider's key missing."""
+    provider = provider_of(model)
+    if provider in LOCAL_PROVIDERS or is_reference(model) or settings.api_key is not None:
+        return
+    if settings.api_base and provider in ("openai", "ollama", "hosted_vllm", "lm_studio"):
+        return  # a local OpenAI-compatible server: lera-flow sends a placeholder key
+    from lera_flow.router.litellm_provider import import_litellm
+
+    report = import_litellm().validate_environment(model=model)
+    missing = [k for k in report.get("missing_keys", []) if not k.endswith("_API_BASE") or not settings.api_base]
+    if not report.get("keys_in_environment", True) and missing:
+        error = AuthenticationError(
+            f"missing {', '.join(missing)}: set it in the environment (it is never written to caches, "
+            "logs or reports)", provider=provider, model=model, retryable=False,
+        )
+        error.exit_code = 2  # found before anything ran: a usage problem, not a run with failures
+        raise error
+
+
+def check_search_path(search_path: Iterable[str]) -> None:
+    for entry in [*search_path, *(p for p in os.environ.get("LERA_FLOW_PATH", "").split(os.pathsep) if p)]:
+        if not os.path.isdir(entry):
+            what = "is not a folder" if os.path.exists(entry) else "does not exist"
+            raise UsageError(f"search path entry {entry!r} {what} (--search-path / LERA_FLOW_PATH)")
+
+
+def check_run(models: Iterable[str], settings: RouterSettings, search_path: Iterable[str] = ()) -> None:
+    """Every check, in the order a user fixes them."""
+    check_search_path(search_path)
+    check_api_base(settings.api_base)
+    distinct = sorted(set(models))
+    for model in distinct:
+        check_model_string(model)
+    for model in distinct:
+        check_credentials(model, settings)
