@@ -12,8 +12,9 @@ Building the environment, pipeline and router for an episode is
 from __future__ import annotations
 
 import time
+from contextlib import nullcontext
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 
 from lera_flow.agent.checker import Checker
 from lera_flow.agent.records import EndReason, ReplanRecord, StepRecord
@@ -37,6 +38,12 @@ class LoopResult:
     end_reason: EndReason = "plan_exhausted"
     failure_message: str = ""
     initial_frame_sha256: str | None = None
+
+
+def _released(env: Environment) -> Any:
+    """``env.released()`` for a ``lera_flow.agent.lease.Lease``, else a no-op."""
+    released = getattr(env, "released", None)
+    return released() if released is not None else nullcontext()
 
 
 class Agent:
@@ -154,7 +161,8 @@ class Agent:
                 hints=env.reference_hints(action, remaining) if self.wants_hints else None,
             )
             started = time.perf_counter()
-            result = self.replanner(inputs)
+            with _released(env):  # a shared environment serves other episodes meanwhile
+                result = self.replanner(inputs)
             out.replans.append(
                 ReplanRecord(
                     index=len(out.replans) + 1,
