@@ -20,15 +20,36 @@ CACHE_MODES = ("live", "record", "replay", "off")
 
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter):
-    """Examples (the epilog) kept as written; each flag's default appended to its help."""
+    """Examples (the epilog) kept as written; each flag's default appended to its help.
+
+    A flag whose default belongs to a pydantic model (``model_default``) is parsed
+    with default None, so the model applies its own default; the help looks the
+    value up only when it is printed (``--help`` stays fast)."""
 
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
-        default = action.default
+        default = model_default(action) if hasattr(action, "model_default") else action.default
         if "%(default)" in text or default in (None, False, [], argparse.SUPPRESS) or not action.option_strings:
             return text
         shown = " ".join(map(str, default)) if isinstance(default, (list, tuple)) else default
         return f"{text} (default: {shown})"
+
+
+def from_model(action: argparse.Action, target: str, field: str) -> argparse.Action:
+    """Mark ``action``'s default as ``field`` of the model at ``target`` (``module:Class``)."""
+    action.model_default = (target, field)  # type: ignore[attr-defined]
+    return action
+
+
+def model_default(action: argparse.Action) -> object:
+    target, field = action.model_default  # type: ignore[attr-defined]
+    module_name, _, class_name = target.partition(":")
+    info = getattr(importlib.import_module(module_name), class_name).model_fields[field]
+    return info.get_default(call_default_factory=True)
+
+
+ROUTER = "lera_flow.router.settings:RouterSettings"
+RUN = "lera_flow.evaluation.spec:RunSpec"
 
 
 def _examples(*lines: str) -> str:
@@ -74,25 +95,24 @@ def _add_overrides(p: argparse.ArgumentParser) -> None:
 
 
 def _add_model_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--cache-mode",
-        choices=CACHE_MODES,
-        default=os.environ.get("LERA_FLOW_CACHE", "record"),
+    from_model(p.add_argument(
+        "--cache-mode", choices=CACHE_MODES,
         help="response cache: live (no cache), record (read and write), replay (read only; "
         "a miss is an error), off; set LERA_FLOW_CACHE to change the default",
-    )
-    p.add_argument(
-        "--cache-dir",
-        default=os.environ.get("LERA_FLOW_CACHE_DIR", ".lera_cache"),
-        help="folder of the response cache (also LERA_FLOW_CACHE_DIR)",
-    )
+    ), ROUTER, "cache_mode")
+    from_model(p.add_argument("--cache-dir", help="folder of the response cache (also LERA_FLOW_CACHE_DIR)"),
+               ROUTER, "cache_dir")
     p.add_argument("--api-base", default=None, help="base URL of an OpenAI-compatible server, e.g. "
                    "http://localhost:8000/v1 (default: the provider's own)")
-    p.add_argument("--timeout", type=float, default=60.0, help="seconds per model call attempt")
-    p.add_argument("--retries", type=int, default=3, help="retries per model call (429, 5xx, timeouts)")
-    p.add_argument("--max-concurrency", type=int, default=4, help="model calls in flight per provider")
+    from_model(p.add_argument("--timeout", type=float, help="seconds per model call attempt"), ROUTER, "timeout_s")
+    from_model(p.add_argument("--retries", type=int, help="retries per model call (429, 5xx, timeouts)"),
+               ROUTER, "retries")
+    from_model(p.add_argument("--max-concurrency", type=int, help="model calls in flight over the whole run"),
+               ROUTER, "max_concurrency")
     p.add_argument("--budget", type=float, default=None,
                    help="stop new calls once this known cost in USD is spent (default: no budget)")
+    p.add_argument("--max-calls", type=int, default=None,
+                   help="stop new calls after this many provider calls (default: no limit)")
     _add_overrides(p)
 
 
@@ -182,7 +202,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tasks", default="all", help="'all' or task ids, e.g. 1,3,5 or 2-4")
     p.add_argument("--runs", type=int, default=None,
                    help="runs per task (default: the environment's; 10 on the tabletop)")
-    p.add_argument("--jobs", type=int, default=1, help="worker processes")
+    from_model(p.add_argument("--jobs", type=int, help="worker processes (each runs many episodes at once); "
+                              "the default is one per core"), RUN, "jobs")
+    from_model(p.add_argument("--executor", choices=("local", "ray"),
+                              help="local worker processes, or Ray (pip install 'lera-flow[ray]')"), RUN, "executor")
+    p.add_argument("--ray-address", default=None,
+                   help="address of an existing Ray cluster (default: start a local instance)")
     p.add_argument("--out", default=None, help="run directory (default: runs/<timestamp>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out, skipping finished episodes")
     p.add_argument("--checker-flip-p", type=float, default=None,

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import base64
 import hashlib
+import threading
 from functools import cached_property
-from typing import Annotated, Literal, Union
+from typing import Annotated, Callable, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -106,3 +107,36 @@ class ReferenceHints(BaseModel):
     """Short true statements about the scene (used for Look/Explain answers)."""
     failure: str = ""
     """What really went wrong, in one sentence."""
+
+
+class PrivilegedContext:
+    """The environment's privileged truth at one replan, opaque to everything that carries it.
+
+    The agent always hands one to the pipeline; the runner and the router pass it
+    along without looking; only a provider marked ``privileged`` (the built-in
+    ``reference``) calls ``hints()``, which computes them on first use, so a run
+    with a real model never pays for them and no real provider ever sees them.
+    """
+
+    __slots__ = ("_compute", "_hints", "_lock")
+
+    def __init__(self, compute: Callable[[], ReferenceHints]) -> None:
+        self._compute = compute
+        self._hints: ReferenceHints | None = None
+        self._lock = threading.Lock()
+
+    @classmethod
+    def of(cls, hints: ReferenceHints) -> "PrivilegedContext":
+        """A context whose hints are already known (a ``--hints`` file, a test)."""
+        context = cls(lambda: hints)
+        context._hints = hints
+        return context
+
+    def hints(self) -> ReferenceHints:
+        with self._lock:
+            if self._hints is None:
+                self._hints = self._compute()
+            return self._hints
+
+    def __repr__(self) -> str:
+        return "PrivilegedContext(<opaque>)"

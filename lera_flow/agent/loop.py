@@ -19,7 +19,7 @@ from typing import Any, Callable
 from lera_flow.agent.checker import Checker
 from lera_flow.agent.records import EndReason, ReplanRecord, StepRecord
 from lera_flow.envs.base import Environment, GoalStatus, Task
-from lera_flow.messages import Image
+from lera_flow.messages import Image, PrivilegedContext
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
 from lera_flow.schemas.plan import Action, Plan
 
@@ -40,6 +40,11 @@ class LoopResult:
     initial_frame_sha256: str | None = None
 
 
+def _privileged(env: Environment, action: Action, remaining: Plan) -> PrivilegedContext:
+    """The environment's truth at this replan, computed only if a privileged provider asks."""
+    return PrivilegedContext(lambda: env.reference_hints(action, remaining))
+
+
 def _released(env: Environment) -> Any:
     """``env.released()`` for a ``lera_flow.agent.lease.Lease``, else a no-op."""
     released = getattr(env, "released", None)
@@ -50,8 +55,8 @@ class Agent:
     """Executes a task's ground-truth plan and repairs it through a replanner.
 
     ``uses_image``: the replanner is shown a frame at each replan (render it).
-    ``wants_hints``: the replanner is the privileged ``reference`` provider, so it
-    receives ``env.reference_hints``; a real model never does.
+    Every replan carries the environment's privileged context, opaque and lazy:
+    only the ``reference`` provider reads it (see ``PrivilegedContext``).
     ``save_frames``: also render and keep a frame after every step.
     ``oracle_policy``: without a replanner, ``stop`` at the first reported failure
     or ``skip`` the failed action and go on.
@@ -64,7 +69,6 @@ class Agent:
         replanner: Replanner | None,
         checker: Checker,
         uses_image: bool = False,
-        wants_hints: bool = False,
         max_replans: int = 5,
         save_frames: bool = False,
         frame_sink: FrameSink | None = None,
@@ -76,7 +80,6 @@ class Agent:
         self.replanner = replanner
         self.checker = checker
         self.uses_image = uses_image
-        self.wants_hints = wants_hints and replanner is not None
         self.max_replans = max_replans
         self.save_frames = save_frames
         self.frame_sink = frame_sink
@@ -158,7 +161,7 @@ class Agent:
                 remaining_plan=remaining,
                 plan=plan,
                 objects=task.vocabulary,
-                hints=env.reference_hints(action, remaining) if self.wants_hints else None,
+                privileged=_privileged(env, action, remaining),
             )
             started = time.perf_counter()
             with _released(env):  # a shared environment serves other episodes meanwhile

@@ -38,7 +38,7 @@ def load_experiments(dirs: list[str]) -> list[dict[str, Any]]:
     """Each run's ``run.json`` experiment ({} when a run has none to read)."""
     from lera_flow.evaluation.config import load_run_config
 
-    return [config.experiment.model_dump(mode="json") if (config := load_run_config(d)) else {} for d in dirs]
+    return [config.experiment() if (config := load_run_config(d)) else {} for d in dirs]
 
 
 def mismatches(dirs: list[str], experiments: list[dict[str, Any]], named: list[Any]) -> tuple[list[str], bool]:
@@ -49,7 +49,7 @@ def mismatches(dirs: list[str], experiments: list[dict[str, Any]], named: list[A
     for d, exp, (_, summary) in zip(dirs[1:], experiments[1:], named[1:]):
         for field, label in (("env", "environment"), ("env_options", "environment options"),
                              ("tasks", "tasks"), ("runs", "runs per task"),
-                             ("agent_options", "agent options")):
+                             ("agent", "agent options")):
             if exp.get(field) != first.get(field):
                 warnings.append(f"{label} differ: {first_dir} has {_short(first.get(field))}, "
                                 f"{d} has {_short(exp.get(field))}")

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from datetime import datetime
 
 from lera_flow.errors import UsageError
 
@@ -47,45 +46,48 @@ def agent_options_from_args(args: argparse.Namespace):  # type: ignore[no-untype
                              owner="the agent", base=base, base_labels=labels)
 
 
-def request_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
-    from lera_flow.envs import runs_per_task
-    from lera_flow.evaluation.harness import RunRequest
+def spec_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    """The ``RunSpec`` of a ``lera-flow run`` command line; a flag left out keeps the
+    field's default (the one place defaults live)."""
+    from lera_flow.evaluation.spec import RunSpec
+    from lera_flow.options import validate_flags
     from lera_flow.router.settings import RouterSettings
 
-    router = RouterSettings.from_args(args).model_dump(mode="json", exclude={"model"})
-    router = {k: v for k, v in router.items() if v is not None}
-    out = args.out or f"runs/{datetime.now().strftime('%Y%m%d-%H%M%S')}"
-    if args.jobs < 1:
-        raise UsageError(f"--jobs must be at least 1 (got {args.jobs})")
-    return RunRequest(
-        env=args.env,
-        env_options=env_options_from_args(args).model_dump(mode="json"),
-        agent=agent_options_from_args(args),
-        pipelines=list(args.pipeline),
-        models=list(args.model),
-        tasks=args.tasks,
-        runs=args.runs if args.runs is not None else runs_per_task(args.env),
-        jobs=args.jobs,
-        out=out,
-        resume=args.resume,
-        overrides=list(args.overrides),
-        search_path=list(args.search_path),
-        router=router,
-        progress=not args.no_progress,
-    )
+    given = {
+        "env": args.env,
+        "env_options": env_options_from_args(args),
+        "agent": agent_options_from_args(args),
+        "router": RouterSettings.from_args(args, model=None),
+        "pipelines": list(args.pipeline),
+        "models": list(args.model),
+        "tasks": args.tasks,
+        "runs": args.runs,
+        "jobs": args.jobs,
+        "executor": args.executor,
+        "ray_address": args.ray_address,
+        "out": args.out,
+        "resume": args.resume,
+        "overrides": list(args.overrides),
+        "search_path": list(args.search_path),
+        "progress": not args.no_progress,
+    }
+    flags = {"runs": "--runs", "jobs": "--jobs", "executor": "--executor", "pipelines": "--pipeline",
+             "models": "--model", "tasks": "--tasks"}
+    return validate_flags({k: v for k, v in given.items() if v is not None}, RunSpec, flags)
 
 
 def main(args: argparse.Namespace) -> int:
-    from lera_flow.evaluation.harness import execute_run
+    from lera_flow.evaluation.harness import default_out, execute_run
     from lera_flow.evaluation.writers import table_one
 
-    request = request_from_args(args)
+    spec = spec_from_args(args)
+    spec = spec.model_copy(update={"out": spec.out or default_out()})
     try:
-        outcome = execute_run(request)
+        outcome = execute_run(spec)
     except KeyboardInterrupt:
         print(
-            f"lera-flow run: interrupted; finished episodes are in {request.out}/episodes.jsonl. "
-            f"Continue with the same command plus --resume.",
+            f"lera-flow run: interrupted; finished episodes are in {spec.out}/episodes.jsonl "
+            "(the summaries say INCOMPLETE). Continue with the same command plus --resume.",
             file=sys.stderr,
         )
         raise

@@ -1,10 +1,11 @@
-"""A run's ``run.json``: the full resolved configuration, and the resume check.
+"""A run's ``run.json``: its ``RunSpec``, what the spec resolved to, and the resume check.
 
-``RunConfig.experiment`` is what defines the results (environment, pipelines
-after overrides, models, scenarios, agent options); ``--resume`` refuses a
-directory whose experiment differs and names the field. ``execution`` (jobs,
-cache, timeouts, budget) and ``provenance`` (versions, git commit) are
-recorded but may change between a kill and a resume.
+``RunConfig`` holds the spec exactly as the run used it (the router's settings
+without any key, the environment's and the agent's options in full), the
+tasks and runs it resolved to, and each pipeline x model as loaded (stages,
+models, decoding, template hashes). ``--resume`` refuses a directory whose
+experiment (``RunSpec.experiment()`` plus the resolution) differs and names
+the field; jobs, executor, cache, timeouts and budget may change.
 """
 
 from __future__ import annotations
@@ -20,37 +21,28 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from lera_flow.errors import RunConfigMismatch, UserError
+from lera_flow.evaluation.spec import RunSpec
 
 RUN_FILE = "run.json"
-CONFIG_VERSION = 1
-
-
-class Experiment(BaseModel):
-    """Everything that shapes the episode records."""
-
-    model_config = ConfigDict(frozen=True)
-
-    env: str
-    env_options: dict[str, Any] = {}
-    pipelines: list[str]
-    models: list[str]
-    tasks: list[int]
-    runs: int
-    seed_rule: str = "seed = 100 * task + run"
-    agent_options: dict[str, Any] = Field(default_factory=dict)
-    """``AgentOptions`` with the Oracle policy resolved."""
-    overrides: list[str] = []
-    resolved_pipelines: dict[str, Any] = Field(default_factory=dict)
-    """'<pipeline> @ <model>' -> the loaded pipeline (stages, models, decoding, template hashes)."""
+CONFIG_VERSION = 2
 
 
 class RunConfig(BaseModel):
     model_config = ConfigDict(frozen=True)
 
     version: int = CONFIG_VERSION
-    experiment: Experiment
-    execution: dict[str, Any] = {}
-    provenance: dict[str, Any] = {}
+    spec: RunSpec
+    tasks: list[int]
+    runs: int
+    seed_rule: str = "seed = 100 * task + run"
+    resolved_pipelines: dict[str, Any] = Field(default_factory=dict)
+    """'<pipeline> @ <model>' -> the loaded pipeline (stages, models, decoding, template hashes)."""
+    provenance: dict[str, Any] = Field(default_factory=dict)
+
+    def experiment(self) -> dict[str, Any]:
+        """Everything that shapes the episode records, as JSON data."""
+        return {**self.spec.experiment(), "tasks": self.tasks, "runs": self.runs,
+                "seed_rule": self.seed_rule, "resolved_pipelines": self.resolved_pipelines}
 
 
 def provenance() -> dict[str, Any]:
@@ -98,6 +90,13 @@ def load_run_config(run_dir: str | os.PathLike[str]) -> RunConfig | None:
     except UnicodeDecodeError:
         raise UserError(f"{path}: not a lera-flow run config (not UTF-8 text)") from None
     try:
+        version = json.loads(text).get("version")
+    except (ValueError, AttributeError):
+        version = None
+    if isinstance(version, int) and version < CONFIG_VERSION:
+        raise UserError(f"{path}: made by an older lera-flow (run.json version {version}); it can be "
+                        "read (compare, trace) but not resumed: start a new --out")
+    try:
         return RunConfig.model_validate_json(text)
     except ValueError as exc:
         first = str(exc).strip().splitlines()
@@ -129,9 +128,7 @@ def _first_difference(old: Any, new: Any, path: str) -> tuple[str, Any, Any] | N
 
 def check_same_experiment(old: RunConfig, new: RunConfig, run_dir: str) -> None:
     """Raise ``RunConfigMismatch`` naming the first field where the experiments differ."""
-    diff = _first_difference(
-        old.experiment.model_dump(mode="json"), new.experiment.model_dump(mode="json"), "experiment"
-    )
+    diff = _first_difference(old.experiment(), new.experiment(), "experiment")
     if diff is None:
         return
     field, was, now = diff

@@ -1,76 +1,44 @@
-"""One benchmark run end to end: resolve the config, resume, run the pool, write results.
+"""One benchmark run end to end: resolve the spec, resume, run the episodes, write the results.
 
-``execute_run(RunRequest)`` is what ``lera-flow run`` calls: it writes
-``run.json``, appends to ``episodes.jsonl`` as episodes finish, and then writes
-the summaries and ``report.html``. Ctrl-C leaves a resumable directory (the
+``execute_run(RunSpec)`` is what ``lera-flow run`` and the Python API call:
+it checks everything it can before the first episode, takes the run
+directory's lock, writes ``run.json``, appends to ``episodes.jsonl`` as
+episodes finish (whatever executor runs them) and then writes the summaries
+and ``report.html``. Ctrl-C or SIGTERM leaves a resumable directory (the
 summaries say "incomplete") and re-raises ``KeyboardInterrupt``.
 """
 
 from __future__ import annotations
 
+import math
 import signal
 import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
+from datetime import datetime
 from pathlib import Path
 from typing import Any, Iterator
 
-from pydantic import BaseModel, ConfigDict, Field
-
-from lera_flow.agent.episode import (
-    ORACLE,
-    EpisodeSettings,
-    get_env,
-    normalized_env_options,
-    pipeline_overrides,
-    resolved_agent_options,
-    stage_models,
-)
-from lera_flow.agent.options import AgentOptions
-from lera_flow.agent.records import EpisodeRecord
+from lera_flow.agent.episode import ORACLE
+from lera_flow.agent.records import EpisodeKey, EpisodeRecord
+from lera_flow.envs.base import Environment
 from lera_flow.errors import UsageError
-from lera_flow.evaluation.config import (
-    Experiment,
-    RunConfig,
-    check_same_experiment,
-    load_run_config,
-    provenance,
-    write_run_config,
-)
-from lera_flow.evaluation.pool import run_episodes
+from lera_flow.evaluation.config import RunConfig, check_same_experiment, load_run_config, provenance, write_run_config
 from lera_flow.evaluation.progress import RunProgress
 from lera_flow.evaluation.report import FRAMES_DIR, render_report
+from lera_flow.evaluation.run_lock import RunLock
+from lera_flow.evaluation.runtime import RunPlan, action_schema_of, load_run_pipeline, resolved_agent
+from lera_flow.evaluation.spec import RunSpec
 from lera_flow.evaluation.store import EPISODES_FILE, EpisodeStore
 from lera_flow.evaluation.suite import parse_tasks, scenario_keys
 from lera_flow.evaluation.summary import RunSummary, summarize
 from lera_flow.evaluation.writers import write_summaries
 from lera_flow.storage import check_directory, ensure_directory, remove_stale_temporaries
 
-INFRASTRUCTURE_FAILURES = frozenset({"provider_error", "budget_exceeded"})
+INFRASTRUCTURE_FAILURES = frozenset({"provider_error", "budget_exceeded", "env_error"})
 """Failure categories that say the run itself had trouble (exit code 1)."""
-
-
-class RunRequest(BaseModel):
-    """A ``lera-flow run`` invocation, resolved from the command line."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-    env: str = "tabletop"
-    env_options: dict[str, Any] = Field(default_factory=dict)
-    pipelines: list[str] = ["lera"]
-    models: list[str] = ["reference"]
-    tasks: str = "all"
-    runs: int = 10
-    jobs: int = Field(1, ge=1)
-    out: str
-    resume: bool = False
-    agent: AgentOptions = AgentOptions()
-    overrides: list[str] = []
-    search_path: list[str] = []
-    router: dict[str, Any] = Field(default_factory=lambda: {"cache_mode": "off"})
-    """``RouterSettings`` keyword arguments (never an API key)."""
-    progress: bool = True
+LOCAL_PROVIDERS = frozenset({"reference", "scripted"})
 
 
 @dataclass
@@ -90,37 +58,52 @@ class RunOutcome:
 
 
 @contextmanager
-def _deferred_sigint() -> Iterator[None]:
-    """Hold SIGINT for the duration of the block, then deliver it as KeyboardInterrupt."""
+def _deferred_interrupts() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM for the duration of the block, then raise KeyboardInterrupt."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     caught: list[int] = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    previous = {s: signal.signal(s, lambda signum, frame: caught.append(signum))
+                for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous if previous is not None else signal.default_int_handler)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
     if caught:
         raise KeyboardInterrupt
 
 
-def describe_pipeline(pipeline: Any, model: str) -> dict[str, Any]:
-    """The parts of a loaded pipeline that shape its calls (for run.json and resume)."""
-    from lera_flow.stages.render import template_hash
+@contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM behaves like Ctrl-C for the duration of the run (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
 
-    stages = []
-    for stage, stage_model in zip(pipeline.stages, stage_models(pipeline, model)):
-        stages.append({
-            "id": stage.id,
-            "uses": stage.node.uses,
-            "model": stage_model,
-            "inputs": dict(stage.node.inputs),
-            "decoding": stage.decoding.model_dump(mode="json"),
-            "reasks": stage.reasks,
-            "max_output_chars": stage.max_output_chars,
-            "template_hash": template_hash(stage.spec),
-        })
+    def interrupt(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
+
+
+def describe_pipeline(pipeline: Any, model: str | None = None) -> dict[str, Any]:
+    """The parts of a loaded pipeline that shape its calls (for run.json and resume)."""
+    stages = [{
+        "id": stage.id,
+        "uses": stage.node.uses,
+        "model": stage.model or model,
+        "inputs": dict(stage.node.inputs),
+        "decoding": stage.decoding.model_dump(mode="json"),
+        "reasks": stage.reasks,
+        "max_output_chars": stage.max_output_chars,
+        "template_hash": stage.template_hash,
+    } for stage in pipeline.stages]
     return {
         "name": pipeline.name,
         "source": str(pipeline.source) if pipeline.source else None,
@@ -130,101 +113,91 @@ def describe_pipeline(pipeline: Any, model: str) -> dict[str, Any]:
     }
 
 
-def _resolve(req: RunRequest) -> tuple[dict[str, Any], set[str]]:
+def resolve_pipelines(spec: RunSpec, action_schema: str) -> tuple[dict[str, Any], set[str]]:
     """Every pipeline x model loaded and described, and the models their stages call;
     the models, the API base, the credentials and the search path are checked here."""
-    from lera_flow.pipeline.loader import load_pipeline
     from lera_flow.router.preflight import check_run, check_search_path
-    from lera_flow.router.settings import RouterSettings
 
-    check_search_path(req.search_path)
+    check_search_path(spec.search_path)
     resolved: dict[str, Any] = {}
     models: set[str] = set()
-    for name in req.pipelines:
+    for name in spec.pipelines:
         if name == ORACLE:
             continue
-        for model in req.models:
-            overrides = pipeline_overrides(req.env, req.env_options, tuple(req.overrides))
-            pipeline = load_pipeline(name, search_path=tuple(req.search_path),
-                                     overrides=overrides, default_model=model)
+        for model in spec.models:
+            pipeline = load_run_pipeline(spec, name, model, action_schema)
             resolved[f"{name} @ {model}"] = describe_pipeline(pipeline, model)
-            models.update(stage_models(pipeline, model))
-    check_run(models, RouterSettings.model_validate(req.router), req.search_path)
+            models.update(stage.model for stage in pipeline.stages if stage.model)
+    check_run(models, spec.router, spec.search_path)
     return resolved, models
 
 
-def _check_unique(values: list[str], flag: str) -> None:
-    dupes = sorted({v for v in values if values.count(v) > 1})
-    if dupes:
-        raise UsageError(f"{flag}: {', '.join(dupes)} given more than once")
+def default_out() -> str:
+    return f"runs/{datetime.now().strftime('%Y%m%d-%H%M%S')}"
 
 
-def build_config(
-    req: RunRequest, tasks: list[int], resolved: dict[str, Any], agent_options: dict[str, Any]
-) -> RunConfig:
-    from lera_flow.router.settings import redact_url
-
-    execution = {k: v for k, v in req.router.items() if k != "api_key"}
-    if execution.get("api_base"):
-        execution["api_base"] = redact_url(execution["api_base"])
-    execution["jobs"] = req.jobs
-    return RunConfig(
-        experiment=Experiment(
-            env=req.env, env_options=req.env_options, pipelines=req.pipelines, models=req.models,
-            tasks=tasks, runs=req.runs, agent_options=agent_options, overrides=req.overrides,
-            resolved_pipelines=resolved,
-        ),
-        execution=execution,
-        provenance=provenance(),
-    )
+def threads_per_worker(spec: RunSpec, remote: bool) -> int:
+    """Episodes one worker runs at once: enough to keep ``--max-concurrency`` calls in flight
+    over all workers; one when nothing waits on the network."""
+    return math.ceil(spec.router.max_concurrency / spec.jobs) if remote else 1
 
 
-def execute_run(req: RunRequest) -> RunOutcome:
-    _check_unique(req.pipelines, "--pipeline")
-    _check_unique(req.models, "--model")
-    req = req.model_copy(update={"env_options": normalized_env_options(req.env, req.env_options)})
-    run_dir = check_directory(req.out)  # a folder we cannot write fails before any work
-    env = get_env(req.env, req.env_options)
-    tasks = parse_tasks(req.tasks, [t.task_id for t in env.tasks()])
-    keys = scenario_keys(req.pipelines, req.models, tasks, req.runs)
-    resolved, models = _resolve(req)
-    from lera_flow.router import provider_of
+def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> RunOutcome:
+    """Run ``spec``. ``environment`` (a test fake, or one already built) runs in this process."""
+    run_dir = check_directory(spec.out or default_out())  # a folder we cannot write fails before any work
+    spec = spec.model_copy(update={"out": str(run_dir)})
+    if environment is None:
+        from lera_flow.envs import get_entry
 
-    providers = {provider_of(m) for m in models}
-    agent = resolved_agent_options(req.env, req.agent)
-    config = build_config(req, tasks, resolved, agent.model_dump(mode="json"))
+        environment = get_entry(spec.env).build(spec.env_options)
+        built_here = True
+    else:
+        built_here = False
+    tasks = parse_tasks(spec.tasks, [t.task_id for t in environment.tasks()])
+    runs = spec.runs or _runs_per_task(spec)
+    keys = scenario_keys(spec.pipelines, spec.models, tasks, runs)
+    resolved, models = resolve_pipelines(spec, action_schema_of(spec, environment))
+    remote = any(model.partition("/")[0] not in LOCAL_PROVIDERS and model != "reference" for model in models)
+    config = RunConfig(spec=spec.model_copy(update={"agent": resolved_agent(spec)}), tasks=tasks, runs=runs,
+                       resolved_pipelines=resolved, provenance=provenance())
 
     ensure_directory(run_dir)
-    old = load_run_config(run_dir)
-    if old is not None and not req.resume:
-        raise UsageError(f"{run_dir} already holds a run; add --resume to continue it, or pick another --out")
-    if old is None and (run_dir / EPISODES_FILE).exists():
-        raise UsageError(f"{run_dir} has {EPISODES_FILE} but no run.json; it is not a lera-flow run directory")
-    if old is not None:
-        check_same_experiment(old, config, str(run_dir))
-    remove_stale_temporaries(run_dir)  # what a killed run left half-written
-    if old is None:
-        write_run_config(run_dir, config)
+    with RunLock(run_dir):
+        old = load_run_config(run_dir)
+        if old is not None and not spec.resume:
+            raise UsageError(f"{run_dir} already holds a run; add --resume to continue it, or pick another --out")
+        if old is None and (run_dir / EPISODES_FILE).exists():
+            raise UsageError(f"{run_dir} has {EPISODES_FILE} but no run.json; it is not a lera-flow run directory")
+        if old is not None:
+            check_same_experiment(old, config, str(run_dir))
+        remove_stale_temporaries(run_dir)  # what a killed run left half-written
+        if old is None:
+            write_run_config(run_dir, config)
+        in_process = spec.executor == "local" and (spec.jobs == 1 or not built_here)
+        if built_here and not in_process:
+            environment.close()  # the workers build their own
+        return _run(spec, run_dir, keys, environment if in_process else None, remote)
 
+
+def _runs_per_task(spec: RunSpec) -> int:
+    from lera_flow.envs import DEFAULT_RUNS_PER_TASK, environment_names, get_entry
+
+    return get_entry(spec.env).runs_per_task if spec.env in environment_names() else DEFAULT_RUNS_PER_TASK
+
+
+def _run(spec: RunSpec, run_dir: Path, keys: list[EpisodeKey], environment: Environment | None,
+         remote: bool) -> RunOutcome:
     store = EpisodeStore(run_dir)
     wanted = set(keys)
     records = [r for r in store.load(repair=True) if r.key in wanted]
     finished = {r.key for r in records}
     todo = [k for k in keys if k not in finished]
-    settings = [
-        EpisodeSettings(
-            env=req.env, env_options=req.env_options, task=task, run=run, pipeline=pipeline,
-            overrides=tuple(req.overrides), model=model, search_path=tuple(req.search_path),
-            router=req.router, agent=agent, frames_dir=str(run_dir / FRAMES_DIR),
-        )
-        for pipeline, model, task, run in todo
-    ]
-    progress = RunProgress(len(keys), len(finished), enabled=req.progress)
+    progress = RunProgress(len(keys), len(finished), enabled=spec.progress)
     new = 0
 
     def on_record(record: EpisodeRecord) -> None:
         nonlocal new
-        with _deferred_sigint():  # a Ctrl-C lands after the line is durable, not inside it
+        with _deferred_interrupts():  # a Ctrl-C lands after the line is durable, not inside it
             store.append(record)
             records.append(record)
             new += 1
@@ -234,16 +207,15 @@ def execute_run(req: RunRequest) -> RunOutcome:
     ready: list[float] = []
     interrupted = False
     try:
-        run_episodes(settings, jobs=req.jobs, on_record=on_record, providers=providers,
-                     max_concurrency=int(req.router.get("max_concurrency", 4)),
-                     on_ready=lambda: ready.append(time.perf_counter()))
+        with _sigterm_as_interrupt():
+            _execute(spec, run_dir, todo, environment, remote, on_record, lambda: ready.append(time.perf_counter()))
     except KeyboardInterrupt:
         interrupted = True
     finally:
         store.close()
         progress.close()
     ended = time.perf_counter()
-    summary = summarize(records, pipelines=req.pipelines, models=req.models,
+    summary = summarize(records, pipelines=spec.pipelines, models=spec.models,
                         expected_episodes=len(keys), run=run_dir.name, elapsed_s=ended - started)
     write_summaries(run_dir, summary)
     order = {key: i for i, key in enumerate(keys)}
@@ -253,3 +225,54 @@ def execute_run(req: RunRequest) -> RunOutcome:
     return RunOutcome(run_dir=run_dir, summary=summary, report=report, records=records,
                       new_episodes=new, elapsed_s=ended - started,
                       episodes_s=ended - ready[0] if ready else 0.0)
+
+
+def _execute(spec: RunSpec, run_dir: Path, todo: list[EpisodeKey], environment: Environment | None,
+             remote: bool, on_record: Any, on_ready: Any) -> None:
+    """Hand ``todo`` to the spec's executor."""
+    if not todo:
+        return
+    frames_dir = str(run_dir / FRAMES_DIR)
+    warm = tuple({(p, m): (p, m, t, r) for p, m, t, r in todo}.values())
+    plan = RunPlan(spec=spec, frames_dir=frames_dir, warm_keys=warm, remote=remote)
+    threads = threads_per_worker(spec, remote)
+    router = spec.router
+    if spec.executor == "ray":
+        from lera_flow.evaluation.executors.ray import run_on_ray
+
+        run_on_ray(plan, todo, jobs=spec.jobs, threads=threads, address=spec.ray_address,
+                   on_record=on_record, on_ready=on_ready)
+        return
+    from lera_flow.evaluation.executors.local import context, run_local
+    from lera_flow.router.shared_limits import RunLimits
+
+    if environment is not None:  # this process, with the environment we were given
+        import multiprocessing as mp
+
+        from lera_flow.evaluation.runtime import Runtime
+
+        limits = RunLimits.for_processes(mp.get_context(), router.max_concurrency, router.budget_usd,
+                                         router.max_calls)
+        runtime = Runtime(spec, limits=limits, environment=environment, frames_dir=frames_dir)
+        runtime.warm_up(warm, remote=remote)
+        in_process = _PreparedPlan(runtime)
+        run_local(in_process, todo, jobs=1, threads=threads, limits=limits, ctx=None,
+                  on_record=on_record, on_ready=on_ready)
+        return
+    ctx = context(plan)
+    limits = RunLimits.for_processes(ctx, router.max_concurrency, router.budget_usd, router.max_calls)
+    run_local(plan, todo, jobs=spec.jobs, threads=threads, limits=limits, ctx=ctx,
+              on_record=on_record, on_ready=on_ready)
+
+
+@dataclass(frozen=True)
+class _PreparedPlan:
+    """A ``WorkerPlan`` whose runtime this process has already built."""
+
+    runtime: Any
+
+    def preload(self) -> list[str]:
+        return []
+
+    def start(self, limits: Any) -> Any:
+        return self.runtime

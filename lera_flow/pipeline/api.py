@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import os
 import re
-from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping, Sequence, Union
 
@@ -115,6 +114,8 @@ def replan_inputs(
         done = Plan.of(whole.actions[:index])
     if hints is not None and not isinstance(hints, ReferenceHints):
         hints = ReferenceHints.model_validate(dict(hints))
+    from lera_flow.messages import PrivilegedContext
+
     return ReplanInputs(
         instruction=instruction,
         image=as_image(image),
@@ -123,22 +124,8 @@ def replan_inputs(
         remaining_plan=Plan.of(whole.actions[index:]),
         plan=whole,
         objects=objects,
-        hints=hints,
+        privileged=PrivilegedContext.of(hints) if hints is not None else None,
     )
-
-
-@lru_cache(maxsize=32)
-def _pipeline(name: str, overrides: tuple[str, ...], model: str, search_path: tuple[str, ...]) -> Any:
-    from lera_flow.pipeline.loader import load_pipeline
-
-    return load_pipeline(name, search_path=search_path, overrides=overrides, default_model=model)
-
-
-@lru_cache(maxsize=8)
-def _schema(name: str, search_path: tuple[str, ...]) -> Any:
-    from lera_flow.schemas.action_schema import load_action_schema
-
-    return load_action_schema(name, search_path)
 
 
 def replan_result(
@@ -165,12 +152,13 @@ def replan_result(
     raise_errors: bool = False,
 ) -> ReplanResult:
     """Like ``replan`` but returns the whole ``ReplanResult`` (stage records included)."""
+    from lera_flow.pipeline.loader import load_pipeline
     from lera_flow.pipeline.runner import run_pipeline
     from lera_flow.router.build import build_router
 
     search = tuple(str(p) for p in search_path)
-    loaded = _pipeline(pipeline, tuple(overrides), model, search)
-    schema_name = action_schema or loaded.spec.action_schema
+    loaded = load_pipeline(pipeline, search_path=search, overrides=tuple(overrides), default_model=model,
+                           action_schema=action_schema)
     inputs = replan_inputs(
         instruction=instruction,
         plan=plan,
@@ -178,7 +166,7 @@ def replan_result(
         executed=executed,
         failed_action=failed_action,
         objects=objects,
-        schema=_schema(schema_name, search),
+        schema=loaded.action_schema,
         hints=hints,
     )
     if loaded.uses_image and inputs.image is None and not inputs.images:
@@ -197,15 +185,7 @@ def replan_result(
             retries=retries,
         )
     try:
-        return run_pipeline(
-            loaded,
-            inputs,
-            router,
-            model=model,
-            action_schema=action_schema,
-            search_path=search,
-            raise_errors=raise_errors,
-        )
+        return run_pipeline(loaded, inputs, router, raise_errors=raise_errors)
     finally:
         if own_router and router.cache is not None:
             router.cache.close()

@@ -41,14 +41,18 @@ def load_pipeline(
     search_path: SearchPath = (),
     overrides: Sequence[str] = (),
     default_model: str | None = None,
+    action_schema: str | None = None,
 ) -> Pipeline:
-    """Load, override and validate the pipeline ``name_or_path`` (a name or a file).
+    """Load, override, validate and resolve the pipeline ``name_or_path`` (a name or a file).
 
     Stage specs and action schemas are found on ``search_path``, then next to
     the pipeline file (``../stages``, ``../action_schemas`` when it sits in a
     ``pipelines/`` folder), then ``LERA_FLOW_PATH`` and the shipped files.
     ``overrides`` are ``KEY=VALUE`` strings applied before validation;
-    ``default_model`` fills stages without a ``model`` or with ``${model}``.
+    ``default_model`` fills stages without a ``model`` or with ``${model}``;
+    ``action_schema`` (an environment's) replaces the file's unless an override
+    sets it. The result is ready to run: schema loaded, templates compiled,
+    hashes computed.
     """
     search = tuple(search_path)
     name = os.fspath(name_or_path)
@@ -66,6 +70,8 @@ def load_pipeline(
     source = load_yaml_source(path, error=PipelineError)
     apply_overrides(source, overrides)
     spec = parse_model(source, PipelineSpec, error=PipelineError)
+    if action_schema is not None and not any(o.split("=", 1)[0].strip() == "action_schema" for o in overrides):
+        spec = spec.model_copy(update={"action_schema": action_schema})  # a --set action_schema= wins
     return _Validator(source, spec, search, default_model).run(path)
 
 
@@ -96,7 +102,12 @@ class _Validator:
         order = self._order(edges)
         self._check_unused(edges, output_stage)
         stages = tuple(self._resolve(sid) for sid in order)
-        return Pipeline(spec=self.spec, stages=stages, output_stage=output_stage, source=path.resolve())
+        from lera_flow.schemas.action_schema import load_action_schema
+
+        schema = load_action_schema(self.spec.action_schema, self.search)
+        return Pipeline(spec=self.spec, stages=stages, output_stage=output_stage, source=path.resolve(),
+                        action_schema=schema, schema_hash=schema.content_hash(),
+                        schema_texts=schema.prompt_texts())
 
     def _check_action_schema(self) -> None:
         name = self.spec.action_schema
@@ -286,6 +297,8 @@ class _Validator:
         override = node.decoding.model_dump(exclude_none=True)
         decoding = Decoding.model_validate({**spec.decoding.model_dump(), **override})
         model = node.model if node.model not in (None, RUN_MODEL) else self.default_model
+        from lera_flow.stages.render import template_hash
+
         return ResolvedStage(
             id=stage_id,
             node=node.model_copy(update={"model": model}),
@@ -294,6 +307,7 @@ class _Validator:
             reasks=0 if spec.output != "plan" else (node.reasks if node.reasks is not None else spec.reasks),
             max_output_chars=node.max_output_chars or spec.max_output_chars,
             model=model,
+            template_hash=template_hash(spec),
         )
 
 

@@ -12,14 +12,14 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from lera_flow.messages import Image, ReferenceHints
+from lera_flow.messages import Image, PrivilegedContext
 from lera_flow.schemas.plan import Action, Plan
 
 
 class ReplanInputs(BaseModel):
     """The agent's side of a replan request (``input.*`` in pipeline YAML)."""
 
-    model_config = ConfigDict(frozen=True)
+    model_config = ConfigDict(frozen=True, arbitrary_types_allowed=True)
 
     instruction: str
     image: Image | None = None
@@ -34,8 +34,9 @@ class ReplanInputs(BaseModel):
     objects: tuple[str, ...] | dict[str, str | tuple[str, ...]] = ()
     """Object vocabulary for the plan parser: canonical names, or surface name ->
     canonical name(s) (several candidates make a surface name ambiguous)."""
-    hints: ReferenceHints | None = Field(None, exclude=True)
-    """Privileged truth for the ``reference`` provider; never rendered, never stored."""
+    privileged: PrivilegedContext | None = Field(None, exclude=True)
+    """The environment's privileged truth, opaque (see ``PrivilegedContext``); never
+    rendered, never stored, read only by the ``reference`` provider."""
 
 
 FailureKind = Literal["invalid_plan", "provider_error", "budget_exceeded"]

@@ -10,9 +10,6 @@ failure; ``CacheMiss`` and config errors propagate.
 
 from __future__ import annotations
 
-import threading
-import weakref
-from dataclasses import dataclass
 from typing import Any, Sequence
 
 from lera_flow.cache.keys import messages_digest
@@ -21,49 +18,8 @@ from lera_flow.messages import ChatMessage, ImagePart
 from lera_flow.pipeline.result import ReplanFailure, ReplanInputs, ReplanResult, StageRecord
 from lera_flow.pipeline.spec import Pipeline, ResolvedStage
 from lera_flow.pipeline.wiring import agent_values, stage_variables
-from lera_flow.router.reference import is_reference
 from lera_flow.router.request import Completion, CompletionRequest
 from lera_flow.schemas.plan import Plan
-
-
-@dataclass(frozen=True)
-class _Prepared:
-    """Everything about a pipeline that does not change between runs."""
-
-    schema: Any
-    schema_hash: str
-    schema_texts: dict[str, str]
-    template_hashes: dict[str, str]
-    models: dict[str, str | None]
-
-
-_PREPARED: dict[tuple[Any, ...], tuple[weakref.ref[Pipeline], _Prepared]] = {}
-_PREPARED_LOCK = threading.Lock()
-
-
-def _prepare(pipeline: Pipeline, action_schema: str | None, search_path: Sequence[str]) -> _Prepared:
-    """The pipeline's schema, schema texts and template hashes (computed once per pipeline)."""
-    cache_key = (id(pipeline), action_schema, tuple(str(p) for p in search_path))
-    with _PREPARED_LOCK:
-        entry = _PREPARED.get(cache_key)
-        if entry is not None and entry[0]() is pipeline:
-            return entry[1]
-    from lera_flow.schemas.action_schema import load_action_schema
-    from lera_flow.stages.render import template_hash
-
-    schema = load_action_schema(action_schema or pipeline.spec.action_schema, search_path=tuple(search_path))
-    prepared = _Prepared(
-        schema=schema,
-        schema_hash=schema.content_hash(),
-        schema_texts=schema.prompt_texts(),
-        template_hashes={stage.id: template_hash(stage.spec) for stage in pipeline.stages},
-        models={stage.id: stage.node.model for stage in pipeline.stages},
-    )
-    with _PREPARED_LOCK:
-        for key in [k for k, (ref, _) in _PREPARED.items() if ref() is None]:
-            del _PREPARED[key]
-        _PREPARED[cache_key] = (weakref.ref(pipeline), prepared)
-    return prepared
 
 
 def prompt_text(messages: Sequence[ChatMessage]) -> str:
@@ -83,18 +39,6 @@ def _reask_messages(stage: ResolvedStage, error: PlanError, previous: str) -> tu
 
     follow_up = render_reask(stage.spec, str(error), previous)
     return (ChatMessage.of_text("assistant", previous), follow_up)
-
-
-def _hint_plan(inputs: ReplanInputs, prepared: _Prepared) -> Plan | None:
-    """The reference hints' plan as a ``Plan`` of the run's schema (None without hints)."""
-    if inputs.hints is None:
-        return None
-    from lera_flow.schemas.parser import parse_plan
-
-    try:
-        return parse_plan("\n".join(inputs.hints.plan), prepared.schema, inputs.objects)
-    except PlanError as exc:
-        raise PlanError(f"the reference hints' plan does not parse: {exc.reason}", step=exc.step) from exc
 
 
 class _StageCall:
@@ -146,38 +90,26 @@ def run_pipeline(
     inputs: ReplanInputs,
     router: Any,
     *,
-    model: str | None = None,
-    action_schema: str | None = None,
-    search_path: Sequence[str] = (),
     raise_errors: bool = False,
 ) -> ReplanResult:
     """Run every stage of ``pipeline`` on ``inputs`` and return the new plan (or why not).
 
-    ``model`` is used for stages whose node names none (default: the router's
-    ``settings.model``); ``action_schema`` overrides the pipeline's.
-    ``raise_errors=True`` raises the ``PlanError``/``ProviderError`` instead of
-    returning a result with a ``failure`` (for callers that want exceptions).
+    The pipeline is already resolved (``load_pipeline``): each stage's model,
+    template and hash, and the action schema, are fixed. ``raise_errors=True``
+    raises the ``PlanError``/``ProviderError`` instead of returning a result with
+    a ``failure`` (for callers that want exceptions).
     """
     from lera_flow.schemas.parser import parse_plan
     from lera_flow.stages.render import render_stage
 
-    prepared = _prepare(pipeline, action_schema, search_path)
-    default_model = model or getattr(getattr(router, "settings", None), "model", None)
-    agent = agent_values(inputs, **prepared.schema_texts)
+    agent = agent_values(inputs, **pipeline.schema_texts)
     outputs: dict[str, Any] = {}
     records: list[StageRecord] = []
-    hint_plan: Plan | None = None
-    hint_plan_done = False
 
     for stage in pipeline.stages:
-        stage_model = prepared.models[stage.id] or default_model
+        stage_model = stage.model
         if not stage_model:
             raise PipelineError(f"stage {stage.id!r} has no model and the run gives none (--model)")
-        hints = None
-        if is_reference(stage_model):
-            hints = inputs.hints
-            if not hint_plan_done:
-                hint_plan, hint_plan_done = _hint_plan(inputs, prepared), True
         messages = render_stage(
             stage.spec, stage_variables(stage, agent, outputs), stage_id=stage.id
         )
@@ -190,10 +122,9 @@ def run_pipeline(
                 model=stage_model,
                 messages=messages,
                 decoding=stage.decoding,
-                template_hash=prepared.template_hashes[stage.id],
-                schema_hash=prepared.schema_hash,
-                hints=hints,
-                hint_plan=hint_plan if hints is not None else None,
+                template_hash=stage.template_hash,
+                schema_hash=pipeline.schema_hash,
+                privileged=inputs.privileged,
             )
             try:
                 completion = router.complete(request)
@@ -208,7 +139,7 @@ def run_pipeline(
                 outputs[stage.id] = text
                 break
             try:
-                outputs[stage.id] = parse_plan(text, prepared.schema, inputs.objects)
+                outputs[stage.id] = parse_plan(text, pipeline.action_schema, inputs.objects)
                 break
             except PlanError as exc:
                 call.parse_errors.append(str(exc))

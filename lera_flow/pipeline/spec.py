@@ -8,6 +8,7 @@ executing a loaded pipeline is ``lera_flow.pipeline.runner``.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -71,7 +72,7 @@ class PipelineSpec(BaseModel):
 
 
 class ResolvedStage(BaseModel):
-    """A stage node with its spec loaded and its settings merged."""
+    """A stage node with its spec loaded, its template compiled and its settings merged."""
 
     model_config = ConfigDict(frozen=True)
 
@@ -82,20 +83,28 @@ class ResolvedStage(BaseModel):
     reasks: int
     max_output_chars: int
     model: str | None = None
-    """The node's model with ``${model}`` resolved to the run's default model;
-    None means the runner uses the run's model."""
+    """The stage's model: the node's, or the run's default for ``${model}`` and none
+    given; None only when the pipeline was loaded without a default (``validate``)."""
+    template_hash: str = ""
+    """sha256 of the spec and its template text (part of every cache key)."""
 
 
 class Pipeline(BaseModel):
-    """A loaded, validated pipeline: stages in execution order."""
+    """A loaded, validated, executable pipeline: stages in execution order, each with
+    its model, its compiled template and its hash; the action schema loaded."""
 
-    model_config = ConfigDict(frozen=True)
+    model_config = ConfigDict(frozen=True, arbitrary_types_allowed=True)
 
     spec: PipelineSpec
     stages: tuple[ResolvedStage, ...]
     """Topologically sorted: every stage comes after the stages it reads."""
     output_stage: str
     source: Path | None = None
+    action_schema: Any = None
+    """The ``ActionSchema`` plans are parsed with (``spec.action_schema`` names it)."""
+    schema_hash: str = ""
+    schema_texts: dict[str, str] = {}
+    """``available_actions``, ``key_facts`` and ``examples`` rendered from the schema."""
 
     @property
     def name(self) -> str:

@@ -15,6 +15,10 @@ from lera_flow.router.request import CompletionRequest, ProviderReply
 class Provider(Protocol):
     cacheable: bool
     local: bool
+    """Answered in this process (no network): no call slot, no budget."""
+    # Optional: ``privileged: bool = False`` -- the provider reads the request's
+    # privileged context (the built-in ``reference``); every other provider gets
+    # the request with it stripped.
 
     def complete(self, request: CompletionRequest, *, provider: str) -> ProviderReply:
         """One attempt; raise a ``ProviderError`` (with ``retryable``) on failure."""

@@ -22,13 +22,14 @@ def is_reference(model: str | None) -> bool:
 
 
 class ReferenceProvider:
-    """Answers from ``request.hints``; refuses (``UsageError``) when there are none."""
+    """Answers from the request's privileged context; refuses (``UsageError``) without one."""
 
     cacheable = True
     local = True
+    privileged = True
 
     def complete(self, request: CompletionRequest, *, provider: str = "reference") -> ProviderReply:
-        hints = request.hints
+        hints = request.privileged.hints() if request.privileged is not None else None
         if hints is None:
             raise UsageError(
                 f"stage {request.stage!r}: the reference provider needs the environment's "
@@ -47,11 +48,8 @@ class ReferenceProvider:
 
     @staticmethod
     def _plan_text(request: CompletionRequest, hints: ReferenceHints) -> str:
-        if request.hint_plan is not None:
-            from lera_flow.schemas.render import render_plan
-
-            return render_plan(request.hint_plan)
-        return "\n".join(hints.plan)
+        """The Replan output format (``render_plan``): the hints' actions are rendered already."""
+        return "[" + ", ".join(hints.plan) + "]"
 
 
 def _facts(hints: ReferenceHints) -> str:

@@ -10,15 +10,14 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from lera_flow.messages import ChatMessage, Decoding, ReferenceHints
-from lera_flow.schemas.plan import Plan
+from lera_flow.messages import ChatMessage, Decoding, PrivilegedContext
 from lera_flow.stages.spec import OutputKind
 
 
 class CompletionRequest(BaseModel):
     """One model call of one pipeline stage."""
 
-    model_config = ConfigDict(frozen=True)
+    model_config = ConfigDict(frozen=True, arbitrary_types_allowed=True)
 
     stage: str
     """Stage id in the pipeline (named in errors, e.g. a replay ``CacheMiss``)."""
@@ -31,10 +30,9 @@ class CompletionRequest(BaseModel):
     decoding: Decoding = Decoding()
     template_hash: str = ""
     schema_hash: str = ""
-    hints: ReferenceHints | None = Field(None, exclude=True)
-    """Privileged truth: given to the ``reference`` provider only, never sent elsewhere."""
-    hint_plan: Plan | None = Field(None, exclude=True)
-    """``hints.plan`` parsed with the run's action schema (the runner fills it)."""
+    privileged: PrivilegedContext | None = Field(None, exclude=True)
+    """The environment's privileged truth, opaque: the router hands it only to a
+    provider marked ``privileged`` and strips it for every other one."""
 
 
 class ProviderReply(BaseModel):

@@ -94,6 +94,12 @@ class Router:
     def complete(self, request: CompletionRequest) -> Completion:
         started = time.perf_counter()
         name, provider = self.provider_for(request.model)
+        if getattr(provider, "privileged", False):
+            hints = request.privileged.hints() if request.privileged is not None else None
+        else:  # no other provider ever sees the privileged context
+            hints = None
+            if request.privileged is not None:
+                request = request.model_copy(update={"privileged": None})
         cache = self.cache if (self.cache is not None and provider.cacheable) else None
         mode = cache.mode if cache is not None else "off"
         key: str | None = None
@@ -105,7 +111,7 @@ class Router:
                 decoding=request.decoding.model_dump(),
                 template_hash=request.template_hash,
                 schema_hash=request.schema_hash,
-                hints=request.hints if name == "reference" else None,
+                hints=hints,
             )
             if reads(mode):
                 hit = cache.get(key)

@@ -9,6 +9,7 @@ The API key is a ``SecretStr``: never printed, dumped or stored.
 from __future__ import annotations
 
 import argparse
+import os
 from urllib.parse import urlsplit, urlunsplit
 
 from pydantic import BaseModel, ConfigDict, Field, SecretStr
@@ -24,6 +25,7 @@ FLAGS: dict[str, str] = {
     "retries": "--retries",
     "max_concurrency": "--max-concurrency",
     "budget_usd": "--budget",
+    "max_calls": "--max-calls",
     "cache_mode": "--cache-mode (or LERA_FLOW_CACHE)",
     "cache_dir": "--cache-dir (or LERA_FLOW_CACHE_DIR)",
 }
@@ -45,31 +47,34 @@ class RouterSettings(BaseModel):
     max_retry_after_s: float = Field(
         120.0, ge=0.0, description="a Retry-After longer than this fails at once"
     )
-    max_concurrency: int = Field(4, ge=1, le=1024, description="parallel calls per provider (this process)")
+    max_concurrency: int = Field(8, ge=1, le=1024, description="model calls in flight over the whole run")
     budget_usd: float | None = Field(None, ge=0.0, description="stop new calls past this known cost")
     max_calls: int | None = Field(None, ge=0, description="stop new provider calls past this many")
-    cache_mode: CacheMode = "record"
-    cache_dir: str = DEFAULT_DIRECTORY
+    cache_mode: CacheMode = Field(
+        default_factory=lambda: os.environ.get("LERA_FLOW_CACHE", "record"), validate_default=True,
+        description="live (no cache), record (read and write), replay (read only; a miss is an error), "
+        "off; default: $LERA_FLOW_CACHE or record",
+    )
+    cache_dir: str = Field(
+        default_factory=lambda: os.environ.get("LERA_FLOW_CACHE_DIR", DEFAULT_DIRECTORY), validate_default=True,
+        description="folder of the response cache; default: $LERA_FLOW_CACHE_DIR or .lera_cache",
+    )
     scripted_replies: str | None = Field(
         None, description="YAML/JSON file of replies for the 'scripted' provider"
     )
 
     @classmethod
     def from_args(cls, args: argparse.Namespace, **overrides: object) -> "RouterSettings":
-        """Settings from the CLI's ``_add_model_options`` flags (and ``--model``)."""
+        """Settings from the CLI's model flags; a flag left out takes the field's default."""
         model = getattr(args, "model", None)
         if isinstance(model, list):  # `run --model A B`: the caller picks one per job
             model = model[0] if len(model) == 1 else None
-        values: dict[str, object] = {
-            "model": model,
-            "api_base": getattr(args, "api_base", None),
-            "timeout_s": getattr(args, "timeout", 60.0),
-            "retries": getattr(args, "retries", 3),
-            "max_concurrency": getattr(args, "max_concurrency", 4),
-            "budget_usd": getattr(args, "budget", None),
-            "cache_mode": getattr(args, "cache_mode", "record"),
-            "cache_dir": getattr(args, "cache_dir", DEFAULT_DIRECTORY),
-        }
+        flags = {"api_base": "api_base", "timeout_s": "timeout", "retries": "retries",
+                 "max_concurrency": "max_concurrency", "budget_usd": "budget", "max_calls": "max_calls",
+                 "cache_mode": "cache_mode", "cache_dir": "cache_dir"}
+        values: dict[str, object] = {"model": model}
+        values.update({field: getattr(args, flag) for field, flag in flags.items()
+                       if getattr(args, flag, None) is not None})
         values.update(overrides)
         from lera_flow.options import validate_flags
 

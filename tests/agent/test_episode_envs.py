@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from lera_flow.agent.episode import EpisodeSettings, run_episode
 from lera_flow.envs import make_env, runs_per_task
+from tests.agent.runs import episode
 
 
 def _first_changed_episode() -> int:
@@ -13,7 +13,7 @@ def _first_changed_episode() -> int:
 
 def test_virtualhome_lera_reference_repairs_a_changed_episode_without_overrides() -> None:
     task = _first_changed_episode()
-    record = run_episode(EpisodeSettings(env="virtualhome", task=task, run=0, pipeline="lera", model="reference"))
+    record = episode("virtualhome", task, 0, pipeline="lera")
     assert record.n_replans >= 1
     assert record.success, record.failure_message
     assert record.family in ("heat", "fridge", "dishwasher")
@@ -22,7 +22,7 @@ def test_virtualhome_lera_reference_repairs_a_changed_episode_without_overrides(
 
 
 def test_virtualhome_oracle_fails_a_changed_episode() -> None:
-    record = run_episode(EpisodeSettings(env="virtualhome", task=_first_changed_episode(), run=0, pipeline="none"))
+    record = episode("virtualhome", _first_changed_episode(), 0)
     assert not record.success
     assert record.n_replans == 0
 
@@ -30,7 +30,7 @@ def test_virtualhome_oracle_fails_a_changed_episode() -> None:
 def test_tabletop_replans_see_only_the_image() -> None:
     # Task 1 run 0..9: find a run with a drop, so that a replan happens.
     for run in range(10):
-        record = run_episode(EpisodeSettings(env="tabletop", task=1, run=run, pipeline="lera", model="reference"))
+        record = episode("tabletop", 1, run, pipeline="lera")
         if record.replans:
             assert record.replans[0].observation == ""
             assert record.replans[0].frame_sha256 is not None
@@ -44,12 +44,10 @@ def test_default_runs_come_from_the_environment() -> None:
     assert runs_per_task("virtualhome") == 1
 
 
-def test_the_environment_schema_is_an_override_the_user_can_still_beat() -> None:
-    from lera_flow.agent.episode import pipeline_overrides
+def test_the_environment_schema_replaces_the_pipeline_s_unless_the_user_sets_one() -> None:
+    from lera_flow.pipeline.loader import load_pipeline
 
-    assert pipeline_overrides("virtualhome", {}, ()) == ("action_schema=virtualhome",)
-    # The user's own --set comes later, so it wins when the loader applies them in order.
-    assert pipeline_overrides("tabletop", {}, ("action_schema=mine",)) == (
-        "action_schema=tabletop",
-        "action_schema=mine",
-    )
+    assert load_pipeline("lera", action_schema="virtualhome").spec.action_schema == "virtualhome"
+    assert load_pipeline("lera", action_schema="virtualhome").action_schema.name == "virtualhome"
+    mine = load_pipeline("lera", action_schema="virtualhome", overrides=["action_schema=tabletop"])
+    assert mine.spec.action_schema == "tabletop"  # the user's --set wins

@@ -84,14 +84,15 @@ def test_invalid_plan_is_recorded_not_raised() -> None:
     assert out.replans[0].new_plan is None
 
 
-def test_hints_only_when_wanted() -> None:
+def test_privileged_context_is_lazy_and_tied_to_its_replan() -> None:
     env = FakeEnv(drops={(1, 0): {0}})
     replanner = CorrectReplanner(env)
-    agent(env, replanner, wants_hints=False).run(1, 0)
-    assert replanner.seen[0].hints is None and env.hint_calls == 0
-    replanner2 = CorrectReplanner(env)
-    agent(env, replanner2, wants_hints=True).run(1, 0)
-    assert replanner2.seen[0].hints is not None
+    agent(env, replanner).run(1, 0)
+    assert replanner.seen[0].privileged is not None and env.hint_calls == 0  # nobody asked
+    hints = replanner.seen[0].privileged.hints()
+    assert env.hint_calls == 1 and hints.plan
+    assert replanner.seen[0].privileged.hints() is hints and env.hint_calls == 1  # computed once
+    assert "opaque" in repr(replanner.seen[0].privileged)
 
 
 def test_image_rendered_only_when_the_pipeline_uses_it() -> None:

@@ -9,7 +9,7 @@ from tests.evaluation import fake_world
 
 def test_compare_two_runs(tmp_path, monkeypatch, capsys) -> None:
     fake_world.install(monkeypatch)
-    base = ["--env", "fake", "--model", "reference", "--runs", "6", "--cache-mode", "off", "--no-progress"]
+    base = ["--env", "fake", "--jobs", "1", "--model", "reference", "--runs", "6", "--cache-mode", "off", "--no-progress"]
     assert main(["run", "--pipeline", "none", "good", "--out", str(tmp_path / "A"), *base]) == 0
     assert main(["run", "--pipeline", "none", "bad", "--out", str(tmp_path / "B"), *base]) == 0
     capsys.readouterr()
@@ -29,7 +29,7 @@ def test_compare_warns_on_every_mismatch_and_refuses_other_environments(tmp_path
     import json
 
     fake_world.install(monkeypatch)
-    common = ["--model", "reference", "--cache-mode", "off", "--no-progress", "--pipeline", "none"]
+    common = ["--model", "reference", "--cache-mode", "off", "--no-progress", "--pipeline", "none", "--jobs", "1"]
     assert main(["run", "--env", "fake", "--runs", "6", "--out", str(tmp_path / "A"), *common]) == 0
     assert main(["run", "--env", "fake", "--runs", "3", "--out", str(tmp_path / "B"), *common]) == 0
     assert main(["run", "--env", "tabletop", "--tasks", "1", "--runs", "1", "--out", str(tmp_path / "T"),

@@ -10,7 +10,7 @@ from tests.evaluation import fake_world
 
 
 def argv(out, *pipelines: str, extra=()) -> list[str]:  # type: ignore[no-untyped-def]
-    return ["run", "--env", "fake", "--pipeline", *pipelines, "--model", "reference", "--tasks", "1,2",
+    return ["run", "--env", "fake", "--jobs", "1", "--pipeline", *pipelines, "--model", "reference", "--tasks", "1,2",
             "--runs", "3", "--out", str(out), "--cache-mode", "off", "--no-progress", *extra]
 
 
@@ -23,9 +23,9 @@ def test_run_prints_table_one_and_the_report_path(tmp_path, monkeypatch, capsys)
     assert "reference (privileged, not a VLM)" in out
     assert f"report: {tmp_path / 'a' / 'report.html'}" in out
     run = json.loads((tmp_path / "a" / "run.json").read_text())
-    assert run["experiment"]["pipelines"] == ["none", "good", "bad"]
-    assert run["experiment"]["tasks"] == [1, 2] and run["experiment"]["runs"] == 3
-    assert run["execution"]["cache_mode"] == "off"
+    assert run["spec"]["pipelines"] == ["none", "good", "bad"]
+    assert run["tasks"] == [1, 2] and run["runs"] == 3
+    assert run["spec"]["router"]["cache_mode"] == "off" and run["spec"]["jobs"] == 1
 
 
 def test_provider_errors_give_exit_code_1_and_config_errors_2(tmp_path, monkeypatch, capsys) -> None:

@@ -14,7 +14,7 @@ from tests.evaluation import fake_world
 def run_dir(tmp_path, monkeypatch, capsys):  # type: ignore[no-untyped-def]
     fake_world.install(monkeypatch)
     out = tmp_path / "r"
-    assert main(["run", "--env", "fake", "--pipeline", "none", "good", "--runs", "2", "--out", str(out),
+    assert main(["run", "--env", "fake", "--jobs", "1", "--pipeline", "none", "good", "--runs", "2", "--out", str(out),
                  "--cache-mode", "off", "--no-progress"]) == 0
     capsys.readouterr()
     return out

@@ -1,9 +1,10 @@
 """Runs the evaluation harness in-process against the fake env and a fake replanner.
 
-``install(monkeypatch)`` registers the fake environment and replaces pipeline
-loading with a replanner that returns the fake env's correct plan (pipeline
-``good``) or an invalid plan (pipeline ``bad``), with stage records that look
-like a real pipeline's. Only valid for ``--jobs 1`` (workers would not see it).
+``install(monkeypatch)`` makes environment ``fake`` build the given ``FakeEnv``
+instance and replaces the runtime's replanner with one that returns the fake
+env's correct plan (pipeline ``good``), an invalid plan (``bad``) or a
+provider error (``flaky``), with stage records that look like a real
+pipeline's. Only valid in this process: pass ``jobs=1`` / ``--jobs 1``.
 """
 
 from __future__ import annotations
@@ -11,11 +12,12 @@ from __future__ import annotations
 import hashlib
 from typing import Any
 
-from lera_flow.agent import episode as episode_module
-from lera_flow.agent.episode import get_env, register_env
 from lera_flow.evaluation import harness
+from lera_flow.evaluation.runtime import Runtime
+from lera_flow.evaluation.spec import RunSpec
 from lera_flow.pipeline.result import ReplanFailure, ReplanInputs, ReplanResult, StageRecord
 
+from tests.agent import fake_env as fake_env_module
 from tests.agent.fake_env import FakeEnv
 
 
@@ -26,34 +28,44 @@ def _stage(name: str, prompt: str, output: str) -> StageRecord:
                        prompt_tokens=None, completion_tokens=None, cost_usd=0.0)
 
 
-def _replanner(settings: Any):  # type: ignore[no-untyped-def]
-    if settings.is_oracle:
-        return None, False, False
-    env = get_env(settings.env, settings.env_options)
+def _replanner(self: Runtime, pipeline: str, model: str):  # type: ignore[no-untyped-def]
+    if pipeline == "none":
+        return None, False
+    env = self.environment.env
 
     def replan(inputs: ReplanInputs) -> ReplanResult:
-        assert inputs.image is not None and inputs.hints is not None
-        look = _stage("look", f"<image> {inputs.failed_action} failed. Describe <b>the scene</b>.",
-                      inputs.hints.failure)
-        if settings.pipeline == "flaky":
+        assert inputs.image is not None and inputs.privileged is not None
+        hints = inputs.privileged.hints()
+        look = _stage("look", f"<image> {inputs.failed_action} failed. Describe <b>the scene</b>.", hints.failure)
+        if pipeline == "flaky":
             return ReplanResult(pipeline="flaky", stages=(look,),
-                                failure=ReplanFailure(kind="provider_error", message="openai (x): 500 [a retry may help]"))
-        if settings.pipeline == "bad":
+                                failure=ReplanFailure(kind="provider_error", error="ProviderUnavailable",
+                                                      stage="look", model=model,
+                                                      message="openai (x): 500 [a retry may help]"))
+        if pipeline == "bad":
             return ReplanResult(pipeline="bad", stages=(look, _stage("replan", "plan?", "pick(unicorn)")),
-                                failure=ReplanFailure(kind="invalid_plan", message="unknown object 'unicorn'"))
+                                failure=ReplanFailure(kind="invalid_plan", error="PlanError", stage="replan",
+                                                      model=model, message="unknown object 'unicorn'"))
         plan = env.correct_plan()  # type: ignore[attr-defined]
-        return ReplanResult(pipeline=settings.pipeline, plan=plan,
-                            stages=(look, _stage("replan", "new plan?", str(plan))))
+        return ReplanResult(pipeline=pipeline, plan=plan, stages=(look, _stage("replan", "new plan?", str(plan))))
 
-    return replan, True, True
+    return replan, True
+
+
+def spec(out: Any, **values: Any) -> RunSpec:
+    """A ``RunSpec`` for the fake world (in this process, no progress output)."""
+    base: dict[str, Any] = dict(env="fake", pipelines=["none", "good"], models=["reference"], tasks="all",
+                                runs=6, out=str(out), progress=False, jobs=1)
+    base.update(values)
+    return RunSpec(**base)
 
 
 def install(monkeypatch, env: FakeEnv | None = None) -> FakeEnv:  # type: ignore[no-untyped-def]
     env = env or FakeEnv()
-    register_env("fake", {}, env)
-    monkeypatch.setattr(episode_module, "_replanner", _replanner)
+    monkeypatch.setattr(fake_env_module, "build_fake_env", lambda options: env)
+    monkeypatch.setattr(Runtime, "replanner", _replanner)
     monkeypatch.setattr(
-        harness, "_resolve",
-        lambda req: ({f"{p} @ {m}": {"fake": True} for p in req.pipelines for m in req.models}, set()),
+        harness, "resolve_pipelines",
+        lambda spec, schema: ({f"{p} @ {m}": {"fake": True} for p in spec.pipelines for m in spec.models}, set()),
     )
     return env

@@ -17,7 +17,8 @@ from pathlib import Path
 import pytest
 
 from lera_flow.envs.tabletop.tasks import TASKS
-from lera_flow.evaluation.harness import RunRequest, execute_run
+from lera_flow.evaluation.harness import execute_run
+from lera_flow.evaluation.spec import RunSpec
 
 from tests.fakeserver import FakeReply, ReceivedRequest
 
@@ -65,10 +66,10 @@ def episodes(run_dir: Path) -> list[dict]:
     return [json.loads(l) for l in (run_dir / "episodes.jsonl").read_text().splitlines() if l.strip()]
 
 
-def request(out: Path, url: str, jobs: int, **router) -> RunRequest:  # type: ignore[no-untyped-def]
+def request(out: Path, url: str, jobs: int, **router) -> RunSpec:  # type: ignore[no-untyped-def]
     settings = {"cache_mode": "off", "api_base": url, "timeout_s": 0.5, "retries": 2,
                 "backoff_initial_s": 0.01, "backoff_max_s": 0.05, "max_concurrency": 2, **router}
-    return RunRequest(env="tabletop", pipelines=["lera"], models=["openai/fake-vlm"], tasks="all",
+    return RunSpec(env="tabletop", pipelines=["lera"], models=["openai/fake-vlm"], tasks="all",
                       runs=2, jobs=jobs, out=str(out), progress=False, router=settings)
 
 

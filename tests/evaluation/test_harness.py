@@ -8,7 +8,7 @@ import pytest
 
 from lera_flow.errors import RunConfigMismatch, UsageError
 from lera_flow.agent.options import AgentOptions
-from lera_flow.evaluation.harness import RunRequest, execute_run
+from lera_flow.evaluation.harness import execute_run
 
 from tests.evaluation import fake_world
 from tests.evaluation.independent import (
@@ -16,11 +16,8 @@ from tests.evaluation.independent import (
 )
 
 
-def request(out, **kw) -> RunRequest:
-    base = dict(env="fake", pipelines=["none", "good"], models=["reference"], tasks="all", runs=6,
-                out=str(out), progress=False)
-    base.update(kw)
-    return RunRequest(**base)
+def request(out, **kw):  # type: ignore[no-untyped-def]
+    return fake_world.spec(out, **kw)
 
 
 def test_run_writes_every_file_and_summary_matches_an_independent_recount(tmp_path, monkeypatch) -> None:
@@ -63,10 +60,10 @@ def test_resume_refuses_a_different_config_and_reuse_needs_resume(tmp_path, monk
         execute_run(request(tmp_path / "r", runs=2))
     with pytest.raises(RunConfigMismatch, match=r"experiment\.runs"):
         execute_run(request(tmp_path / "r", runs=3, resume=True))
-    with pytest.raises(RunConfigMismatch, match=r"experiment\.agent_options\.checker_flip_p"):
+    with pytest.raises(RunConfigMismatch, match=r"experiment\.agent\.checker_flip_p"):
         execute_run(request(tmp_path / "r", runs=2, resume=True, agent=AgentOptions(checker_flip_p=0.1)))
     # execution settings may change on resume
-    assert execute_run(request(tmp_path / "r", runs=2, resume=True, jobs=3)).new_episodes == 0
+    assert execute_run(request(tmp_path / "r", runs=2, resume=True, router={'max_concurrency': 3})).new_episodes == 0
 
 
 def test_ctrl_c_leaves_a_resumable_directory(tmp_path, monkeypatch) -> None:

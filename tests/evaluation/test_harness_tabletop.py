@@ -16,7 +16,8 @@ from pathlib import Path
 
 import pytest
 
-from lera_flow.evaluation.harness import RunRequest, execute_run
+from lera_flow.evaluation.harness import execute_run
+from lera_flow.evaluation.spec import RunSpec
 
 from tests.evaluation.independent import (
     assert_close, comparable_episodes, comparable_summary, recompute, summary_numbers,
@@ -42,11 +43,11 @@ EXPECTED_ORACLE_SR = 21.25
 EXPECTED_ORACLE_GCR = (8 * 0.5 + (0.5 + 0.25 + 0.125) / 3 + 0.625) / 10 * 100
 
 
-def run(out: Path, **kw) -> RunRequest:  # type: ignore[no-untyped-def]
+def run(out: Path, **kw) -> RunSpec:  # type: ignore[no-untyped-def]
     base = dict(env="tabletop", pipelines=["none", "lera"], models=["reference"], out=str(out),
                 progress=False, router={"cache_mode": "off"})
     base.update(kw)
-    return RunRequest(**base)
+    return RunSpec(**base)
 
 
 def test_oracle_matches_the_paper_and_reference_reaches_the_upper_bound(tmp_path: Path) -> None:

@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import io
 
-from lera_flow.agent.episode import EpisodeSettings, register_env, run_episode
+from tests.agent.runs import episode
 from lera_flow.evaluation.progress import RunProgress
 
 from tests.agent.fake_env import FakeEnv
 
 
 def records(n: int):  # type: ignore[no-untyped-def]
-    register_env("fake", {}, FakeEnv())
-    return [run_episode(EpisodeSettings(env="fake", task=1, run=r, pipeline="none")) for r in range(n)]
+    env = FakeEnv()
+    return [episode(env, 1, r) for r in range(n)]
 
 
 def test_log_lines_at_each_quarter_and_silence_when_disabled() -> None:

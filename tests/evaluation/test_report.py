@@ -9,7 +9,7 @@ import re
 
 from PIL import Image as PILImage
 
-from lera_flow.evaluation.harness import RunRequest, execute_run
+from lera_flow.evaluation.harness import execute_run
 from lera_flow.evaluation.report import plan_diff
 from lera_flow.schemas.plan import Action, Plan
 
@@ -19,8 +19,7 @@ from tests.evaluation import fake_world
 def test_report_sections_images_and_escaping(tmp_path, monkeypatch) -> None:
     fake_world.install(monkeypatch)
     out = tmp_path / "run"
-    execute_run(RunRequest(env="fake", pipelines=["none", "good", "bad"], models=["reference"],
-                           runs=4, out=str(out), progress=False))
+    execute_run(fake_world.spec(out, pipelines=["none", "good", "bad"], runs=4))
     html = (out / "report.html").read_text()
     episodes = [json.loads(l) for l in (out / "episodes.jsonl").read_text().splitlines()]
     failed = [e for e in episodes if not e["success"]]

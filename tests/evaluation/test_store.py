@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from lera_flow.agent.episode import EpisodeSettings, register_env, run_episode
+from tests.agent.runs import episode
 from lera_flow.errors import UserError
 from lera_flow.evaluation.store import EpisodeStore
 
@@ -13,8 +13,8 @@ from tests.agent.fake_env import FakeEnv
 
 @pytest.fixture()
 def records():
-    register_env("fake", {}, FakeEnv())
-    return [run_episode(EpisodeSettings(env="fake", task=t, run=r, pipeline="none"))
+    env = FakeEnv()
+    return [episode(env, t, r)
             for t in (1, 2) for r in range(3)]
 
 

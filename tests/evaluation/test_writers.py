@@ -7,7 +7,7 @@ import io
 
 from lera_flow.evaluation.summary import Usage
 from lera_flow.evaluation.writers import fmt_cost, fmt_tokens, render_csv, table_one
-from lera_flow.evaluation.harness import RunRequest, execute_run
+from lera_flow.evaluation.harness import execute_run
 
 from tests.evaluation import fake_world
 
@@ -22,8 +22,7 @@ def test_unknown_is_never_zero() -> None:
 
 def test_csv_has_a_macro_row_and_one_row_per_task(tmp_path, monkeypatch) -> None:
     fake_world.install(monkeypatch)
-    outcome = execute_run(RunRequest(env="fake", pipelines=["none", "good"], runs=3, out=str(tmp_path / "r"),
-                                     progress=False))
+    outcome = execute_run(fake_world.spec(tmp_path / "r", pipelines=["none", "good"], runs=3))
     rows = list(csv.DictReader(io.StringIO(render_csv(outcome.summary))))
     assert [(r["pipeline"], r["task"]) for r in rows] == [
         ("none", "macro"), ("none", "1"), ("none", "2"), ("none", "3"),

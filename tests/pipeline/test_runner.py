@@ -10,7 +10,7 @@ import pytest
 from lera_flow import resources
 from lera_flow.cache import ResponseCache, export_cassette, import_cassette
 from lera_flow.errors import CacheMiss, PlanError, ProviderUnavailable
-from lera_flow.messages import Image, ReferenceHints
+from lera_flow.messages import Image, PrivilegedContext, ReferenceHints
 from lera_flow.pipeline.examples import example_inputs
 from lera_flow.pipeline.loader import load_pipeline
 from lera_flow.pipeline.result import ReplanInputs
@@ -38,6 +38,8 @@ PIPELINES = resources.available("pipelines")
 
 
 def inputs(**update: object) -> ReplanInputs:
+    if "hints" in update:  # what an environment hands the agent, opaque to the runner
+        update["privileged"] = PrivilegedContext.of(update.pop("hints"))  # type: ignore[arg-type]
     return example_inputs().model_copy(update=update)
 
 
@@ -108,7 +110,7 @@ def test_replay_miss_on_a_changed_template(tmp_path: Path) -> None:
     edited = load_pipeline("ra", search_path=[str(tmp_path / "search")], default_model="openai/fake-vlm")
     router = Router(RouterSettings(model="openai/fake-vlm"), ResponseCache(tmp_path / "c", "replay"))
     with pytest.raises(CacheMiss) as err:
-        run_pipeline(edited, inputs(), router, search_path=[str(tmp_path / "search")])
+        run_pipeline(edited, inputs(), router)
     assert err.value.stage == "replan"
     # The unchanged pipeline still replays.
     assert run_pipeline(pipeline, inputs(), router).plan == EXPECTED

@@ -13,13 +13,14 @@ from pathlib import Path
 
 import pytest
 
-from lera_flow.agent.episode import EpisodeSettings, run_episode
+from lera_flow.agent.records import EpisodeRecord
 from lera_flow.cache.cassettes import import_cassette
 from lera_flow.cache.store import ResponseCache
 from lera_flow.cli import main as lera_flow
 from lera_flow.errors import CacheMiss
 from lera_flow.resources import find
 from lera_flow.stages.loader import load_stage_spec
+from tests.agent.runs import episode
 from tests.regression import expected
 from tests.regression.recordings import OFFLINE_API_BASE, recording
 
@@ -43,16 +44,16 @@ def stage_copy(root: Path, stage: str, *, old: str | None = None, new: str | Non
     return root
 
 
-def replay_settings(name: str, tmp_path: Path, search_path: Path) -> EpisodeSettings:
-    """Settings for the first recorded episode of ``name`` that replanned, against its cassette."""
+def replay_episode(name: str, tmp_path: Path, search_path: Path) -> EpisodeRecord:
+    """The first recorded episode of ``name`` that replanned, replayed from its cassette."""
     rec = recording(name)
     cache_dir = tmp_path / "cache"
     with ResponseCache(cache_dir, "record") as cache:
         import_cassette(cache, rec.cassette)
     first = next(e for e in expected.load_episodes(rec.expected_episodes) if e["replans"])
-    return EpisodeSettings(
-        task=first["task"], run=first["run"], pipeline=rec.pipeline, model=rec.model,
-        search_path=(str(search_path),),
+    return episode(
+        "tabletop", first["task"], first["run"], pipeline=rec.pipeline, model=rec.model,
+        search_path=[str(search_path)],
         router={"cache_mode": "replay", "cache_dir": str(cache_dir), "api_base": OFFLINE_API_BASE},
     )
 
@@ -69,12 +70,12 @@ def test_one_changed_word_is_a_cache_miss_naming_the_stage(
 ) -> None:
     changed = stage_copy(tmp_path / "changed", stage, old=old, new=new)
     with pytest.raises(CacheMiss) as caught:
-        run_episode(replay_settings(name, tmp_path / "a", changed))
+        replay_episode(name, tmp_path / "a", changed)
     assert caught.value.stage == stage
     assert f"stage {stage!r}" in str(caught.value)
 
     unchanged = stage_copy(tmp_path / "unchanged", stage)
-    record = run_episode(replay_settings(name, tmp_path / "b", unchanged))
+    record = replay_episode(name, tmp_path / "b", unchanged)
     assert record.replans and all(s.cache_hit for r in record.replans for s in r.result.stages)
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from lera_flow.messages import ChatMessage, Decoding, Image, ImagePart, ReferenceHints, TextPart
+from lera_flow.messages import ChatMessage, Decoding, Image, ImagePart, PrivilegedContext, ReferenceHints, TextPart
 from lera_flow.router.request import CompletionRequest
 
 PNG = (
@@ -42,5 +42,5 @@ def request(
         decoding=decoding,
         template_hash=template_hash,
         schema_hash=schema_hash,
-        hints=hints,
+        privileged=PrivilegedContext.of(hints) if hints is not None else None,
     )

@@ -255,7 +255,7 @@ def test_reference_answers_in_each_stage_format() -> None:
     explain = router.complete(request("reference", stage="explain", stage_spec="explain", hints=HINTS))
     assert "1. locate('cyan block')" in explain.text
     plan = router.complete(request("reference", stage="replan", stage_spec="replan", output="plan", hints=HINTS))
-    assert plan.text.splitlines() == list(HINTS.plan)
+    assert plan.text == "[" + ", ".join(HINTS.plan) + "]"  # the Replan stage's canonical format
     assert plan.model_id == REFERENCE_LABEL and plan.cost_usd == 0.0
 
 

@@ -10,9 +10,10 @@
 - {args: [run, --max-concurrency, "0"], message: ["--max-concurrency 0", "greater than or equal to 1"]}
 - {args: [run, --max-replans, "-1"], message: ["--max-replans -1", "greater than or equal to 0"]}
 - {args: [run, --checker-flip-p, "1.5"], message: ["--checker-flip-p 1.5", "less than or equal to 1"]}
-- {args: [run, --jobs, "0"], message: ["--jobs must be at least 1"]}
-- {args: [run, --runs, "0"], message: ["--runs must be at least 1"]}
-- {args: [run, --runs, "1000000000"], message: ["10,000,000,000 episodes", "limit is 100,000"]}
+- {args: [run, --jobs, "0"], message: ["--jobs 0", "greater than or equal to 1"]}
+- {args: [run, --runs, "0"], message: ["--runs 0", "greater than or equal to 1"]}
+- {args: [run, --runs, "1000000000"], message: ["--runs 1000000000", "less than or equal to 100000"]}
+- {args: [run, --runs, "20000", --pipeline, lera, ra, baseline, --model, reference], message: ["600,000 episodes", "limit is 100,000"]}
 - {args: [run, --tasks, "11-20"], message: ["--tasks: no task in 11-20"]}
 - {args: [run, --env-opt, drop_probablity=1], message: ["no option 'drop_probablity'", "did you mean 'drop_probability'"]}
 - {args: [run, --env-opt, drop_probability=2], message: ["--env-opt drop_probability=2", "less than or equal to 1"]}

@@ -87,11 +87,14 @@ def test_observe_gives_text_and_an_image_only_when_asked(vh_env) -> None:
     assert with_image.image is not None and with_image.image.label == "schematic, not a camera image"
 
 
-def _settings(task: int, pipeline: str):
-    from lera_flow.agent.episode import EpisodeSettings
+def _episode(runtime, task: int, pipeline: str):  # type: ignore[no-untyped-def]
+    return runtime.run((pipeline, "reference", task, 0))
 
-    overrides = () if pipeline == "none" else ("action_schema=virtualhome",)
-    return EpisodeSettings(env="virtualhome", task=task, run=0, pipeline=pipeline, model="reference", overrides=overrides)
+
+def _runtime(vh_env):  # type: ignore[no-untyped-def]
+    from tests.agent.runs import runtime
+
+    return runtime("virtualhome", environment=vh_env, pipelines=["none", "lera"])
 
 
 def _subset() -> list[int]:
@@ -108,11 +111,9 @@ def _subset() -> list[int]:
 
 
 def test_oracle_through_the_agent_succeeds_exactly_on_unchanged_episodes(vh_env) -> None:
-    from lera_flow.agent.episode import register_env, run_episode
-
-    register_env("virtualhome", {}, vh_env)
+    runtime = _runtime(vh_env)
     for task_id in _subset():
-        record = run_episode(_settings(task_id, "none"))
+        record = _episode(runtime, task_id, "none")
         variant = vh_env.tasks()[task_id - 1].info["variant"]
         assert record.success == (variant == "original"), task_id
         assert not record.replans
@@ -120,11 +121,9 @@ def test_oracle_through_the_agent_succeeds_exactly_on_unchanged_episodes(vh_env)
 
 @pytest.mark.slow
 def test_lera_with_the_reference_model_solves_the_subset(vh_env) -> None:
-    from lera_flow.agent.episode import register_env, run_episode
-
-    register_env("virtualhome", {}, vh_env)
+    runtime = _runtime(vh_env)
     ids = _subset()
-    records = [run_episode(_settings(task_id, "lera")) for task_id in ids]
+    records = [_episode(runtime, task_id, "lera") for task_id in ids]
     solved = sum(r.success for r in records)
     assert solved / len(records) >= 0.99, [(r.task, r.end_reason, r.failure_message) for r in records if not r.success]
     changed = [r for r in records if r.replans]

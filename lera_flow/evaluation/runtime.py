@@ -1,0 +1,202 @@
+"""``Runtime``: what the episodes of one process share, each part built once.
+
+A worker (the calling process, a worker process, a Ray actor) builds one
+``Runtime`` from the run's ``RunSpec``: the environment (shared by its
+concurrent episodes through leases), each pipeline x model loaded and
+resolved, one router with its response cache and the run's shared limits. It
+is the only place where these are composed; there are no process-wide
+registries. ``RunPlan`` is the picklable recipe an executor hands each worker.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+from lera_flow.agent.episode import ORACLE, EpisodeIdentity, frame_writer, run_episode
+from lera_flow.agent.lease import SharedEnvironment
+from lera_flow.agent.loop import Replanner
+from lera_flow.agent.options import AgentOptions
+from lera_flow.agent.records import EpisodeKey, EpisodeRecord
+from lera_flow.envs.base import Environment
+from lera_flow.evaluation.spec import RunSpec
+from lera_flow.pipeline.result import ReplanInputs, ReplanResult
+from lera_flow.pipeline.spec import Pipeline
+from lera_flow.router.shared_limits import RunLimits
+
+
+def resolved_agent(spec: RunSpec) -> AgentOptions:
+    """The spec's agent options with the Oracle policy filled in from the environment's default."""
+    if spec.agent.oracle_policy is not None:
+        return spec.agent
+    from lera_flow.envs import environment_names, get_entry
+
+    policy = get_entry(spec.env).oracle_policy if spec.env in environment_names() else "skip"
+    return spec.agent.model_copy(update={"oracle_policy": policy})
+
+
+def action_schema_of(spec: RunSpec, environment: Environment | None = None) -> str:
+    """The action schema the environment's plans are written in (no simulator is built)."""
+    if environment is not None:
+        return str(environment.action_schema)
+    from lera_flow.envs import get_entry
+
+    return get_entry(spec.env).action_schema
+
+
+def load_run_pipeline(spec: RunSpec, name: str, model: str, action_schema: str) -> Pipeline:
+    """Pipeline ``name`` as this run executes it: overrides, default model, the env's schema."""
+    from lera_flow.pipeline.loader import load_pipeline
+
+    return load_pipeline(name, search_path=spec.search_path, overrides=spec.overrides,
+                         default_model=model, action_schema=action_schema)
+
+
+class Runtime:
+    """Builds and owns the shared parts of one process's episodes (thread-safe)."""
+
+    def __init__(
+        self,
+        spec: RunSpec,
+        *,
+        limits: RunLimits | None = None,
+        environment: Environment | None = None,
+        frames_dir: str | None = None,
+    ) -> None:
+        self.spec = spec
+        self.limits = limits
+        self.agent = resolved_agent(spec)
+        self.frames_dir = frames_dir
+        self._lock = threading.RLock()
+        self._environment = SharedEnvironment(environment) if environment is not None else None
+        self._pipelines: dict[tuple[str, str], Pipeline] = {}
+        self._router: Any = None
+        self._frame_sink = frame_writer(frames_dir)
+        self._env_options = spec.env_options.model_dump(mode="json")
+
+    # -- the parts ----------------------------------------------------------------
+    @property
+    def environment(self) -> SharedEnvironment:
+        with self._lock:
+            if self._environment is None:
+                from lera_flow.envs import get_entry
+
+                self._environment = SharedEnvironment(get_entry(self.spec.env).build(self.spec.env_options))
+            return self._environment
+
+    def pipeline(self, name: str, model: str) -> Pipeline:
+        with self._lock:
+            key = (name, model)
+            if key not in self._pipelines:
+                schema = action_schema_of(self.spec, self._environment.env if self._environment else None)
+                self._pipelines[key] = load_run_pipeline(self.spec, name, model, schema)
+            return self._pipelines[key]
+
+    @property
+    def router(self) -> Any:
+        with self._lock:
+            if self._router is None:
+                from lera_flow.router import Router
+
+                settings = self.spec.router
+                cache = None
+                if settings.cache_mode != "off":
+                    from lera_flow.cache.store import ResponseCache
+
+                    cache = ResponseCache(settings.cache_dir, settings.cache_mode)
+                limiter = self.limits.limiter() if self.limits is not None else None
+                accounting = self.limits.accounting() if self.limits is not None else None
+                self._router = Router(settings, cache, limiter=limiter, accounting=accounting)
+            return self._router
+
+    def replanner(self, pipeline_name: str, model: str) -> tuple[Replanner | None, bool]:
+        """(replanner, whether it looks at images) for a pipeline x model; the Oracle has none."""
+        if pipeline_name == ORACLE:
+            return None, False
+        from lera_flow.pipeline.runner import run_pipeline
+
+        pipeline = self.pipeline(pipeline_name, model)
+        router = self.router
+
+        def replan(inputs: ReplanInputs) -> ReplanResult:
+            return run_pipeline(pipeline, inputs, router)
+
+        return replan, pipeline.uses_image
+
+    # -- episodes -----------------------------------------------------------------
+    def run(self, key: EpisodeKey) -> EpisodeRecord:
+        """Run episode ``key`` (pipeline, model, task, run); safe to call from many threads."""
+        pipeline, model, task, run = key
+        replanner, uses_image = self.replanner(pipeline, model)
+        identity = EpisodeIdentity(env=self.spec.env, env_options=self._env_options, pipeline=pipeline,
+                                   model=model, task=task, run=run, overrides=tuple(self.spec.overrides))
+        lease = self.environment.lease()
+        try:
+            return run_episode(identity, lease, replanner, agent=self.agent, uses_image=uses_image,
+                               frame_sink=self._frame_sink)
+        finally:
+            lease.finish()
+
+    def warm_up(self, keys: Sequence[EpisodeKey], *, remote: bool = False) -> None:
+        """Build everything the first episodes need: the scene (one reset), each pipeline and
+        the router, and litellm's lazily built internals when a remote provider is used."""
+        pairs = sorted({(p, m) for p, m, _, _ in keys})
+        if keys:
+            lease = self.environment.lease()
+            try:
+                lease.reset(keys[0][2], keys[0][3])
+            finally:
+                lease.finish()
+        for pipeline, model in pairs:
+            self.replanner(pipeline, model)
+        if remote:
+            warm_litellm()
+
+    def close(self) -> None:
+        with self._lock:
+            if self._router is not None and self._router.cache is not None:
+                self._router.cache.close()
+            if self._environment is not None:
+                self._environment.close()
+
+
+def warm_litellm() -> None:
+    """Run one offline mock completion: litellm's first call builds much more (about
+    0.5-2 s of CPU), which would otherwise land inside the first episode."""
+    from lera_flow.router.litellm_provider import import_litellm
+
+    try:
+        import_litellm().completion(
+            model="openai/warm-up", messages=[{"role": "user", "content": "warm-up"}],
+            mock_response="ok", api_key="none",
+        )
+    except Exception:  # noqa: BLE001 - best effort: a failed warm-up only costs time later
+        pass
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """The picklable recipe each worker turns into its ``Runtime`` (a ``WorkerPlan``)."""
+
+    spec: RunSpec
+    frames_dir: str | None
+    warm_keys: tuple[EpisodeKey, ...] = field(default_factory=tuple)
+    """One key per pipeline x model (and the first scenario) to build before any episode."""
+    remote: bool = False
+    """A provider outside this process is called: import and warm litellm."""
+
+    def preload(self) -> list[str]:
+        modules = ["lera_flow.evaluation.runtime", "lera_flow.pipeline.runner", "lera_flow.router"]
+        from lera_flow.envs import environment_names, get_entry
+
+        if self.spec.env in environment_names():
+            modules.append(get_entry(self.spec.env).factory.partition(":")[0])
+        if self.remote:
+            modules.append("litellm")
+        return modules
+
+    def start(self, limits: RunLimits) -> Runtime:
+        runtime = Runtime(self.spec, limits=limits, frames_dir=self.frames_dir)
+        runtime.warm_up(self.warm_keys, remote=self.remote)
+        return runtime
