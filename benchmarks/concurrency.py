@@ -1,13 +1,15 @@
-"""Concurrency benchmark: do model calls overlap across worker processes?
+"""Concurrency benchmark: calls in flight independent of processes, start-up included.
 
-N tabletop episodes (task 1; the first place always drops, so each episode
-makes exactly one replan call) run with the ``ra`` pipeline against the
-loopback fake OpenAI-compatible server, which sleeps L seconds per call.
-Prints the speed-up of ``--jobs N`` over ``--jobs 1`` for N = 1, 2, 4, 8
-(goal: at least 0.8 N up to the provider limit). "episodes" times start when
-every worker is ready; "end to end" includes starting the workers.
+For N in {8, 32, 64} and a loopback model server that sleeps L in {0.5, 2} s
+per call, ``lera-flow run`` (2 worker processes, ``--max-concurrency N``)
+runs 8 x N tabletop episodes that each make exactly one call (pipeline ``ra``;
+the first place always drops). Prints the wall time end to end (the command
+from start to exit), the latency-bound sequential time (calls x L), their
+ratio (goal: at least 0.8 N for L = 2 s up to N = 64, at least 5x for N = 8
+at L = 0.5 s), the most calls the server held at once, and the peak resident
+memory of the run's whole process tree (goal: at most 1.5 GiB at N = 64).
 
-    python benchmarks/concurrency.py [--latency 2.0] [--max-concurrency 8] [--n 1 2 4 8]
+    python benchmarks/concurrency.py [--n 8 32 64] [--latency 0.5 2] [--jobs 2]
 """
 
 from __future__ import annotations
@@ -21,6 +23,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from process_tree import run_sampled  # noqa: E402
+
+MEMORY_GOAL = 1.5 * 2**30
 
 
 def _fakeserver():  # type: ignore[no-untyped-def]
@@ -34,54 +40,64 @@ def _fakeserver():  # type: ignore[no-untyped-def]
 
 def in_flight(arrivals: list[float], latency: float) -> int:
     """Most calls the server held at once (each is held ``latency`` seconds)."""
-    return max((sum(1 for b in arrivals if a <= b < a + latency) for a in arrivals), default=0)
+    arrivals = sorted(arrivals)
+    best, start = 0, 0
+    for end, at in enumerate(arrivals):
+        while arrivals[start] <= at - latency:
+            start += 1
+        best = max(best, end - start + 1)
+    return best
+
+
+def goal(n: int, latency: float) -> float:
+    return 5.0 if (n == 8 and latency == 0.5) else 0.8 * n
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--latency", type=float, default=2.0, help="seconds the server sleeps per call")
-    parser.add_argument("--max-concurrency", type=int, default=8, help="provider limit (calls in flight)")
-    parser.add_argument("--n", type=int, nargs="+", default=[1, 2, 4, 8])
+    parser.add_argument("--n", type=int, nargs="+", default=[8, 32, 64], help="--max-concurrency values")
+    parser.add_argument("--latency", type=float, nargs="+", default=[0.5, 2.0], help="server seconds per call")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes")
     args = parser.parse_args()
 
     from lera_flow.envs.tabletop.tasks import TASKS
-    from lera_flow.evaluation.harness import RunRequest, execute_run
 
     fakeserver = _fakeserver()
     plan = str(TASKS[0].plan)
-    os.environ.setdefault("OPENAI_API_KEY", "sk-fake-key-for-the-loopback-server")
-    server = fakeserver.FakeOpenAIServer(fakeserver.FakeReply.of(plan, delay_s=args.latency)).start()
-    print(f"fake server {server.url}: {args.latency:g} s per call; provider limit {args.max_concurrency}; "
-          f"{os.cpu_count()} CPUs")
-    print(f"{'N':>3} {'calls':>5} {'jobs 1 (s)':>10} {'jobs N (s)':>10} {'speed-up':>8} {'goal':>6} "
-          f"{'max in flight':>13} {'end-to-end jobs 1/N (s)':>24} {'e2e speed-up':>12}")
-    try:
-        with tempfile.TemporaryDirectory() as tmp:
+    env = {**os.environ, "OPENAI_API_KEY": "sk-fake-key-for-the-loopback-server"}
+    print(f"{os.cpu_count()} CPUs, --jobs {args.jobs}; each episode makes exactly one call")
+    print(f"{'N':>3} {'L (s)':>5} {'calls':>5} {'wall (s)':>8} {'calls x L (s)':>13} {'speed-up':>8} "
+          f"{'goal':>6} {'in flight':>9} {'peak RSS':>9}")
+    failed = False
+    with tempfile.TemporaryDirectory() as tmp:
+        for latency in args.latency:
             for n in args.n:
-                times = {}
-                for jobs in (1, n):
-                    if jobs in times:
-                        continue
-                    before = len(server.chat_requests)
-                    outcome = execute_run(RunRequest(
-                        env="tabletop", env_options={"drop_probability": 1.0, "drop_places": 1},
-                        pipelines=["ra"], models=["openai/fake-vlm"], tasks="1", runs=n, jobs=jobs,
-                        out=str(Path(tmp) / f"n{n}-jobs{jobs}"), progress=False,
-                        router={"cache_mode": "off", "api_base": server.url, "timeout_s": 30.0,
-                                "retries": 0, "max_concurrency": args.max_concurrency},
-                    ))
-                    arrivals = [r.at for r in server.chat_requests[before:]]
-                    times[jobs] = (outcome.episodes_s, outcome.elapsed_s, len(arrivals),
-                                   in_flight(arrivals, args.latency))
-                    assert outcome.summary.rows[0].successes == n, "every episode should succeed"
-                t1, e1, calls, _ = times[1]
-                tn, en, _, peak = times[n]
-                goal = 0.8 * min(n, args.max_concurrency)
-                print(f"{n:>3} {calls:>5} {t1:>10.2f} {tn:>10.2f} {t1 / tn:>7.2f}x {goal:>5.1f}x "
-                      f"{peak:>13} {e1:>11.2f} / {en:>10.2f} {e1 / en:>11.2f}x", flush=True)
-    finally:
-        server.stop()
-    return 0
+                server = fakeserver.FakeOpenAIServer(fakeserver.FakeReply.of(plan, delay_s=latency)).start()
+                try:
+                    command = [
+                        sys.executable, "-m", "lera_flow", "run", "--env", "tabletop",
+                        "--env-opt", "drop_probability=1", "--env-opt", "drop_places=1",
+                        "--pipeline", "ra", "--model", "openai/fake-vlm", "--tasks", "1", "--runs", str(8 * n),
+                        "--jobs", str(args.jobs), "--max-concurrency", str(n), "--api-base", server.url,
+                        "--timeout", "60", "--retries", "0", "--cache-mode", "off", "--no-progress",
+                        "--out", str(Path(tmp) / f"n{n}-l{latency}"),
+                    ]
+                    code, wall, peak, err = run_sampled(command, env=env)
+                    arrivals = [r.at for r in server.chat_requests]
+                finally:
+                    server.stop()
+                if code != 0:
+                    print(f"run failed (exit {code}):\n{err}", file=sys.stderr)
+                    failed = True
+                    continue
+                ideal = len(arrivals) * latency
+                speedup = ideal / wall
+                print(f"{n:>3} {latency:>5g} {len(arrivals):>5} {wall:>8.2f} {ideal:>13.1f} {speedup:>7.2f}x "
+                      f"{goal(n, latency):>5.1f}x {in_flight(arrivals, latency):>9} "
+                      f"{peak / 2**20:>6.0f} MiB", flush=True)
+                if n == 64 and peak > MEMORY_GOAL:
+                    print(f"    peak memory {peak / 2**30:.2f} GiB is over the 1.5 GiB goal")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

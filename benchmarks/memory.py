@@ -11,42 +11,14 @@ peak and its ratio to the 1 GiB goal. Linux only.
 from __future__ import annotations
 
 import argparse
-import os
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from process_tree import run_sampled  # noqa: E402
+
 GOAL_BYTES = 1 << 30
-
-
-def _children() -> dict[int, list[int]]:
-    tree: dict[int, list[int]] = {}
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            stat = (entry / "stat").read_text()
-        except OSError:
-            continue
-        ppid = int(stat.rsplit(")", 1)[1].split()[1])
-        tree.setdefault(ppid, []).append(int(entry.name))
-    return tree
-
-
-def tree_rss(root: int) -> int:
-    """Summed resident bytes of ``root`` and all its descendants."""
-    tree, total, todo = _children(), 0, [root]
-    page = os.sysconf("SC_PAGE_SIZE")
-    while todo:
-        pid = todo.pop()
-        try:
-            total += int(Path(f"/proc/{pid}/statm").read_text().split()[1]) * page
-        except (OSError, IndexError, ValueError):
-            pass
-        todo.extend(tree.get(pid, []))
-    return total
 
 
 def main() -> int:
@@ -60,15 +32,9 @@ def main() -> int:
             "--model", "reference", "--tasks", "all", "--runs", "10", "--jobs", str(args.jobs),
             "--out", str(Path(tmp) / "run"), "--cache-mode", "off", "--no-progress",
         ]
-        started = time.perf_counter()
-        proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        peak = 0
-        while proc.poll() is None:
-            peak = max(peak, tree_rss(proc.pid))
-            time.sleep(0.1)
-        elapsed = time.perf_counter() - started
-    if proc.returncode != 0:
-        print(f"run failed with exit code {proc.returncode}", file=sys.stderr)
+        code, elapsed, peak, err = run_sampled(command)
+    if code != 0:
+        print(f"run failed with exit code {code}:\n{err}", file=sys.stderr)
         return 1
     print(
         f"{args.pipeline} + reference, 100 scenarios, --jobs {args.jobs}: peak resident memory of the "

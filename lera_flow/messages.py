@@ -33,13 +33,6 @@ class Image(BaseModel):
     def data_url(self) -> str:
         return "data:image/png;base64," + base64.b64encode(self.png).decode("ascii")
 
-    @classmethod
-    def from_file(cls, path: str, label: str = "camera frame") -> "Image":
-        """Read and verify a PNG or JPEG file (``lera_flow.images.read_image_file``)."""
-        from lera_flow.images import read_image_file
-
-        return read_image_file(path, label=label)
-
 
 class TextPart(BaseModel):
     model_config = ConfigDict(frozen=True)

@@ -126,6 +126,9 @@ class FakeOpenAIServer:
         self._default: FakeReply | Responder = default or FakeReply.of("ok")
         self._lock = threading.Lock()
         self._stop_hangs = threading.Event()
+        self.in_flight = 0
+        self.peak_in_flight = 0
+        """Most chat requests being answered at the same moment."""
         self._httpd: ThreadingHTTPServer | None = None
         self._thread: threading.Thread | None = None
 
@@ -251,6 +254,16 @@ class _Handler(BaseHTTPRequestHandler):
             self._send_json(404, {"error": {"message": "not found"}})
             return
         owner = self.owner
+        with owner._lock:
+            owner.in_flight += 1
+            owner.peak_in_flight = max(owner.peak_in_flight, owner.in_flight)
+        try:
+            self._answer(owner, request, body)
+        finally:
+            with owner._lock:
+                owner.in_flight -= 1
+
+    def _answer(self, owner: "FakeOpenAIServer", request: ReceivedRequest, body: Any) -> None:
         reply = owner._next_reply(request)
         n = len(owner.requests)
         if reply.behaviour == "hang":

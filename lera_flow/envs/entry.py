@@ -34,6 +34,9 @@ class EnvironmentEntry:
     oracle_policy_reason: str = ""
     describe_tasks: Callable[[Any], str] | None = None
     """``describe_tasks(options) -> str`` for ``lera-flow tasks`` (light: no simulator)."""
+    task_ids: Callable[[Any], list[int]] | None = None
+    """``task_ids(options)``, light (no simulator); without it a run builds the
+    environment in the parent process only to list its tasks."""
 
     def adapter(self) -> type:
         module_name, _, attr = self.factory.partition(":")
@@ -51,3 +54,14 @@ class EnvironmentEntry:
 
     def build(self, options: EnvOptions | Mapping[str, Any] | None = None) -> Environment:
         return self.adapter()(self.parse_options(options))
+
+    def list_task_ids(self, options: EnvOptions | Mapping[str, Any] | None = None) -> list[int]:
+        """The environment's task ids, without building it when the entry can say."""
+        parsed = self.parse_options(options)
+        if self.task_ids is not None:
+            return list(self.task_ids(parsed))
+        environment = self.build(parsed)
+        try:
+            return [task.task_id for task in environment.tasks()]
+        finally:
+            environment.close()

@@ -146,14 +146,18 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
     """Run ``spec``. ``environment`` (a test fake, or one already built) runs in this process."""
     run_dir = check_directory(spec.out or default_out())  # a folder we cannot write fails before any work
     spec = spec.model_copy(update={"out": str(run_dir)})
-    if environment is None:
+    in_process = environment is not None or (spec.executor == "local" and spec.jobs == 1)
+    if environment is None and in_process:
         from lera_flow.envs import get_entry
 
-        environment = get_entry(spec.env).build(spec.env_options)
-        built_here = True
+        environment = get_entry(spec.env).build(spec.env_options)  # the episodes run here: build it once
+    if environment is not None:
+        task_ids = [t.task_id for t in environment.tasks()]
     else:
-        built_here = False
-    tasks = parse_tasks(spec.tasks, [t.task_id for t in environment.tasks()])
+        from lera_flow.envs import get_entry
+
+        task_ids = get_entry(spec.env).list_task_ids(spec.env_options)  # the workers build their own
+    tasks = parse_tasks(spec.tasks, task_ids)
     runs = spec.runs or _runs_per_task(spec)
     keys = scenario_keys(spec.pipelines, spec.models, tasks, runs)
     resolved, models = resolve_pipelines(spec, action_schema_of(spec, environment))
@@ -173,16 +177,13 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
         remove_stale_temporaries(run_dir)  # what a killed run left half-written
         if old is None:
             write_run_config(run_dir, config)
-        in_process = spec.executor == "local" and (spec.jobs == 1 or not built_here)
-        if built_here and not in_process:
-            environment.close()  # the workers build their own
         return _run(spec, run_dir, keys, environment if in_process else None, remote)
 
 
 def _runs_per_task(spec: RunSpec) -> int:
-    from lera_flow.envs import DEFAULT_RUNS_PER_TASK, environment_names, get_entry
+    from lera_flow.envs import get_entry
 
-    return get_entry(spec.env).runs_per_task if spec.env in environment_names() else DEFAULT_RUNS_PER_TASK
+    return get_entry(spec.env).runs_per_task
 
 
 def _run(spec: RunSpec, run_dir: Path, keys: list[EpisodeKey], environment: Environment | None,

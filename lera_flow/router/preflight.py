@@ -30,6 +30,8 @@ def check_model_string(model: str) -> None:
     head, sep, name = model.partition("/")
     if sep and (not head or not name):
         raise UsageError(f"--model {model!r}: expected provider/name, e.g. openai/gpt-4o")
+    if head == "openai" and sep:
+        return  # the common case (and every OpenAI-compatible server): no need to import litellm
     from lera_flow.router.litellm_provider import import_litellm
 
     litellm = import_litellm()
@@ -57,6 +59,8 @@ def check_credentials(model: str, settings: RouterSettings) -> None:
         return
     if settings.api_base and provider in ("openai", "ollama", "hosted_vllm", "lm_studio"):
         return  # a local OpenAI-compatible server: lera-flow sends a placeholder key
+    if provider == "openai" and os.environ.get("OPENAI_API_KEY"):
+        return  # the key litellm would find (no need to import it to know)
     from lera_flow.router.litellm_provider import import_litellm
 
     report = import_litellm().validate_environment(model=model)

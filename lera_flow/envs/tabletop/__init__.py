@@ -49,6 +49,7 @@ ENTRY = EnvironmentEntry(
     action_schema="tabletop",
     runs_per_task=10,
     describe_tasks=describe_tasks,
+    task_ids=lambda options: [task.task_id for task in TASKS],
 )
 
 

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import asyncio
 import os
+import signal
+import threading
 from typing import Any, Sequence
 
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
@@ -139,6 +141,7 @@ def run_on_ray(
         return
     ray = import_ray()
     started_here = not ray.is_initialized()
+    ours = signal.getsignal(signal.SIGTERM) if threading.current_thread() is threading.main_thread() else None
     if started_here:
         options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
                                    "configure_logging": False}
@@ -146,6 +149,8 @@ def run_on_ray(
             ray.init(address=address, **options)
         else:
             ray.init(num_cpus=max(jobs, os.cpu_count() or 1), **options)
+        if ours is not None:
+            signal.signal(signal.SIGTERM, ours)  # ray.init installs its own; SIGTERM stays our Ctrl-C
     router = plan.spec.router
     actors: list[Any] = []
     try:
