@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-HEAVY = ("litellm", "pybullet")
+HEAVY = ("litellm", "pybullet", "ray", "fastapi", "uvicorn")
 
 
 def _imported_modules(*args: str) -> set[str]:
