@@ -17,6 +17,7 @@ from pathlib import Path
 
 from lera_flow.errors import ImageError
 from lera_flow.messages import Image
+from lera_flow.units import human_bytes
 
 MAX_PIXELS = 4096 * 4096
 """Largest image accepted (width x height); a camera frame is far smaller."""
@@ -34,7 +35,7 @@ def decode_image(
     from PIL import UnidentifiedImageError
 
     if len(data) > MAX_BYTES:
-        raise ImageError(f"{source} is {len(data):,} bytes; the limit is {MAX_BYTES:,}")
+        raise ImageError(f"{source} is {human_bytes(len(data))}; the limit is {human_bytes(MAX_BYTES)}")
     if not data:
         raise ImageError(f"{source} is empty")
     with warnings.catch_warnings():
@@ -90,7 +91,7 @@ def read_image_file(path: str | os.PathLike[str], *, label: str = "camera frame"
     if not stat.S_ISREG(info.st_mode):
         raise ImageError(f"image {target} is {describe_file_kind(info.st_mode)}, not a file")
     if info.st_size > MAX_BYTES:
-        raise ImageError(f"image {target} is {info.st_size:,} bytes; the limit is {MAX_BYTES:,}")
+        raise ImageError(f"image {target} is {human_bytes(info.st_size)}; the limit is {human_bytes(MAX_BYTES)}")
     try:
         data = target.read_bytes()
     except OSError as exc:

@@ -23,6 +23,7 @@ from yaml.constructor import SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from lera_flow.errors import ConfigError, SourceLocation
+from lera_flow.units import human_bytes
 
 MAX_BYTES = 2 * 1024 * 1024
 """Largest configuration file read (pipelines and stage specs are a few kB)."""
@@ -96,14 +97,14 @@ def read_config_text(path: str | os.PathLike[str], *, error: type[ConfigError] =
     if not stat.S_ISREG(info.st_mode):
         raise error(f"is {describe_file_kind(info.st_mode)}, not a regular file", location=shown)
     if info.st_size > max_bytes:
-        raise error(f"file is {info.st_size:,} bytes; the limit is {max_bytes:,}", location=shown)
+        raise error(f"file is {human_bytes(info.st_size)}; the limit is {human_bytes(max_bytes)}", location=shown)
     try:
         with target.open("rb") as handle:
             data = handle.read(max_bytes + 1)
     except OSError as exc:
         raise error(f"cannot read file: {exc.strerror or exc}", location=shown) from None
     if len(data) > max_bytes:
-        raise error(f"file is over the limit of {max_bytes:,} bytes", location=shown)
+        raise error(f"file is over the limit of {human_bytes(max_bytes)}", location=shown)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -124,7 +125,7 @@ def parse_yaml_source(text: str, path: str, *, error: type[ConfigError] = Config
     """Parse YAML ``text`` that came from ``path`` (used in messages only)."""
     _reject_tab_indentation(text, path, error)
     if len(text.encode("utf-8", "surrogatepass")) > MAX_BYTES:
-        raise error(f"text is over the limit of {MAX_BYTES:,} bytes", location=SourceLocation(path))
+        raise error(f"text is over the limit of {human_bytes(MAX_BYTES)}", location=SourceLocation(path))
     try:
         check_structure(text, path, error)
         root = _compose(text)

@@ -104,7 +104,7 @@ def test_an_alias_bomb_is_refused_in_bounded_memory_and_time() -> None:
 @pytest.mark.parametrize(
     ("text", "problem"),
     [
-        ("".join(" " * i + f"k{i}:\n" for i in range(3000)) + " " * 3000 + "v\n", "the limit is 2,097,152"),
+        ("".join(" " * i + f"k{i}:\n" for i in range(3000)) + " " * 3000 + "v\n", "the limit is 2.1 MB"),
         ("".join(" " * i + f"k{i}:\n" for i in range(1200)) + " " * 1200 + "v\n", "deeper than 50"),
         ("a: " + "[" * 1000 + "]" * 1000 + "\n", "nesting depth"),
         ("- " * 5000 + "x\n", "deeper than 50"),

@@ -10,6 +10,7 @@ import argparse
 
 from lera_flow.cache.cassettes import export_cassette, import_cassette
 from lera_flow.cache.store import ResponseCache
+from lera_flow.units import human_bytes
 
 
 def main(args: argparse.Namespace) -> int:
@@ -21,7 +22,7 @@ def main(args: argparse.Namespace) -> int:
             rate = f" ({100.0 * stats.hits / lookups:.1f}% hits)" if lookups else ""
             print(f"directory: {stats.directory}")
             print(f"entries:   {stats.entries}")
-            print(f"size:      {stats.size_bytes} bytes")
+            print(f"size:      {human_bytes(stats.size_bytes)}")
             print(f"hits:      {stats.hits}")
             print(f"misses:    {stats.misses}{rate}")
         elif action == "clear":
