@@ -95,7 +95,7 @@ class Agent:
         while i < len(plan):
             action = plan[i]
             outcome = env.execute(action)
-            believed = self.checker.verdict(outcome.success)
+            believed = self.checker.verdict(outcome.detected)
             step_index = len(out.steps)
             failed = not believed
             replanning = (
@@ -113,7 +113,9 @@ class Agent:
                     plan_index=plan_index,
                     action=action,
                     true_success=outcome.success,
+                    reported_success=outcome.detected,
                     checker_success=believed,
+                    fault=outcome.fault,
                     message=outcome.message,
                     skipped=failed and self.replanner is None and self.oracle_policy == "skip",
                     frame_sha256=frame_sha,

@@ -34,7 +34,7 @@ EpisodeKey = tuple[str, str, int, int]
 
 
 class StepRecord(BaseModel):
-    """One executed action with the true and the checker's verdicts."""
+    """One executed action: its true outcome, what the environment reported, what the checker said."""
 
     model_config = ConfigDict(frozen=True)
 
@@ -44,8 +44,14 @@ class StepRecord(BaseModel):
     """0 for the initial plan, k for the plan produced by the k-th replan."""
     action: Action
     true_success: bool
+    """What really happened (a pick that grasped nothing is False here)."""
+    reported_success: bool | None = None
+    """What the environment's failure detector reported (the official tabletop rules call
+    every pick a success); None in records from before it was kept (then: ``true_success``)."""
     checker_success: bool
-    """What the agent believed (``true_success`` unless the imperfect checker flipped it)."""
+    """What the agent acted on: the reported verdict, unless the imperfect checker flipped it."""
+    fault: str = ""
+    """The environment's injected failure that struck this action (tabletop: ``drop``)."""
     message: str = ""
     skipped: bool = False
     """The Oracle agent moved past this failed action."""

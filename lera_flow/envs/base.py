@@ -1,7 +1,8 @@
 """The environment protocol every simulator adapter implements.
 
 An environment owns its tasks, resets to a scenario (task, run), executes one
-plan action and reports the *true* verdict, evaluates goal conditions, renders
+plan action and reports its *true* outcome (and, where the environment's own
+detector reports something else, that verdict too), evaluates goal conditions, renders
 observations on demand and produces privileged ``ReferenceHints`` for the
 ``reference`` provider. The agent loop (``lera_flow.agent``) only talks to this
 protocol; checker noise (verdict flips) is the agent's job, not the env's.
@@ -52,13 +53,24 @@ class Task(BaseModel):
 
 
 class StepOutcome(BaseModel):
-    """The true result of executing one action."""
+    """The result of executing one action: the truth, and what the detector reports."""
 
     model_config = ConfigDict(frozen=True)
 
     success: bool
+    """The true outcome."""
     message: str = ""
     """Why it failed (or a short note of what happened), for records and reports."""
+    reported: bool | None = None
+    """What the environment's failure detector reports when it differs from the truth
+    (the official tabletop rules never report a pick as failed); None: the truth."""
+    fault: str = ""
+    """The injected failure that struck this action (tabletop: ``"drop"``), if any."""
+
+    @property
+    def detected(self) -> bool:
+        """The verdict the agent's checker starts from (before any imperfect-checker flip)."""
+        return self.success if self.reported is None else self.reported
 
 
 class GoalStatus(BaseModel):

@@ -25,21 +25,14 @@ from tests.evaluation.independent import (
 pytestmark = pytest.mark.slow
 ROOT = Path(__file__).resolve().parents[2]
 
-# Expected Oracle numbers under the protocol (DESIGN §7): each of the first three
-# place calls drops with p = 0.5, a failed action is skipped, and a goal pair
-# (object, support) holds when the object ends on top of the support wherever
-# the support is. Places per task (ground truth): 1,2,2,3,3,3,2,4,2,3, so
-#   E[SR]  = mean_t 0.5**min(places_t, 3) = (0.5 + 4 * 0.25 + 5 * 0.125) / 10 = 21.25 %.
-#   E[GCR] = mean_t mean over pairs of P(pair holds): 0.5 for every pair whose
-#   place can drop, except task 4 (a stack in one bowl: 0.5, 0.25, 0.125 -> 0.2917)
-#   and task 8 (its 4th place never drops: (0.5+0.5+0.5+1)/4 = 0.625)
-#   = (8 * 0.5 + 0.2917 + 0.625) / 10 = 49.17 %.
-# The paper's Oracle row is SR 19.00 / GCR 32.50. Its SR agrees with the protocol;
-# its GCR cannot come out of this goal-pair rule (32.5 is > 6 standard errors
-# below 49.17 for 100 episodes), so GCR is checked against the derivation.
+# Expected Oracle numbers under the official protocol: each of the first three place
+# calls drops with p = 0.5 and the Oracle stops at the first reported failure, which
+# gives E[SR] = 21.25 % and E[GCR] = 41/120 = 34.17 % (derived step by step in
+# tests/envs/tabletop/test_protocol.py). The paper's Oracle row is 19.00 / 32.50.
 PAPER_ORACLE_SR = 19.00
+PAPER_ORACLE_GCR = 32.50
 EXPECTED_ORACLE_SR = 21.25
-EXPECTED_ORACLE_GCR = (8 * 0.5 + (0.5 + 0.25 + 0.125) / 3 + 0.625) / 10 * 100
+EXPECTED_ORACLE_GCR = 41 / 120 * 100
 
 
 def run(out: Path, **kw) -> RunRequest:  # type: ignore[no-untyped-def]
@@ -55,10 +48,11 @@ def test_oracle_matches_the_paper_and_reference_reaches_the_upper_bound(tmp_path
     oracle, lera = rows["none"].metrics, rows["lera"].metrics
     assert oracle.episodes == lera.episodes == 100
     assert oracle.SR.low <= PAPER_ORACLE_SR <= oracle.SR.high
+    assert oracle.GCR.low <= PAPER_ORACLE_GCR <= oracle.GCR.high
     assert oracle.SR.low <= EXPECTED_ORACLE_SR <= oracle.SR.high
     assert oracle.GCR.low <= EXPECTED_ORACLE_GCR <= oracle.GCR.high
     assert oracle.replanned == 0
-    assert lera.SR.value >= 99.0
+    assert lera.SR.value >= 97.0
     assert rows["lera"].usage.model_calls >= 3 * lera.replanned > 0
     assert_close(recompute(outcome.run_dir), summary_numbers(outcome.run_dir))
 

@@ -48,6 +48,11 @@ ENTRY = EnvironmentEntry(
     options=TabletopOptions,
     action_schema="tabletop",
     runs_per_task=10,
+    oracle_policy="stop",
+    oracle_policy_reason=(
+        "the official LERa runner (PyBulletExps/utils.py, replanning off) ends the episode at the "
+        "first reported failure; Table I's Oracle row (19.00 SR / 32.50 GCR) comes from that rule"
+    ),
     describe_tasks=describe_tasks,
 )
 

@@ -1,13 +1,16 @@
 """``TabletopEnv``: the LERa PyBullet tabletop experiment behind the ``Environment`` protocol.
 
-Executes ``locate``/``pick``/``place``/``done`` with real carrying physics,
-injects the protocol's drops (each of the first ``drop_places`` place calls
-drops the held object half-way with ``drop_probability``), checks verdicts
-geometrically, renders frames on demand and builds privileged reference
-hints. Reset: four scenes per process (tasks share object sets; unused
-objects are parked), each built once and restored with ``restoreState`` after
-detaching the grasp, re-homing the motors and flushing cached contacts, so a
-scenario's outcome never depends on what ran before it in the process.
+Executes ``locate``/``pick``/``place``/``done`` with real carrying physics as
+the official code does: pick and place go to the pose last located, each of
+the first ``drop_places`` place calls drops the held block half-way with
+``drop_probability`` (it falls where physics puts it), and every step reports
+its true outcome beside the official detector's verdict. Renders frames on
+demand and builds privileged reference hints. Reset rebuilds the world in
+the environment's one physics client (``resetSimulation``, ~30 ms): PyBullet's
+broadphase keeps a pair cache and a clean-up cursor that ``restoreState``
+does not reset, and their history changes contact-solver results in the last
+bits, which a drop's tumble amplifies. Rebuilt, a scenario's outcome never
+depends on what ran before it in the process.
 """
 
 from __future__ import annotations
@@ -17,27 +20,26 @@ from typing import Sequence
 
 import numpy as np
 import pybullet as pb
+from pydantic import BaseModel, ConfigDict
 
 from lera_flow.envs.base import GoalStatus, Observation, StepOutcome, Task
-from lera_flow.envs.tabletop import checker
+from lera_flow.envs.tabletop import checker, grasp
 from lera_flow.envs.tabletop.camera import CameraSpec, add_noise, encode_png, render_rgb
+from lera_flow.envs.tabletop.detection import OfficialDetector
 from lera_flow.envs.tabletop.layout import Pose, drop_point, sample_start_poses
 from lera_flow.envs.tabletop.lowpoly import lowpoly_urdf
 from lera_flow.envs.tabletop.options import TabletopOptions
 from lera_flow.envs.tabletop.planner import TABLE, Move, SymbolicState, plan_moves
-from lera_flow.envs.tabletop.robot import GRIPPER_CLOSED, GRIPPER_OPEN, HOME_GRASP_POINT, Arm, InverseKinematics
-from lera_flow.envs.tabletop.scene import (
-    BLOCK_HALF,
-    BLOCK_MASS,
-    BOWL_FLOOR,
-    ROBOT_URDF,
-    TABLE_TOP,
-    Scene,
-    build_scene,
-    kind_of,
-    parking_position,
+from lera_flow.envs.tabletop.robot import (
+    ARM_JOINTS,
+    GRIPPER_CLOSED,
+    GRIPPER_OPEN,
+    HOME_GRASP_POINT,
+    Arm,
+    InverseKinematics,
 )
-from lera_flow.envs.tabletop.tasks import TASK_SPECS, TASKS, TaskSpec, scene_objects
+from lera_flow.envs.tabletop.scene import BLOCK_HALF, ROBOT_URDF, TABLE_TOP, Scene, build_scene, kind_of
+from lera_flow.envs.tabletop.tasks import TASK_SPECS, TASKS, TaskSpec
 from lera_flow.errors import SimulationError, UsageError
 from lera_flow.messages import Image, ReferenceHints
 from lera_flow.schemas.plan import Action, Plan
@@ -50,6 +52,11 @@ RELEASE_GAP = 0.006
 """A placed object is let go this far above its support."""
 REACH = (0.18, 0.66)
 """Horizontal distance from the robot base the gripper can work at (metres)."""
+DROP_PAUSE_STEPS = 240
+"""After letting a block go mid-carry the arm stays still this long (1 s at 1/240 s; the
+official code pauses 240 steps of 1/480 s), then carries on to the target."""
+STALE_DISTANCE = 0.01
+"""A belief this far from the true position counts as stale (for the reference hints' facts)."""
 SETTLE_MAX_STEPS = 160
 SETTLE_CHECK_EVERY = 4
 SETTLE_LINEAR = 0.01
@@ -57,6 +64,8 @@ SETTLE_ANGULAR = 0.2
 START_SETTLE_STEPS = 4
 STREAMS = {"poses": 0, "drops": 1, "render": 2}
 """Independent random streams per scenario: ``default_rng([seed, stream])``."""
+
+Position = tuple[float, float, float]
 
 
 def scenario_seed(task_id: int, run: int) -> int:
@@ -69,6 +78,32 @@ def _render_action(action: Action) -> str:
     except ImportError:  # the schemas package may not provide it yet
         return str(action)
     return render_action(action)
+
+
+class BelievedPose(BaseModel):
+    """Where the robot thinks an object is: its pose when it was last located."""
+
+    model_config = ConfigDict(frozen=True)
+
+    position: Position
+    yaw: float = 0.0
+
+
+class DropRecord(BaseModel):
+    """One injected drop: where the gripper let the block go and where physics put it."""
+
+    model_config = ConfigDict(frozen=True)
+
+    block: str
+    target: str
+    gripper: Position
+    """The grasp point when the block was let go."""
+    released: Position
+    """The block's centre when it was let go."""
+    landed: Position
+    """The block's centre after the scene came to rest."""
+    pick_problem: str = ""
+    """Why a located pick could not grasp it where it landed (empty: it can be picked)."""
 
 
 class TabletopEnv:
@@ -99,12 +134,16 @@ class TabletopEnv:
         self.camera = camera or CameraSpec()
         self.lowpoly_robot = options.lowpoly_robot
         self._ik: InverseKinematics | None = None
-        self._scenes: dict[tuple[str, ...], tuple[Scene, Arm]] = {}
+        self._home: tuple[float, ...] = ()
         self._scene: Scene | None = None
         self._arm: Arm | None = None
         self._spec: TaskSpec | None = None
         self.place_calls = 0
         self.drop_count = 0
+        self.drop_log: list[DropRecord] = []
+        """Every drop of the current scenario, in order."""
+        self._believed: dict[str, BelievedPose] = {}
+        self._detector = OfficialDetector()
         self._last: tuple[Action, StepOutcome] | None = None
         self._rng: dict[str, np.random.Generator] = {}
 
@@ -118,28 +157,31 @@ class TabletopEnv:
         if run < 0:
             raise UsageError(f"run must be >= 0 (got {run})")
         spec = TASK_SPECS[task_id]
-        scene, arm = self._scene_for(scene_objects(task_id))
-        arm.rehome(scene.home_joints)
-        self._forget_contacts(scene)
-        pb.restoreState(stateId=scene.saved_state, physicsClientId=scene.client)
+        scene, arm = self._build(spec.objects)
         seed = scenario_seed(task_id, run)
         self._rng = {name: np.random.default_rng([seed, stream]) for name, stream in STREAMS.items()}
         poses = sample_start_poses(spec.objects, self._rng["poses"])
-        for index, name in enumerate(scene.bodies):
-            self._put(scene, name, poses.get(name), index)
+        for name in spec.objects:
+            self._put(scene, name, poses[name])
         arm.step(START_SETTLE_STEPS)
         arm.steps = 0
         self._scene, self._arm, self._spec = scene, arm, spec
         self.place_calls = 0
         self.drop_count = 0
+        self.drop_log = []
+        # the official runner locates every object when the episode starts
+        self._believed = {name: self._true_pose(name) for name in spec.objects}
+        self._detector.reset()
         self._last = None
         return TASKS[task_id - 1].model_copy(update={"info": {"seed": seed, "run": run}})
 
     def execute(self, action: Action) -> StepOutcome:
         spec = self._require()
         handlers = {"locate": self._locate, "pick": self._pick, "place": self._place}
+        known = False
         if action.name == "done":
-            outcome = self._done() if not action.args else self._fail(f"done() takes no argument (got {action})")
+            known = not action.args
+            outcome = self._done() if known else self._fail(f"done() takes no argument (got {action})")
         elif action.name not in handlers:
             outcome = self._fail(f"unknown action {action.name!r} (tabletop actions: locate, pick, place, done)")
         elif len(action.args) != 1:
@@ -151,7 +193,12 @@ class TabletopEnv:
                 self._count_place()
             outcome = self._fail(f"there is no {action.args[0]!r} in this scene (objects: {', '.join(spec.objects)})")
         else:
+            known = True
             outcome = handlers[action.name](action.args[0])
+        if known and self.options.detection == "official":
+            reported = self._detector.report(action, on_top=self._holds, goals_hold=self._all_goals_hold)
+            if reported != outcome.success:
+                outcome = outcome.model_copy(update={"reported": reported})
         self._last = (action, outcome)
         return outcome
 
@@ -183,14 +230,13 @@ class TabletopEnv:
         if failed_action is None or self._last is None or self._last[0] != failed_action:
             return ""
         outcome = self._last[1]
-        if outcome.success:  # the agent's checker flipped a true success
+        if outcome.success:  # reported as failed, but it worked
             return f"{failed_action} actually succeeded ({outcome.message})"
         return outcome.message
 
     def close(self) -> None:
-        for scene, _ in self._scenes.values():
-            scene.close()
-        self._scenes.clear()
+        if self._scene is not None:
+            self._scene.close()
         if self._ik is not None:
             self._ik.close()
             self._ik = None
@@ -203,13 +249,18 @@ class TabletopEnv:
         rgb = add_noise(rgb, self.render_noise, self._rng["render"])
         return encode_png(rgb)
 
-    def position(self, name: str) -> tuple[float, float, float]:
+    def position(self, name: str) -> Position:
         scene = self._require_scene()
         pos, _ = pb.getBasePositionAndOrientation(scene.bodies[name], physicsClientId=scene.client)
         return (float(pos[0]), float(pos[1]), float(pos[2]))
 
-    def positions(self) -> dict[str, tuple[float, float, float]]:
+    def positions(self) -> dict[str, Position]:
         return {name: self.position(name) for name in self._require().objects}
+
+    def believed(self, name: str) -> BelievedPose:
+        """Where pick and place would go for ``name``: its pose when last located."""
+        self._require()
+        return self._believed[name]
 
     @property
     def held(self) -> str | None:
@@ -218,6 +269,18 @@ class TabletopEnv:
     @property
     def physics_steps(self) -> int:
         return self._require_arm().steps
+
+    def pick_problem(self, name: str) -> str:
+        """Why a pick of the block ``name`` at its true pose would not hold it; empty if it would."""
+        why = self._reach_problem(name, self.position(name))
+        if why:
+            return why
+        if math.degrees(self._tilt(name)) > math.degrees(grasp.MAX_GRASP_TILT):
+            return f"the {name} lies tilted at {math.degrees(self._tilt(name)):.0f} degrees and cannot be grasped"
+        covered = self._blocks_on(name)
+        if covered:
+            return f"the {covered[0]} is on top of it"
+        return ""
 
     def symbolic_state(self) -> SymbolicState:
         """What rests on what, read from the true poses."""
@@ -237,51 +300,25 @@ class TabletopEnv:
         return SymbolicState(supports=supports, held=held)
 
     # -- scenes ------------------------------------------------------------
-    def _scene_for(self, objects: tuple[str, ...]) -> tuple[Scene, Arm]:
-        key = objects
-        if key not in self._scenes:
-            robot_urdf = lowpoly_urdf() if self.lowpoly_robot else ROBOT_URDF
-            if self._ik is None:
-                self._ik = InverseKinematics(robot_urdf)
-            scene = build_scene(key, robot_urdf)
-            arm = Arm(scene, self._ik)
-            home = self._ik.solve(HOME_GRASP_POINT, 0.0, seed=[0.0] * 6)
-            scene.home_joints = tuple(home)
-            for joint, angle in zip((1, 2, 3, 4, 5, 6), home):
-                pb.resetJointState(scene.robot, joint, angle, physicsClientId=scene.client)
-            arm.rehome(home)
-            scene.saved_state = pb.saveState(physicsClientId=scene.client)
-            self._scenes[key] = (scene, arm)
-        return self._scenes[key]
+    def _build(self, objects: tuple[str, ...]) -> tuple[Scene, Arm]:
+        """A fresh world with ``objects`` in this environment's client, the arm at home."""
+        robot_urdf = lowpoly_urdf() if self.lowpoly_robot else ROBOT_URDF
+        if self._ik is None:
+            self._ik = InverseKinematics(robot_urdf)
+            self._home = tuple(self._ik.solve(HOME_GRASP_POINT, 0.0, seed=[0.0] * 6))
+        scene = build_scene(objects, robot_urdf, client=self._scene.client if self._scene else None)
+        arm = Arm(scene, self._ik)
+        for joint, angle in zip(ARM_JOINTS, self._home):
+            pb.resetJointState(scene.robot, joint, angle, physicsClientId=scene.client)
+        arm.rehome(self._home)
+        return scene, arm
 
     @staticmethod
-    def _forget_contacts(scene: Scene) -> None:
-        """Drop every cached contact pair, so the next scenario does not depend on the last one.
-
-        ``restoreState`` restores poses and velocities but not the broadphase
-        pair cache; contact warm-starting from the previous episode would make
-        outcomes depend on run order. Parking every object apart and running
-        collision detection once empties the cache.
-        """
-        for index, body in enumerate(scene.bodies.values()):
-            pb.resetBasePositionAndOrientation(
-                body, parking_position(index), (0.0, 0.0, 0.0, 1.0), physicsClientId=scene.client
-            )
-        pb.performCollisionDetection(physicsClientId=scene.client)
-
-    @staticmethod
-    def _put(scene: Scene, name: str, pose: Pose | None, index: int) -> None:
-        """Put ``name`` at its start pose, or park it (static, under the table) when ``pose`` is None."""
-        body, client = scene.bodies[name], scene.client
-        if kind_of(name) == "block":  # same calls every reset, so history never matters
-            pb.changeDynamics(body, -1, mass=BLOCK_MASS if pose is not None else 0.0, physicsClientId=client)
-        if pose is None:
-            position, orn = parking_position(index), (0.0, 0.0, 0.0, 1.0)
-        else:
-            z = TABLE_TOP + (BLOCK_HALF if kind_of(name) == "block" else 0.0)
-            position, orn = (pose.x, pose.y, z), pb.getQuaternionFromEuler((0.0, 0.0, pose.yaw))
-        pb.resetBasePositionAndOrientation(body, position, orn, physicsClientId=client)
-        pb.resetBaseVelocity(body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=client)
+    def _put(scene: Scene, name: str, pose: Pose) -> None:
+        """Put ``name`` at its start pose (on the table)."""
+        z = TABLE_TOP + (BLOCK_HALF if kind_of(name) == "block" else 0.0)
+        orn = pb.getQuaternionFromEuler((0.0, 0.0, pose.yaw))
+        pb.resetBasePositionAndOrientation(scene.bodies[name], (pose.x, pose.y, z), orn, physicsClientId=scene.client)
 
     def _require(self) -> TaskSpec:
         if self._spec is None:
@@ -298,10 +335,29 @@ class TabletopEnv:
         assert self._arm is not None
         return self._arm
 
+    # -- poses -------------------------------------------------------------
+    def _orientation(self, name: str) -> tuple[float, float, float, float]:
+        scene = self._require_scene()
+        _, orn = pb.getBasePositionAndOrientation(scene.bodies[name], physicsClientId=scene.client)
+        return orn  # type: ignore[return-value]
+
+    def _true_pose(self, name: str) -> BelievedPose:
+        yaw = pb.getEulerFromQuaternion(self._orientation(name))[2]
+        return BelievedPose(position=self.position(name), yaw=(yaw + math.pi / 4) % (math.pi / 2) - math.pi / 4)
+
+    def _goal_pose(self, name: str) -> BelievedPose:
+        """Where an action on ``name`` goes: the believed pose (official) or the true one."""
+        return self._believed[name] if self.options.poses == "believed" else self._true_pose(name)
+
+    def _tilt(self, name: str) -> float:
+        matrix = pb.getMatrixFromQuaternion(self._orientation(name))
+        axes = [(matrix[0 + i], matrix[3 + i], matrix[6 + i]) for i in range(3)]
+        return grasp.tilt(axes)
+
     # -- actions -----------------------------------------------------------
     @staticmethod
-    def _fail(message: str) -> StepOutcome:
-        return StepOutcome(success=False, message=message)
+    def _fail(message: str, fault: str = "") -> StepOutcome:
+        return StepOutcome(success=False, message=message, fault=fault)
 
     def _count_place(self) -> bool:
         """Count a place call; True when this call drops the held object."""
@@ -311,16 +367,17 @@ class TabletopEnv:
         return bool(self._rng["drops"].random() < self.drop_probability)
 
     def _locate(self, name: str) -> StepOutcome:
-        x, y, z = self.position(name)
+        self._believed[name] = pose = self._true_pose(name)
+        x, y, z = pose.position
         return StepOutcome(success=True, message=f"{name} at ({x:.3f}, {y:.3f}, {z:.3f})")
 
-    def _reachable(self, name: str) -> str:
-        """Empty when the gripper can work at ``name``; else why not."""
-        x, y, z = self.position(name)
-        radius = math.hypot(x, y)
+    @staticmethod
+    def _reach_problem(name: str, position: Position) -> str:
+        """Empty when the gripper can work at ``position`` (where it goes for ``name``); else why not."""
+        x, y, z = position
         if z < TABLE_TOP - 0.01:
             return f"the {name} fell off the table"
-        if not REACH[0] <= radius <= REACH[1]:
+        if not REACH[0] <= math.hypot(x, y) <= REACH[1]:
             return f"the {name} is out of the arm's reach"
         return ""
 
@@ -336,36 +393,48 @@ class TabletopEnv:
         ]
 
     def _pick(self, name: str) -> StepOutcome:
-        """Above, down, grasp, lift. No prior ``locate`` is required here: the plan
-        validator checks that symbolically; physically the true pose is always known."""
+        """Go to ``name``'s believed pose, close the gripper, lift: it holds only a block really there."""
         arm = self._require_arm()
         if arm.held is not None:
             return self._fail(f"cannot pick the {name}: the gripper already holds the {arm.held}")
         if kind_of(name) != "block":
             return self._fail(f"cannot pick the {name}: only blocks can be picked")
-        why = self._reachable(name)
+        pose = self._goal_pose(name)
+        why = self._reach_problem(name, pose.position)
         if why:
             return self._fail(f"cannot pick the {name}: {why}")
-        covered = self._blocks_on(name)
-        if covered:
-            return self._fail(f"cannot pick the {name}: the {covered[0]} is on top of it")
-        scene = self._require_scene()
-        x, y, z = self.position(name)
-        _, orn = pb.getBasePositionAndOrientation(scene.bodies[name], physicsClientId=scene.client)
-        yaw = pb.getEulerFromQuaternion(orn)[2]
-        yaw = (yaw + math.pi / 4) % (math.pi / 2) - math.pi / 4
+        found = grasp.block_at(pose.position, self.positions())
+        if found is not None:
+            why = self.pick_problem(found)
+            if why:
+                return self._fail(f"cannot pick the {found}: {why}")
+        x, y, z = pose.position
         arm.set_gripper(GRIPPER_OPEN, steps=0)
-        arm.move_to((x, y, self._carry_height()), yaw)
-        arm.move_to((x, y, z), yaw, stop=True)
+        arm.move_to((x, y, self._carry_height()), pose.yaw)
+        arm.move_to((x, y, z), pose.yaw, stop=True)
         arm.set_gripper(GRIPPER_CLOSED)
-        arm.attach(name)
-        arm.move_to((x, y, self._carry_height()), yaw)
-        held_at = self.position(name)
-        if math.dist(held_at, arm.grasp_point()) > 0.03:
+        if found is None:  # a stale pose: the fingers close on air
+            arm.move_to((x, y, self._carry_height()), pose.yaw)
+            return self._fail(
+                f"the gripper closed on nothing: the {name} is no longer where it was last located"
+            )
+        if self._tilt(found) > grasp.SQUARE_TILT:
+            self._square(found, pose.yaw)
+        arm.attach(found)
+        arm.move_to((x, y, self._carry_height()), pose.yaw)
+        if math.dist(self.position(found), arm.grasp_point()) > 0.03:
             arm.release()
             self._settle()
-            return self._fail(f"the {name} slipped out of the gripper while lifting")
+            return self._fail(f"the {found} slipped out of the gripper while lifting")
+        if found != name:
+            return self._fail(f"the gripper picked the {found}, which lies where the {name} was last located")
         return StepOutcome(success=True, message=f"holding the {name}")
+
+    def _square(self, name: str, yaw: float) -> None:
+        """The closing jaws turn a block that rests on an edge flat between them."""
+        scene = self._require_scene()
+        quat = pb.getQuaternionFromEuler((0.0, 0.0, yaw))
+        pb.resetBasePositionAndOrientation(scene.bodies[name], self.position(name), quat, physicsClientId=scene.client)
 
     def _carry_height(self) -> float:
         """Grasp-point height for travel: clear of every block in the scene (the held one aside)."""
@@ -373,23 +442,9 @@ class TabletopEnv:
         tops = [p[2] + BLOCK_HALF for n, p in self.positions().items() if kind_of(n) == "block" and n != held]
         return max([MIN_CARRY_HEIGHT] + [t + CARRY_CLEARANCE for t in tops])
 
-    def _support_top(self, target: str) -> float:
-        """Height of the surface a block placed on ``target`` lands on."""
-        spec = self._require()
-        held = self.held
-        pos = self.positions()
-        tx, ty, tz = pos[target]
-        top = tz + (BOWL_FLOOR if kind_of(target) == "bowl" else BLOCK_HALF)
-        for b in spec.objects:
-            if kind_of(b) != "block" or b in (held, target):
-                continue
-            bx, by, bz = pos[b]
-            if math.hypot(bx - tx, by - ty) < 0.05 and bz > tz:
-                top = max(top, bz + BLOCK_HALF)
-        return top
-
     def _place(self, target: str) -> StepOutcome:
-        """Carry over ``target``, descend, stop, let go, return to rest; or drop half-way."""
+        """Carry over ``target``'s believed pose, lower onto what is there, let go, return to rest;
+        or let go half-way (a drop) and carry on."""
         drop = self._count_place()  # every place call counts, even one that fails below
         arm = self._require_arm()
         held = arm.held
@@ -397,30 +452,21 @@ class TabletopEnv:
             return self._fail(f"cannot place on the {target}: the gripper holds nothing")
         if target == held:
             return self._fail(f"cannot place the {held} on itself")
-        why = self._reachable(target)
+        pose = self._goal_pose(target)
+        why = self._reach_problem(target, pose.position)
         if why:
             return self._fail(f"cannot place on the {target}: {why}")
-        gx, gy, gz = arm.grasp_point()
+        gx, gy, _ = arm.grasp_point()
         hx, hy, hz = self.position(held)
         gz = self._carry_height()
-        tx, ty, _ = self.position(target)
-        yaw = 0.0
+        tx, ty, _ = pose.position
+        over = (tx + gx - hx, ty + gy - hy, gz)
         if drop:
-            others = {n: p[:2] for n, p in self.positions().items() if n != held}
-            px, py = drop_point((hx, hy), (tx, ty), others)
-            arm.move_to((px + gx - hx, py + gy - hy, gz), yaw, stop=True)  # stop before letting go
-            arm.release()
-            arm.set_gripper(GRIPPER_OPEN, steps=0)  # the fingers open on the way
-            arm.move_to(HOME_GRASP_POINT)  # back to rest: the camera sees the scene and the empty gripper
-            self._settle()
-            self.drop_count += 1
-            where = self.symbolic_state().supports.get(held, TABLE)
-            lies = "lies on the table" if where == TABLE else f"landed on the {where}"
-            return self._fail(f"the {held} was dropped during transport to the {target} and {lies}")
-        release = self._support_top(target) + BLOCK_HALF + RELEASE_GAP + (gz - hz)
-        over = (tx + gx - hx, ty + gy - hy)
-        arm.move_to((over[0], over[1], gz), yaw)
-        arm.move_to((over[0], over[1], release), yaw, stop=True)
+            return self._drop(held, target, over)
+        positions = self.positions()
+        release = grasp.surface_under(tx, ty, positions, exclude=(held,)) + BLOCK_HALF + RELEASE_GAP + (gz - hz)
+        arm.move_to(over)
+        arm.move_to((over[0], over[1], release), stop=True)
         arm.release()
         arm.set_gripper(GRIPPER_OPEN, steps=0)
         arm.move_to(HOME_GRASP_POINT)  # the fingers never touch blocks, so no lift is needed first
@@ -428,6 +474,44 @@ class TabletopEnv:
         if self._holds(held, target):
             return StepOutcome(success=True, message=f"the {held} is on the {target}")
         return self._fail(f"the {held} did not end up on the {target}")
+
+    def _drop(self, held: str, target: str, over: Position) -> StepOutcome:
+        """The injected failure: let ``held`` go half-way to ``over`` with the arm still, then carry on."""
+        arm = self._require_arm()
+        start = arm.grasp_point()
+        if self.options.drop_landing == "free_spot":
+            hx, hy, _ = self.position(held)
+            others = {n: p[:2] for n, p in self.positions().items() if n != held}
+            px, py = drop_point((hx, hy), (over[0] - start[0] + hx, over[1] - start[1] + hy), others)
+            release_at = (px + start[0] - hx, py + start[1] - hy, over[2])
+        else:
+            release_at = tuple((a + b) / 2 for a, b in zip(start, over))
+        arm.move_to(release_at, stop=True)  # stop before letting go
+        gripper, released = arm.grasp_point(), self.position(held)
+        arm.release()
+        arm.set_gripper(GRIPPER_OPEN, steps=0)  # the fingers open on the way
+        if self.options.drop_landing == "physical":
+            arm.step(DROP_PAUSE_STEPS)  # the official arm holds still while the block falls
+            arm.move_to(over)  # ... and then carries on to the target with an empty gripper
+        arm.move_to(HOME_GRASP_POINT)  # back to rest: the camera sees the scene and the empty gripper
+        self._settle()
+        self.drop_count += 1
+        landed = self.position(held)
+        self.drop_log.append(DropRecord(
+            block=held, target=target, gripper=gripper, released=released, landed=landed,
+            pick_problem=self.pick_problem(held),
+        ))
+        message = f"the {held} was dropped during transport to the {target} and {self._lies(held)}"
+        return StepOutcome(success=self._holds(held, target), message=message, fault="drop")
+
+    def _lies(self, block: str) -> str:
+        """Where a dropped block ended up, in words."""
+        if self.position(block)[2] < TABLE_TOP - 0.01:
+            return "fell off the table"
+        where = self.symbolic_state().supports.get(block, TABLE)
+        if where == TABLE:
+            return "lies on the table"
+        return f"landed {'in' if kind_of(where) == 'bowl' else 'on'} the {where}"
 
     def _done(self) -> StepOutcome:
         failed = [s.goal for s in self.goal_status() if not s.satisfied]
@@ -457,9 +541,13 @@ class TabletopEnv:
             return False
         return checker.on_top(self.position(obj), self.position(support), kind_of(support))
 
+    def _all_goals_hold(self) -> bool:
+        return all(s.satisfied for s in self.goal_status())
+
     # -- hints -------------------------------------------------------------
     @staticmethod
     def _moves_to_plan(moves: list[Move]) -> list[Action]:
+        """Each move as locate, pick, locate, place: every pose is located right before it is used."""
         actions: list[Action] = []
         for move in moves:
             if not move.already_held:
@@ -477,4 +565,7 @@ class TabletopEnv:
                 facts.append(f"the {block} is in the {support}")
             else:
                 facts.append(f"the {block} is on the {support}")
+        for name in self._require().objects:
+            if math.dist(self._believed[name].position, self.position(name)) > STALE_DISTANCE:
+                facts.append(f"the {name} has moved since it was last located")
         return tuple(facts)

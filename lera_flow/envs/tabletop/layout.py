@@ -22,11 +22,15 @@ WORKSPACE_Y = (-0.19, 0.19)
 """Start positions of object centres lie in this rectangle (metres, world frame)."""
 
 MIN_DISTANCE: dict[frozenset[str], float] = {
-    frozenset({"block"}): 0.075,
-    frozenset({"block", "bowl"}): 0.12,
+    frozenset({"block"}): 0.15,
+    frozenset({"block", "bowl"}): 0.15,
     frozenset({"bowl"}): 0.165,
 }
-"""Minimum centre distance for a pair of kinds (``{"block"}`` = block-block)."""
+"""Minimum centre distance for a pair of kinds (``{"block"}`` = block-block). The official
+scenes keep every pair 15 cm apart, so a block dropped half-way to its target lands at
+least 7.5 cm from it (never in the target bowl by luck); bowls are 14 cm across."""
+CANDIDATES = 200
+"""Positions drawn at once per object; the first that keeps its distances is taken."""
 
 DROP_CLEARANCE = {"block": 0.085, "bowl": 0.135}
 """A drop spot keeps at least this horizontal distance from other objects' centres."""
@@ -61,16 +65,17 @@ def sample_start_poses(objects: Sequence[str], rng: np.random.Generator) -> dict
 
 def _place_one(name: str, placed: Mapping[str, Pose], rng: np.random.Generator) -> Pose | None:
     kind = kind_of(name)
-    for _ in range(200):
-        x = float(rng.uniform(*WORKSPACE_X))
-        y = float(rng.uniform(*WORKSPACE_Y))
-        yaw = float(rng.uniform(-math.pi / 4, math.pi / 4))
-        if all(
-            math.hypot(x - p.x, y - p.y) >= MIN_DISTANCE[frozenset({kind, kind_of(other)})]
-            for other, p in placed.items()
-        ):
-            return Pose(x=x, y=y, yaw=yaw)
-    return None
+    xs = rng.uniform(*WORKSPACE_X, size=CANDIDATES)
+    ys = rng.uniform(*WORKSPACE_Y, size=CANDIDATES)
+    yaws = rng.uniform(-math.pi / 4, math.pi / 4, size=CANDIDATES)
+    ok = np.ones(CANDIDATES, dtype=bool)
+    for other, p in placed.items():
+        ok &= np.hypot(xs - p.x, ys - p.y) >= MIN_DISTANCE[frozenset({kind, kind_of(other)})]
+    hits = np.flatnonzero(ok)
+    if hits.size == 0:
+        return None
+    i = int(hits[0])
+    return Pose(x=float(xs[i]), y=float(ys[i]), yaw=float(yaws[i]))
 
 
 def drop_point(

@@ -2,9 +2,9 @@
 
 Only ``pybullet_data`` (the robot) and code (table, 4 cm cubes, compound-box
 bowls) are used; the robot's visuals may come from ``lowpoly``. A scene is
-built once per process per object set and saved with ``saveState``;
-``lera_flow.envs.tabletop.env`` restores it per scenario. Robot motion is
-``robot``; start poses are ``layout``.
+rebuilt from scratch in its client for every scenario (``resetSimulation``),
+because PyBullet's broadphase keeps history that ``restoreState`` does not
+reset. Robot motion is ``robot``; start poses are ``layout``.
 """
 
 from __future__ import annotations
@@ -70,8 +70,6 @@ class Scene:
     table: int
     bodies: dict[str, int]
     """Object name (``"cyan block"``) -> body id."""
-    saved_state: int = -1
-    home_joints: tuple[float, ...] = ()
 
     def close(self) -> None:
         if pb.isConnected(self.client):
@@ -153,20 +151,24 @@ def _make_table(client: int) -> int:
 
 
 def parking_position(index: int) -> tuple[float, float, float]:
-    """Where objects a scenario does not use wait: under the table, out of view and contact."""
+    """Where a new object waits until it is put at its start pose: under the table, apart."""
     return (-1.0 - 0.3 * index, 0.0, -1.0)
 
 
-def build_scene(objects: tuple[str, ...], robot_urdf: str = ROBOT_URDF) -> Scene:
-    """Connect a DIRECT client and build table, robot and ``objects``; nothing is stepped.
+def build_scene(objects: tuple[str, ...], robot_urdf: str = ROBOT_URDF, client: int | None = None) -> Scene:
+    """Build table, robot and ``objects`` (at parking spots) in a fresh world; nothing is stepped.
 
-    ``robot_urdf`` may be a low-polygon copy (``lowpoly.lowpoly_urdf``): same
-    kinematics and collisions, cheaper frames.
+    ``client`` is emptied with ``resetSimulation`` and reused; None connects a
+    new DIRECT client. ``robot_urdf`` may be a low-polygon copy
+    (``lowpoly.lowpoly_urdf``): same kinematics and collisions, cheaper frames.
     """
-    try:
-        client = pb.connect(pb.DIRECT)
-    except pb.error as exc:  # pragma: no cover - pybullet failure
-        raise SimulationError(f"cannot start PyBullet: {exc}") from exc
+    if client is None:
+        try:
+            client = pb.connect(pb.DIRECT)
+        except pb.error as exc:  # pragma: no cover - pybullet failure
+            raise SimulationError(f"cannot start PyBullet: {exc}") from exc
+    else:
+        pb.resetSimulation(physicsClientId=client)
     pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
     pb.setGravity(0, 0, -9.81, physicsClientId=client)
     pb.setPhysicsEngineParameter(

@@ -176,15 +176,3 @@ def build_task(spec: TaskSpec) -> Task:
 
 
 TASKS: tuple[Task, ...] = tuple(build_task(spec) for spec in TASK_TABLE)
-
-
-def scene_objects(task_id: int) -> tuple[str, ...]:
-    """The objects of the scene a task runs in: the largest task object set containing its own.
-
-    Tasks share scenes this way (1 and 3; 2, 4, 5, 6; 7, 8; 9, 10), so a
-    process builds four scenes instead of ten; unused objects are parked.
-    """
-    own = set(TASK_SPECS[task_id].objects)
-    supersets = [s for s in TASK_TABLE if own <= set(s.objects)]
-    best = max(supersets, key=lambda s: (len(s.objects), -s.task_id))
-    return tuple(sorted(best.objects))

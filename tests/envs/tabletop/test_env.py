@@ -51,25 +51,143 @@ def test_ground_truth_plan_succeeds_without_drops(calm_env: TabletopEnv, task) -
         assert calm_env.held is None
 
 
-def test_dropped_block_lies_on_the_table_away_from_the_target(env: TabletopEnv) -> None:
-    drops = 0
-    for task in (TASKS[0], TASKS[4], TASKS[7]):
-        for run in range(6):
-            env.reset(task.task_id, run)
+def _drops(env: TabletopEnv, tasks: tuple[int, ...], runs: int) -> list[tuple[dict, object]]:
+    """Every drop of the Oracle's ground-truth plans: (what was known before the place, the record)."""
+    found = []
+    for task_id in tasks:
+        for run in range(runs):
+            task = env.reset(task_id, run)
             for action in task.plan:
-                held = env.held
+                before = {}
+                if action.name == "place" and env.held is not None:
+                    before = {"held": env.held, "start": env.position(env.held),
+                              "target": env.believed(action.args[0]).position,
+                              "others": {n: p for n, p in env.positions().items() if n != env.held}}
                 outcome = env.execute(action)
-                if action.name == "place" and not outcome.success and "dropped" in outcome.message:
-                    drops += 1
-                    target = action.args[0]
-                    x, y, z = env.position(held)
-                    tx, ty, _ = env.position(target)
-                    assert abs(z - TABLE_Z) < 0.003, (task.task_id, run, z)
-                    assert math.hypot(x - tx, y - ty) > 0.08, (task.task_id, run)
+                if outcome.fault == "drop":
+                    found.append((before, env.drop_log[-1]))
                     assert env.held is None
-                    assert "lies on the table" in outcome.message
-                    assert not any(s.goal.startswith(held) and s.satisfied for s in env.goal_status())
-    assert drops >= 5
+                if not outcome.detected:
+                    break
+    return found
+
+
+def test_a_drop_is_physical_the_block_falls_under_the_gripper_half_way(env: TabletopEnv) -> None:
+    drops = _drops(env, (1, 5, 8, 10), 6)
+    assert len(drops) >= 8
+    for before, drop in drops:
+        assert drop.block == before["held"]
+        # let go half-way along the carry: the gripper is as far from the start as from the target
+        sx, sy, _ = before["start"]
+        tx, ty, _ = before["target"]
+        mid = ((sx + tx) / 2, (sy + ty) / 2)
+        assert math.hypot(drop.released[0] - mid[0], drop.released[1] - mid[1]) < 0.015, drop
+        # it fell (it was carried in the air) and landed where physics put it: within a few cm
+        # of the release point when nothing stood below, a little further when it hit something
+        assert drop.landed[2] < drop.released[2] - 0.03, drop
+        offset = math.hypot(drop.landed[0] - drop.gripper[0], drop.landed[1] - drop.gripper[1])
+        clear = all(math.hypot(p[0] - drop.released[0], p[1] - drop.released[1]) > 0.1
+                    for p in before["others"].values())
+        assert offset < (0.03 if clear else 0.10), (drop, clear)
+    assert sum(1 for before, d in drops if d.landed[2] < 0.025) >= len(drops) // 2  # mostly on the table
+
+
+def test_free_spot_drops_stay_available_as_an_option() -> None:
+    env = TabletopEnv(drop_landing="free_spot")
+    try:
+        drops = _drops(env, (1, 5, 8), 6)
+        assert len(drops) >= 5
+        for before, drop in drops:
+            x, y, z = drop.landed
+            tx, ty, _ = before["target"]
+            assert abs(z - TABLE_Z) < 0.003, drop  # on the table ...
+            assert math.hypot(x - tx, y - ty) > 0.08, drop  # ... away from the target
+    finally:
+        env.close()
+
+
+def test_pick_goes_to_the_believed_pose_and_grasps_nothing_when_it_is_stale() -> None:
+    env = TabletopEnv(drop_probability=1.0, drop_places=1)
+    try:
+        task = env.reset(1, 0)
+        for action in task.plan[:3]:
+            assert env.execute(action).success
+        start = env.believed("cyan block").position
+        place = env.execute(task.plan[3])
+        assert place.fault == "drop" and not place.success and not place.detected
+        assert env.believed("cyan block").position == start  # nobody located it since
+        stale = env.execute(Action.of("pick", "cyan block"))
+        assert not stale.success and "closed on nothing" in stale.message
+        assert stale.detected  # the official checker never reports a pick as failed
+        assert env.held is None
+        assert env.execute(Action.of("locate", "cyan block")).success
+        assert env.believed("cyan block").position == env.position("cyan block")
+        fresh = env.execute(Action.of("pick", "cyan block"))
+        assert fresh.success and env.held == "cyan block"
+    finally:
+        env.close()
+
+
+def test_true_poses_stay_available_as_an_option() -> None:
+    env = TabletopEnv(drop_probability=1.0, drop_places=1, poses="true")
+    try:
+        task = env.reset(1, 0)
+        for action in task.plan[:4]:
+            env.execute(action)
+        assert env.execute(Action.of("pick", "cyan block")).success  # no locate needed
+    finally:
+        env.close()
+
+
+def test_place_goes_to_the_targets_believed_pose() -> None:
+    env = TabletopEnv(drops=False)
+    try:
+        env.reset(7, 0)  # blue on red, yellow on green
+        for action in ("locate", "pick"):
+            assert env.execute(Action.of(action, "blue block")).success
+        assert env.execute(Action.of("locate", "red block")).success
+        assert env.execute(Action.of("place", "red block")).success
+        # the red block is moved away after it was located ...
+        for action in ("locate", "pick"):
+            assert env.execute(Action.of(action, "yellow block")).success
+        assert env.execute(Action.of("locate", "green block")).success
+        assert env.execute(Action.of("place", "green block")).success
+        assert env.execute(Action.of("pick", "yellow block")).detected  # stale: grasps nothing
+        assert env.held is None
+        for action in ("locate", "pick"):
+            assert env.execute(Action.of(action, "yellow block")).success
+        # ... the green block is where it was located, so a place on it works without a locate
+        assert env.execute(Action.of("place", "green block")).success
+    finally:
+        env.close()
+
+
+def test_official_detection_and_the_true_outcome_option() -> None:
+    official = TabletopEnv(drops=False)
+    truthful = TabletopEnv(drops=False, detection="true_outcome")
+    try:
+        for env in (official, truthful):
+            env.reset(1, 0)
+            env.execute(Action.of("locate", "red bowl"))
+        # a pick at an unlocated-since-moved pose is reported OK only by the official rules
+        moves = [Action.of("locate", "cyan block"), Action.of("pick", "cyan block"),
+                 Action.of("place", "red bowl"), Action.of("pick", "cyan block")]
+        for action in moves:
+            a, b = official.execute(action), truthful.execute(action)
+            assert a.success == b.success
+            assert b.detected == b.success
+        assert not a.success and a.detected  # the last pick: cyan moved into the bowl
+        # a place is reported by where the block the last pick *named* is: cyan is in the bowl
+        empty = official.execute(Action.of("place", "red bowl"))
+        assert not empty.success and "holds nothing" in empty.message and empty.detected
+        # ... and reported failed when that block is not on the target: gray goes to cyan's
+        # stale pose (cyan was located before it moved into the bowl) and lands on the table
+        assert official.execute(Action.of("pick", "gray block")).success
+        stale = official.execute(Action.of("place", "cyan block"))
+        assert not stale.success and not stale.detected
+    finally:
+        official.close()
+        truthful.close()
 
 
 def test_only_the_first_three_place_calls_can_drop() -> None:
@@ -154,7 +272,7 @@ def test_impossible_actions_fail_without_raising(env: TabletopEnv) -> None:
         outcome = env.execute(action)
         assert not outcome.success and outcome.message, action
     assert env.execute(Action.of("pick", "gray block")).success
-    assert not env.execute(Action.of("pick", "pink block")).success  # already holding
+    assert not env.execute(Action.of("pick", "pink block")).success  # already holding (reported OK)
     assert not env.execute(Action.of("place", "gray block")).success  # on itself
 
 
@@ -169,7 +287,7 @@ def test_observation_text_is_minimal_and_image_only_on_request(env: TabletopEnv)
     env.reset(1, 0)
     assert env.observe(image=False).image is None
     assert env.observe(image=False).text == "gripper: empty"
-    env.execute(Action.of("pick", "cyan block"))
+    assert env.execute(Action.of("pick", "cyan block")).success
     assert env.observe(image=False).text == "gripper: holding the cyan block"
     image = env.observe(image=True).image
     assert image is not None and image.png.startswith(b"\x89PNG")

@@ -1,17 +1,26 @@
-"""The LERa drop protocol end to end: Oracle SR/GCR near the paper, reference hints reach the goal.
+"""The LERa drop protocol end to end: the Oracle row of Table I, and reference hints reach the goal.
 
-Expected Oracle numbers are derived here from the task table and the drop
-rule alone (no simulator): each of the first three ``place`` calls drops with
-probability 1/2; a dropped block lies on the table and the Oracle skips on;
-later moves still stack onto a dropped support where it lies. Enumerating the
-drop patterns gives each task's exact expected SR and GCR, and the variance of
-the 100-scenario mean gives a 95% interval (normal approximation).
+The Oracle's expected numbers are derived here from the task table and the
+drop rule alone (no simulator). The rule (official code, ``PyBulletExps``):
+each of the first three ``place`` calls of an episode drops the held block
+with probability 1/2, and the Oracle (replanning off) *stops at the first
+reported failure*. Every task's ground-truth plan has one place per goal
+pair, each satisfying its own pair, so a task with k places ends with
+``j - 1`` of its k pairs when the first drop hits place j (j <= 3), and with
+all k when none of the first ``min(k, 3)`` places drops:
 
-Finding: the paper's Oracle SR (19.00) fits this rule (expected 21.25 +- 7.7),
-but its GCR (32.50) does not fit "skip the failed action and go on" (expected
-49.17 +- 6.7): it fits "no goal progress after the first failed place"
-(expected 34.17), which is what ``test_paper_gcr_fits_no_progress_after_first_drop``
-records. The environment follows DESIGN.md (skip and go on).
+- SR: P(no drop) = 1/2 (task 1), 1/4 (tasks 2, 3, 7, 9), 1/8 (tasks 4, 5, 6,
+  8, 10): (1/2 + 4/4 + 5/8) / 10 = 21.25%.
+- GCR: k=1: 1/2; k=2: 1/4 * 1/2 + 1/4 = 3/8; k=3: 1/4 * 1/3 + 1/8 * 2/3 + 1/8
+  = 7/24; k=4 (task 8): 1/4 * 1/4 + 1/8 * 2/4 + 1/8 = 1/4. Mean over the
+  tasks: (1/2 + 4 * 3/8 + 4 * 7/24 + 1/4) / 10 = 41/120 = 34.17%.
+- The 95% interval of the 100-scenario mean (10 runs per task, tasks
+  weighted equally) is +- 1.96 * sqrt(sum_t Var_t / 10) / 10, with Var_t the
+  per-episode variance of task t enumerated over the drop patterns.
+
+Skipping a failed action instead (the paper's wording, ``--agent-opt
+oracle_policy=skip``) keeps SR at 21.25% but gives a GCR of 49.17%, far from
+the paper's 32.50: Table I's Oracle row comes from the stopping rule.
 """
 
 from __future__ import annotations
@@ -23,7 +32,9 @@ from typing import Iterator
 
 import pytest
 
+from lera_flow.agent.episode import EpisodeSettings, run_episode
 from lera_flow.envs.tabletop import TASK_SPECS, TASKS, TabletopEnv
+from lera_flow.evaluation.metrics import macro_metrics
 from lera_flow.schemas.plan import Action, Plan
 
 PAPER_ORACLE_SR = 0.19
@@ -41,7 +52,7 @@ def _below(supports: dict[str, str], block: str) -> list[str]:
     return out
 
 
-def oracle_goals(task_id: int, dropped: tuple[bool, ...], stop_at_drop: bool = False) -> list[bool]:
+def oracle_goals(task_id: int, dropped: tuple[bool, ...], stop_at_drop: bool = True) -> list[bool]:
     """Which goal pairs hold after the Oracle runs the ground-truth plan with these drops."""
     spec = TASK_SPECS[task_id]
     supports = {f"{c} block": "table" for c in spec.blocks}
@@ -62,7 +73,7 @@ def oracle_goals(task_id: int, dropped: tuple[bool, ...], stop_at_drop: bool = F
     return [g.support in _below(supports, g.obj) for g in spec.goals]
 
 
-def expected_task(task_id: int, stop_at_drop: bool = False) -> tuple[float, float, float, float]:
+def expected_task(task_id: int, stop_at_drop: bool = True) -> tuple[float, float, float, float]:
     """(E[success], Var[success], E[GCR], Var[GCR]) of one episode of the task."""
     k = min(len(TASK_SPECS[task_id].moves), DROP_PLACES)
     es = es2 = eg = eg2 = 0.0
@@ -74,7 +85,7 @@ def expected_task(task_id: int, stop_at_drop: bool = False) -> tuple[float, floa
     return es, es2 - es * es, eg, eg2 - eg * eg
 
 
-def expected_suite(stop_at_drop: bool = False) -> tuple[float, float, float, float]:
+def expected_suite(stop_at_drop: bool = True) -> tuple[float, float, float, float]:
     """Mean and standard deviation of SR and GCR over 10 tasks x RUNS runs."""
     rows = [expected_task(t, stop_at_drop) for t in TASK_SPECS]
     n = len(rows) * RUNS
@@ -85,22 +96,19 @@ def expected_suite(stop_at_drop: bool = False) -> tuple[float, float, float, flo
     return sr, sd_sr, gcr, sd_gcr
 
 
-def test_expected_oracle_numbers_from_the_drop_rule() -> None:
+def test_expected_oracle_numbers_from_the_stopping_rule() -> None:
     sr, sd_sr, gcr, sd_gcr = expected_suite()
-    # SR: a task succeeds only if none of its first min(places, 3) places drops:
-    # 1/2 (task 1), 1/4 (tasks 2, 3, 7, 9), 1/8 (tasks 4, 5, 6, 8, 10) -> 2.125 / 10
     assert sr == pytest.approx(0.2125)
-    assert abs(PAPER_ORACLE_SR - sr) <= 1.96 * sd_sr  # the paper's SR is inside our 95% interval
-    # GCR: independent pairs (tasks 1, 2, 5, 6, 7) each hold with probability 1/2;
-    # a block stacked onto a dropped support still counts as on it.
-    assert gcr == pytest.approx(59 / 120)
-
-
-def test_paper_gcr_fits_no_progress_after_first_drop() -> None:
-    sr, sd_sr, gcr, sd_gcr = expected_suite(stop_at_drop=True)
-    assert sr == pytest.approx(0.2125)
+    assert gcr == pytest.approx(41 / 120)  # 34.17%
+    # the paper's Oracle row is inside the 95% interval of the official rule ...
+    assert abs(PAPER_ORACLE_SR - sr) <= 1.96 * sd_sr
     assert abs(PAPER_ORACLE_GCR - gcr) <= 1.96 * sd_gcr
-    skip_gcr, skip_sd = expected_suite()[2:]
+
+
+def test_skipping_failed_actions_does_not_fit_the_papers_gcr() -> None:
+    sr, _, skip_gcr, skip_sd = expected_suite(stop_at_drop=False)
+    assert sr == pytest.approx(0.2125)
+    assert skip_gcr == pytest.approx(59 / 120)  # 49.17%: a block stacked onto a dropped support counts
     assert abs(PAPER_ORACLE_GCR - skip_gcr) > 1.96 * skip_sd
 
 
@@ -111,30 +119,30 @@ def env() -> Iterator[TabletopEnv]:
     e.close()
 
 
+@pytest.fixture(scope="module")
+def oracle_records() -> list:
+    """The Oracle (``--pipeline none``, the tabletop's default policy: stop) over all 100 scenarios."""
+    return [run_episode(EpisodeSettings(env="tabletop", task=t.task_id, run=r, pipeline="none"))
+            for t in TASKS for r in range(RUNS)]
+
+
 @pytest.mark.slow
-def test_oracle_over_100_scenarios_matches_the_protocol(env: TabletopEnv) -> None:
-    successes, gcrs = [], []
-    for task in TASKS:
-        for run in range(RUNS):
-            env.reset(task.task_id, run)
-            dropped = []
-            for action in task.plan:  # the Oracle: failed actions are skipped
-                outcome = env.execute(action)
-                if action.name == "place":
-                    dropped.append("dropped" in outcome.message)
-            assert not any(dropped[DROP_PLACES:])
-            status = [s.satisfied for s in env.goal_status()]
-            # physics agrees with the symbolic protocol, scenario by scenario
-            assert status == oracle_goals(task.task_id, tuple(dropped[:DROP_PLACES])), (task.task_id, run)
-            successes.append(all(status))
-            gcrs.append(sum(status) / len(status))
+def test_oracle_row_matches_the_official_protocol(oracle_records: list) -> None:
     sr, sd_sr, gcr, sd_gcr = expected_suite()
-    measured_sr = sum(successes) / len(successes)
-    measured_gcr = sum(gcrs) / len(gcrs)
-    assert abs(measured_sr - sr) <= 1.96 * sd_sr, measured_sr
-    assert abs(measured_gcr - gcr) <= 1.96 * sd_gcr, measured_gcr
-    # measured vs the paper: two independent 100-scenario samples of the same SR
-    assert abs(measured_sr - PAPER_ORACLE_SR) <= 1.96 * sd_sr * math.sqrt(2), measured_sr
+    for record in oracle_records:
+        drops = tuple(s.fault == "drop" for s in record.steps if s.action.name == "place")
+        assert record.settings["oracle_policy"] == "stop"
+        assert not any(drops[DROP_PLACES:])
+        assert record.steps[-1].action.name == "done" or record.end_reason == "oracle_stopped"
+        # physics agrees with the symbolic rule, scenario by scenario
+        status = [g.satisfied for g in record.goals]
+        assert status == oracle_goals(record.task, drops[:DROP_PLACES]), (record.task, record.run)
+    metrics = macro_metrics(oracle_records)
+    assert abs(metrics.SR.value / 100 - sr) <= 1.96 * sd_sr, metrics.SR
+    assert abs(metrics.GCR.value / 100 - gcr) <= 1.96 * sd_gcr, metrics.GCR
+    # the paper's 19.00 / 32.50 lie inside our bootstrap intervals
+    assert metrics.SR.low <= 100 * PAPER_ORACLE_SR <= metrics.SR.high, metrics.SR
+    assert metrics.GCR.low <= 100 * PAPER_ORACLE_GCR <= metrics.GCR.high, metrics.GCR
 
 
 _CALL = re.compile(r"^(\w+)\((?:'([^']*)')?\)$")
@@ -158,10 +166,14 @@ def test_reference_plan_from_a_post_drop_state_reaches_every_goal(task) -> None:
                 outcome = env.execute(action)
                 if not outcome.success:
                     break
-            assert action.name == "place" and "dropped" in outcome.message
+            assert action.name == "place" and outcome.fault == "drop"
+            held = plan[i - 2].args[0]
             hints = env.reference_hints(action, Plan.of(plan[i:]))
             assert "dropped" in hints.failure
             assert "the gripper is empty" in hints.facts
+            if math.dist(env.position(held), env.believed(held).position) > 0.01:  # it may bounce back
+                assert f"the {held} has moved since it was last located" in hints.facts
+            assert hints.plan[:2] == (f"locate('{held}')", f"pick('{held}')")  # re-locate first
             env.drops = False  # isolate the hint plan from further drops
             for text in hints.plan:
                 step = parse_hint(text)
@@ -180,7 +192,8 @@ def test_reference_plan_after_a_correct_placement_was_undone() -> None:
         for action in task.plan[:4]:
             assert env.execute(action).success  # cyan in the red bowl
         # a later mistake: the cyan block is taken out again and put on the gray block
-        assert env.execute(Action.of("pick", "cyan block")).success
+        for action in ("locate", "pick"):
+            assert env.execute(Action.of(action, "cyan block")).success
         assert env.execute(Action.of("place", "gray block")).success
         hints = env.reference_hints(None, Plan.of(task.plan.actions[4:]))
         assert hints.failure == ""
@@ -205,7 +218,8 @@ def test_replanning_with_reference_hints_solves_the_suite(env: TabletopEnv) -> N
             plan, i, replans, done = list(task.plan), 0, 0, False
             while i < len(plan):
                 outcome = env.execute(plan[i])
-                if outcome.success:
+                assert outcome.success == outcome.detected, (task.task_id, run, plan[i])  # hints always locate
+                if outcome.detected:
                     if plan[i].name == "done":
                         done = True
                         break

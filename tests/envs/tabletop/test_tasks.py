@@ -5,7 +5,6 @@ from __future__ import annotations
 import pytest
 
 from lera_flow.envs.tabletop import TASK_TABLE, TASKS, describe_tasks
-from lera_flow.envs.tabletop.tasks import scene_objects
 
 
 def test_ten_tasks_numbered_one_to_ten() -> None:
@@ -30,12 +29,6 @@ def test_paper_plan_lengths() -> None:
     # The paper: "Place red block in red bowl" needs 4 actions, the two towers in bowls 16.
     assert len(TASKS[0].plan) - 1 == 4
     assert len(TASKS[7].plan) - 1 == 16
-
-
-def test_scene_objects_contain_the_task_objects() -> None:
-    for task in TASKS:
-        assert set(task.objects) <= set(scene_objects(task.task_id))
-    assert len({scene_objects(t.task_id) for t in TASKS}) == 4
 
 
 def test_describe_tasks_lists_every_task() -> None:
