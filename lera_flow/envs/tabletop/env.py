@@ -96,6 +96,8 @@ class DropRecord(BaseModel):
 
     block: str
     target: str
+    believed: Position
+    """Where the robot believes the block is (its pose when last located): a pick goes there."""
     gripper: Position
     """The grasp point when the block was let go."""
     released: Position
@@ -498,7 +500,8 @@ class TabletopEnv:
         self.drop_count += 1
         landed = self.position(held)
         self.drop_log.append(DropRecord(
-            block=held, target=target, gripper=gripper, released=released, landed=landed,
+            block=held, target=target, believed=self._believed[held].position,
+            gripper=gripper, released=released, landed=landed,
             pick_problem=self.pick_problem(held),
         ))
         message = f"the {held} was dropped during transport to the {target} and {self._lies(held)}"

@@ -32,9 +32,15 @@ from typing import Iterator
 
 import pytest
 
+from lera_flow.agent.checker import Checker
 from lera_flow.agent.episode import EpisodeSettings, run_episode
-from lera_flow.envs.tabletop import TASK_SPECS, TASKS, TabletopEnv
+from lera_flow.agent.loop import Agent, LoopResult
+from lera_flow.envs.tabletop import TASK_SPECS, TASKS, TabletopEnv, TabletopOptions
+from lera_flow.envs.tabletop.env import DropRecord
+from lera_flow.envs.tabletop.grasp import GRASP_TOLERANCE_XY
 from lera_flow.evaluation.metrics import macro_metrics
+from lera_flow.options import parse_assignments
+from lera_flow.pipeline.result import ReplanInputs, ReplanResult
 from lera_flow.schemas.plan import Action, Plan
 
 PAPER_ORACLE_SR = 0.19
@@ -251,3 +257,69 @@ def test_reference_hints_after_a_flipped_verdict_continue_from_the_true_state() 
         assert all(s.satisfied for s in env.goal_status())
     finally:
         env.close()
+
+
+# -- locate matters: drops forced on the first place ---------------------------
+FORCED_DROP = ["drop_probability=1", "drop_places=1"]  # as on the command line: --env-opt ...
+LOCATE_RUNS = 3
+
+
+class RepickDropped:
+    """A scripted replanner: after a failed place, pick the block up again (locating it first or
+    not) and place it on the same target, then go on with the rest of the old plan."""
+
+    def __init__(self, *, locate: bool) -> None:
+        self.locate = locate
+
+    def __call__(self, inputs: ReplanInputs) -> ReplanResult:
+        failed = inputs.failed_action
+        assert failed is not None and failed.name == "place"
+        held = [a for a in inputs.executed_actions if a.name == "pick"][-1].args[0]
+        again = [Action.of("locate", held)] if self.locate else []
+        again += [Action.of("pick", held), Action.of("locate", failed.args[0]), failed]
+        return ReplanResult(pipeline="scripted", plan=Plan.of(again + list(inputs.remaining_plan.actions[1:])))
+
+
+def forced_drop_episodes(replanner: RepickDropped) -> list[tuple[LoopResult, DropRecord]]:
+    """Every task x LOCATE_RUNS runs with the first place forced to drop: (result, that drop)."""
+    options = parse_assignments(FORCED_DROP, TabletopOptions, flag="--env-opt", owner="environment 'tabletop'")
+    env = TabletopEnv(options)
+    out = []
+    try:
+        for task in TASKS:
+            for run in range(LOCATE_RUNS):
+                agent = Agent(env, replanner=replanner, checker=Checker(0.0, task=task.task_id, run=run))
+                result = agent.run(task.task_id, run)
+                out.append((result, env.drop_log[0]))
+    finally:
+        env.close()
+    return out
+
+
+def _succeeded(result: LoopResult) -> bool:
+    return all(g.satisfied for g in result.goals)
+
+
+@pytest.mark.slow
+def test_a_replanner_that_does_not_relocate_the_dropped_block_fails() -> None:
+    episodes = forced_drop_episodes(RepickDropped(locate=False))
+    moved = [(r, d) for r, d in episodes if math.dist(d.landed[:2], d.believed[:2]) > GRASP_TOLERANCE_XY]
+    # a block can bounce back to where it was located (then even a stale pick grasps it); rarely
+    assert len(moved) >= len(episodes) - 1
+    for result, drop in moved:
+        assert not _succeeded(result), (result.task.task_id, drop)
+        assert result.end_reason == "replan_limit"
+        repicks = [s for s in result.steps if s.action == Action.of("pick", drop.block)][1:]
+        # each stale pick grasps nothing: the official checker reports it OK, the record says failed
+        assert len(repicks) == 5
+        assert all(s.reported_success and s.checker_success and not s.true_success for s in repicks)
+
+
+@pytest.mark.slow
+def test_the_same_replanner_with_the_locate_succeeds_every_time() -> None:
+    episodes = forced_drop_episodes(RepickDropped(locate=True))
+    assert len(episodes) == len(TASKS) * LOCATE_RUNS
+    for result, drop in episodes:
+        assert _succeeded(result), (result.task.task_id, drop, result.failure_message)
+        assert len(result.replans) == 1
+        assert all(s.true_success == s.reported_success for s in result.steps)
