@@ -122,6 +122,28 @@ class EpisodeRecord(BaseModel):
         return len(self.replans)
 
     @property
+    def replans_resolved(self) -> int:
+        """Replanning attempts that resolved their failure (the paper's SRep counts these).
+
+        An attempt resolves its failure when it returned a valid plan and that plan
+        then either ran to the end of a successful episode, or was stopped only by
+        something that is not the plan's fault: an injected failure (a drop) or an
+        imperfect-checker flip.
+        """
+        resolved = 0
+        for replan in self.replans:
+            if replan.new_plan is None:
+                continue
+            steps = [s for s in self.steps if s.plan_index == replan.index]
+            last = steps[-1] if steps else None
+            if last is None or last.checker_success:
+                resolved += self.success
+                continue
+            reported = last.true_success if last.reported_success is None else last.reported_success
+            resolved += bool(last.fault) or last.checker_success != reported
+        return resolved
+
+    @property
     def group(self) -> str:
         """What per-task tables and the macro-average group by."""
         return self.family or str(self.task)

@@ -45,7 +45,7 @@ def compare_table(named) -> str:  # type: ignore[no-untyped-def]
             for _, s in named
         ]
         first = next(r for r in found if r is not None)
-        for metric in ("SR", "GCR", "SRep"):
+        for metric in ("SR", "GCR", "SRep", "SRep_attempts"):
             cells, deltas, overlaps = [], [], []
             base = getattr(first.metrics, metric)
             for r in found:

@@ -78,7 +78,7 @@ def request_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 def main(args: argparse.Namespace) -> int:
     from lera_flow.evaluation.harness import execute_run
-    from lera_flow.evaluation.writers import table_one
+    from lera_flow.evaluation.writers import SREP_NOTE, table_one
 
     request = request_from_args(args)
     try:
@@ -92,6 +92,8 @@ def main(args: argparse.Namespace) -> int:
         raise
     summary = outcome.summary
     print(table_one(summary))
+    print()
+    print(SREP_NOTE)
     print()
     print(
         f"{summary.episodes}/{summary.expected_episodes} episodes "

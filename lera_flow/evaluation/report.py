@@ -17,7 +17,7 @@ from typing import Sequence
 
 from lera_flow.agent.records import EpisodeRecord
 from lera_flow.evaluation.summary import RunSummary
-from lera_flow.evaluation.writers import fmt_cost, fmt_estimate, fmt_rate, fmt_tokens, fmt_value
+from lera_flow.evaluation.writers import SREP_NOTE, fmt_cost, fmt_estimate, fmt_rate, fmt_tokens, fmt_value
 from lera_flow.schemas.plan import Plan
 
 REPORT_FILE = "report.html"
@@ -148,6 +148,7 @@ def render_report(
         frame=FrameLoader(root),
         plan_diff=plan_diff,
         anchor=episode_anchor,
+        srep_note=SREP_NOTE,
     )
     path = root / REPORT_FILE
     tmp = root / f".{REPORT_FILE}.tmp"

@@ -51,16 +51,24 @@ def fmt_rate(value: float | None) -> str:
 def table_one(summary: RunSummary) -> str:
     """The paper's Table-I layout: one row per (pipeline, model), macro over tasks, 95% CI."""
     lines = [
-        "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep ↑ |",
-        "|---|---|---:|---:|---:|---:|",
+        "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep (code) ↑ | SRep (paper) ↑ |",
+        "|---|---|---:|---:|---:|---:|---:|",
     ]
     for row in summary.rows:
         m = row.metrics
         lines.append(
             f"| {row.agent_label} | {row.model_label} | {row.episodes} | {fmt_estimate(m.SR)} "
-            f"| {fmt_estimate(m.GCR)} | {fmt_estimate(m.SRep)} |"
+            f"| {fmt_estimate(m.GCR)} | {fmt_estimate(m.SRep)} | {fmt_estimate(m.SRep_attempts)} |"
         )
     return "\n".join(lines)
+
+
+SREP_NOTE = (
+    "SRep (code) is SRep as the official LERa code computes it (Table I): per task, (successes - "
+    "episodes without a replan) / episodes with a replan, 0 for a task without one, averaged over "
+    "tasks. SRep (paper) follows the paper's definition: per episode, the replanning attempts that "
+    "resolved their failure / all its attempts, averaged over the episodes that replanned."
+)
 
 
 def _usage_table(summary: RunSummary) -> str:
@@ -80,12 +88,12 @@ def _usage_table(summary: RunSummary) -> str:
 
 
 def _task_table(row: RowSummary) -> str:
-    lines = ["| Task | Episodes | SR | GCR | SRep |", "|---:|---:|---:|---:|---:|"]
+    lines = ["| Task | Episodes | SR | GCR | SRep (code) | SRep (paper) |", "|---:|---:|---:|---:|---:|---:|"]
     for t in row.tasks:
         m = t.metrics
         lines.append(
             f"| {t.task} | {m.episodes} | {fmt_value(m.SR.value)} | {fmt_value(m.GCR.value)} "
-            f"| {fmt_value(m.SRep.value)} |"
+            f"| {fmt_value(m.SRep.value)} | {fmt_value(m.SRep_attempts.value)} |"
         )
     return "\n".join(lines)
 
@@ -101,6 +109,8 @@ def render_markdown(summary: RunSummary) -> str:
         "",
         table_one(summary),
         "",
+        SREP_NOTE,
+        "",
         "## Usage",
         "",
         _usage_table(summary),
@@ -113,14 +123,14 @@ def render_markdown(summary: RunSummary) -> str:
 CSV_FIELDS = (
     "pipeline", "model", "task", "episodes", "replanned",
     "SR", "SR_low", "SR_high", "GCR", "GCR_low", "GCR_high", "SRep", "SRep_low", "SRep_high",
-    "replans", "model_calls", "cache_hits", "prompt_tokens", "completion_tokens", "cost_usd",
+    "SRep_attempts", "SRep_attempts_low", "SRep_attempts_high", "replans", "model_calls", "cache_hits", "prompt_tokens", "completion_tokens", "cost_usd",
     "cost_unknown_calls", "wall_time_s",
 )
 
 
 def _metric_cells(m: MetricSet) -> dict[str, object]:
     cells: dict[str, object] = {"episodes": m.episodes, "replanned": m.replanned}
-    for name in ("SR", "GCR", "SRep"):
+    for name in ("SR", "GCR", "SRep", "SRep_attempts"):
         est: Estimate = getattr(m, name)
         cells[name], cells[f"{name}_low"], cells[f"{name}_high"] = est.value, est.low, est.high
     return cells

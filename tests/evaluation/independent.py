@@ -15,20 +15,41 @@ def recompute(run_dir: Path) -> dict[tuple[str, str], dict[str, float | None]]:
             groups[(ep["pipeline"], ep["model"])][ep.get("family") or str(ep["task"])].append(ep)
     out: dict[tuple[str, str], dict[str, float | None]] = {}
     for row, tasks in groups.items():
-        srs, gcrs, sreps = [], [], []
+        srs, gcrs, sreps, attempts = [], [], [], []
         for eps in tasks.values():
             srs.append(100 * sum(1 for e in eps if e["success"]) / len(eps))
             gcrs.append(100 * sum(e["goals_satisfied"] / e["goals_total"] for e in eps) / len(eps))
             rep = [e for e in eps if len(e["replans"]) > 0]
+            # calc_metrics: (successes - runs without replanning) / runs with replanning, else 0
+            wins = sum(1 for e in eps if e["success"])
+            sreps.append(100 * (wins - (len(eps) - len(rep))) / len(rep) if rep else 0.0)
             if rep:
-                sreps.append(100 * sum(1 for e in rep if e["success"]) / len(rep))
+                attempts.append(sum(100 * _resolved(e) / len(e["replans"]) for e in rep) / len(rep))
+        replanned = any(e["replans"] for eps in tasks.values() for e in eps)
         out[row] = {
             "SR": sum(srs) / len(srs),
             "GCR": sum(gcrs) / len(gcrs),
-            "SRep": sum(sreps) / len(sreps) if sreps else None,
+            "SRep": sum(sreps) / len(sreps) if replanned else None,
+            "SRep_attempts": sum(attempts) / len(attempts) if attempts else None,
             "episodes": sum(len(v) for v in tasks.values()),
         }
     return out
+
+
+def _resolved(ep: dict) -> int:
+    """Attempts whose plan ran to a successful end or was stopped only by a drop or a checker flip."""
+    count = 0
+    for rep in ep["replans"]:
+        if rep["new_plan"] is None:
+            continue
+        last = [s for s in ep["steps"] if s["plan_index"] == rep["index"]][-1]
+        if last["checker_success"]:
+            count += ep["success"]
+        else:
+            reported = last.get("reported_success")
+            reported = last["true_success"] if reported is None else reported
+            count += bool(last.get("fault")) or last["checker_success"] != reported
+    return count
 
 
 def summary_numbers(run_dir: Path) -> dict[tuple[str, str], dict[str, float | None]]:
@@ -38,6 +59,7 @@ def summary_numbers(run_dir: Path) -> dict[tuple[str, str], dict[str, float | No
             "SR": row["metrics"]["SR"]["value"],
             "GCR": row["metrics"]["GCR"]["value"],
             "SRep": row["metrics"]["SRep"]["value"],
+            "SRep_attempts": row["metrics"]["SRep_attempts"]["value"],
             "episodes": row["episodes"],
         }
         for row in summary["rows"]
@@ -47,7 +69,7 @@ def summary_numbers(run_dir: Path) -> dict[tuple[str, str], dict[str, float | No
 def assert_close(a: dict, b: dict) -> None:
     assert a.keys() == b.keys()
     for key in a:
-        for metric in ("SR", "GCR", "SRep", "episodes"):
+        for metric in ("SR", "GCR", "SRep", "SRep_attempts", "episodes"):
             x, y = a[key][metric], b[key][metric]
             assert (x is None) == (y is None), (key, metric, x, y)
             if x is not None:

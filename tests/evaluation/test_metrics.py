@@ -1,13 +1,15 @@
-"""SR / GCR / SRep: definitions, bounds (hypothesis) and bootstrap intervals."""
+"""SR / GCR / both SReps: definitions, bounds (hypothesis) and bootstrap intervals."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lera_flow.evaluation.metrics import (
+    attempt_success_rate,
     goal_condition_rate,
     macro_metrics,
     replanning_success_rate,
@@ -24,6 +26,7 @@ class Ep:
     goals_total: int
     n_replans: int
     family: str = ""
+    replans_resolved: int = 0
 
     @property
     def group(self) -> str:
@@ -35,24 +38,27 @@ def episodes(draw) -> Ep:  # type: ignore[no-untyped-def]
     total = draw(st.integers(1, 4))
     success = draw(st.booleans())
     satisfied = total if success else draw(st.integers(0, total - 1))
+    replans = draw(st.integers(0, 5))
     return Ep(task=draw(st.integers(1, 10)), success=success, goals_satisfied=satisfied,
-              goals_total=total, n_replans=draw(st.integers(0, 5)))
+              goals_total=total, n_replans=replans, replans_resolved=draw(st.integers(0, replans)))
 
 
-def within(x: float | None) -> bool:
-    return x is None or 0.0 <= x <= 100.0
+def within(x: float | None, low: float = 0.0) -> bool:
+    return x is None or low - 1e-9 <= x <= 100.0 + 1e-9
 
 
 @settings(max_examples=150, deadline=None)
 @given(st.lists(episodes(), max_size=40))
 def test_metrics_stay_in_0_100(eps: list[Ep]) -> None:
     m = macro_metrics(eps, resamples=50)
-    for est in (m.SR, m.GCR, m.SRep):
-        assert within(est.value) and within(est.low) and within(est.high)
+    # the official SRep subtracts failed episodes that never replanned: it has no lower bound
+    for est, low in ((m.SR, 0.0), (m.GCR, 0.0), (m.SRep_attempts, 0.0), (m.SRep, -math.inf)):
+        assert within(est.value, low) and within(est.low, low) and within(est.high, low)
         if est.value is not None and est.low is not None:
             assert est.low - 1e-9 <= est.high
-    for est in (success_rate(eps), goal_condition_rate(eps), replanning_success_rate(eps)):
+    for est in (success_rate(eps), goal_condition_rate(eps), attempt_success_rate(eps)):
         assert within(est)
+    assert within(replanning_success_rate(eps), -math.inf)
 
 
 @settings(max_examples=100, deadline=None)
@@ -69,24 +75,46 @@ def test_successful_episodes_have_gcr_100_and_sr_never_exceeds_gcr(eps: list[Ep]
 def test_srep_counts_only_episodes_that_replanned(eps: list[Ep]) -> None:
     replanned = [e for e in eps if e.n_replans >= 1]
     never = [Ep(e.task, e.success, e.goals_satisfied, e.goals_total, 0) for e in eps]
-    assert replanning_success_rate(never) is None
-    assert macro_metrics(never, resamples=20).SRep.value is None
-    # adding episodes without replans never changes SRep
-    assert replanning_success_rate(eps + never) == replanning_success_rate(replanned)
+    assert replanning_success_rate(never) is None and attempt_success_rate(never) is None
+    m = macro_metrics(never, resamples=20)
+    assert m.SRep.value is None and m.SRep_attempts.value is None
+    # adding successful episodes without replans changes neither SRep
+    wins = [Ep(e.task, True, e.goals_total, e.goals_total, 0) for e in eps]
+    assert replanning_success_rate(eps + wins) == replanning_success_rate(eps)
+    assert attempt_success_rate(eps + never) == attempt_success_rate(replanned)
+    # with every unreplanned episode a success, the official SRep is the replanned episodes' SR
+    if replanned:
+        assert replanning_success_rate(replanned + wins) == success_rate(replanned)
 
 
 def test_definitions_on_a_hand_computed_example() -> None:
     eps = [
-        Ep(1, True, 1, 1, 0), Ep(1, False, 0, 1, 2),               # task 1: SR 50, GCR 50, SRep 0
-        Ep(2, True, 2, 2, 1), Ep(2, False, 1, 2, 1), Ep(2, False, 0, 2, 0),  # SR 33.3, GCR 50, SRep 50
+        # task 1: SR 50, GCR 50; official SRep (1 - 1) / 1 = 0; attempts 1/2 -> 50
+        Ep(1, True, 1, 1, 0), Ep(1, False, 0, 1, 2, replans_resolved=1),
+        # task 2: SR 33.3, GCR 50; official SRep (1 - 1) / 2 = 0 (the failed unreplanned
+        # episode is subtracted as if it had succeeded); attempts (1/1 + 0/3) / 2 -> 50
+        Ep(2, True, 2, 2, 1, replans_resolved=1), Ep(2, False, 1, 2, 3), Ep(2, False, 0, 2, 0),
+        # task 3: nothing replanned: the official SRep counts it as 0, the paper's leaves it out
+        Ep(3, True, 1, 1, 0),
     ]
     m = macro_metrics(eps)
-    assert abs(m.SR.value - (50 + 100 / 3) / 2) < 1e-9
-    assert abs(m.GCR.value - 50.0) < 1e-9
-    assert abs(m.SRep.value - 25.0) < 1e-9
-    assert m.replanned == 3 and m.episodes == 5
+    assert abs(m.SR.value - (50 + 100 / 3 + 100) / 3) < 1e-9
+    assert abs(m.GCR.value - (50 + 50 + 100) / 3) < 1e-9
+    assert abs(m.SRep.value - 0.0) < 1e-9
+    assert abs(m.SRep_attempts.value - 50.0) < 1e-9
+    assert m.replanned == 3 and m.episodes == 6
     per = task_metrics(eps)
-    assert per["1"].SRep.value == 0.0 and per["2"].SRep.value == 50.0
+    assert per["1"].SRep.value == 0.0 and per["2"].SRep.value == 0.0 and per["3"].SRep.value is None
+    assert per["2"].SRep_attempts.value == 50.0
+
+
+def test_official_srep_averages_over_every_task() -> None:
+    # two tasks: one where both replanned episodes succeeded, one that never replanned
+    eps = [Ep(1, True, 1, 1, 1, replans_resolved=1), Ep(1, True, 1, 1, 2, replans_resolved=1),
+           Ep(2, True, 1, 1, 0), Ep(2, True, 1, 1, 0)]
+    m = macro_metrics(eps)
+    assert m.SRep.value == 50.0  # (100 + 0) / 2, as calc_metrics averages its tasks
+    assert m.SRep_attempts.value == 75.0  # (1/1 + 1/2) / 2
 
 
 def test_bootstrap_is_seeded_and_covers_the_estimate() -> None:
