@@ -69,6 +69,18 @@ actions:
   done:
     description: Say that the task is complete. Every plan ends with done().
 
+# The official LERa prompts' hint and rules of thumb (in our words), and their
+# list of every action with every object; the *-plus pipelines add key_facts.
+failure_hints:
+  - The robot may drop the block it carries while the arm is moving; the arm then goes on moving as if it still held it.
+rules:
+  - Always locate a block before you pick it up.
+  - Always locate an object before you place something on it.
+  - Pick a block only when the gripper is empty and the block has been located.
+  - Place only when the gripper holds a block and the target has been located.
+list_calls: true
+
+# lera-flow's own richer facts (the *-plus pipelines show them).
 key_facts:
   - The robot may drop a block while carrying it; a dropped block lands on the table, away from its target.
   - A block can only be picked after it has been located, and only when the gripper is empty.

@@ -92,7 +92,8 @@ class Decoding(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
-    temperature: float = Field(0.0, ge=0.0, le=2.0)
+    temperature: float | None = Field(0.0, ge=0.0, le=2.0)
+    """None sends no temperature: the provider's default (as the official LERa prompts ran)."""
     max_tokens: int = Field(512, ge=1, le=32768)
     top_p: float | None = Field(None, gt=0.0, le=1.0)
     seed: int | None = None

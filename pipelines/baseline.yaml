@@ -1,5 +1,5 @@
-# Baseline (paper Sec. IV): one Replan-style call that also gets the image,
-# without intermediate reasoning steps.
+# Baseline (paper Sec. IV): one Replan-style call that also gets the image, with
+# the information of the official baseline prompt (no Look or Explain sections).
 name: baseline
 description: One-step replanning with the image (the paper's Baseline)
 action_schema: tabletop
@@ -10,10 +10,11 @@ stages:
       image: input.image
       instruction: input.instruction
       plan: input.remaining_plan
-      executed: input.executed_actions
-      failed_action: input.failed_action
-      key_facts: input.key_facts
-      observation: input.observation
+      executed: input.executed_in_plan
+      failure_hints: input.failure_hints
+      rules: input.rules
       available_actions: input.available_actions
-      examples: input.examples
+      action_calls: input.action_calls
+      format_examples: input.format_examples
+      observation: input.observation
 output: replan.output

@@ -1,4 +1,5 @@
-# Ra (paper Sec. IV, ablation): Replan alone, from text.
+# Ra (paper Sec. IV, ablation): Replan alone, from text. As in the official code,
+# its Look and Explain sections stay empty.
 name: ra
 description: Replan only, text only (ablation without Look and Explain)
 action_schema: tabletop
@@ -8,8 +9,10 @@ stages:
     inputs:
       instruction: input.instruction
       plan: input.remaining_plan
-      executed: input.executed_actions
-      failed_action: input.failed_action
+      executed: input.executed_in_plan
+      failure_hints: input.failure_hints
+      rules: input.rules
       available_actions: input.available_actions
-      examples: input.examples
+      action_calls: input.action_calls
+      format_examples: input.format_examples
 output: replan.output

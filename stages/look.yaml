@@ -1,25 +1,30 @@
-# Look (paper Sec. III-C): the only stage that sees the camera image.
-# It describes the scene and the agent (arm/gripper or hands), and lists possible reasons why
-# the failed action failed. It gets a few key facts, the goal, the failed
-# action and only the first action of the current plan (not the whole plan).
+# Look (paper Sec. III-C) with the information the official LERa prompt carries
+# (AmpiroMax/LERa, llserver/llserver/prompts/prompts_openai.py): the goal, the
+# actions of the current plan already carried out, the whole current plan (its
+# first action failed; the paper says "only the first step", the code sends all),
+# the environment's hint of what can go wrong, and the camera frame(s). It asks
+# for a detailed description of the objects, the arm and the gripper. ERa calls
+# it with no image at all, as the official ERa configuration does.
 name: look
-description: Describe the scene and the arm, and list possible reasons for the failure
+description: Describe the objects, the arm and the gripper after a failure
 inputs:
-  image: {kind: image, description: the camera frame taken when the action failed}
-  instruction: {kind: text, description: the task the robot was given (the goal)}
-  failed_action: {kind: action, description: the action the checker reported as failed}
-  plan:
+  instruction: {kind: text, description: the goal the robot was given}
+  plan: {kind: plan, description: "the current plan; its first action is the one that failed"}
+  executed:
     kind: plan
     required: false
-    description: the current plan; only its first action is shown
-  key_facts:
+    description: the actions of the current plan carried out before the failure
+  failure_hints:
     kind: text
     required: false
-    description: a few facts about the environment, from the action schema
+    description: what can go wrong during execution, from the action schema
+  image: {kind: image, required: false, description: the camera frame after the failure}
+  images: {kind: images, required: false, description: "the last camera frames, oldest first"}
   observation:
     kind: text
     required: false
     description: the environment's text observation, where it has one (e.g. VirtualHome's graph)
 output: text
 template: look.j2
-decoding: {temperature: 0.0, max_tokens: 400}
+# the official calls send max_tokens 1000 and leave the temperature to the provider
+decoding: {temperature: null, max_tokens: 1000}

@@ -1,34 +1,46 @@
-# Replan (paper Sec. III-C): strict output. Few-shot examples fix the format;
-# it lists the available actions with their descriptions (from the action
-# schema), the old plan and the previous stage's output, and returns only the
-# new plan. Optional slots let the ablations (Ra, ERa, LRa) reuse it.
+# Replan (paper Sec. III-C) with the information the official LERa prompt
+# carries: strict output, only the new plan as a list of actions. It reads the
+# drop hint, the action descriptions, the rules of thumb, the Look output and
+# the Explain output (sections that stay empty when the pipeline has no such
+# stage, as in the official LRa and Ra), the answer format with example
+# answers, the actions of the current plan carried out, the current plan,
+# every available action spelled out and the goal.
 name: replan
-description: Write the corrected plan in the exact action format, nothing else
+description: Write the new plan as a list of actions, nothing else
 inputs:
-  instruction: {kind: text, description: the task the robot was given}
-  plan: {kind: plan, description: the old plan from the failed action on}
-  available_actions: {kind: text, description: "the actions with descriptions, from the action schema"}
-  examples: {kind: text, description: "few-shot examples of the answer format, from the action schema"}
-  failed_action:
-    kind: action
-    required: false
-    description: the action the checker reported as failed
-  executed:
-    kind: plan
-    required: false
-    description: the actions already carried out successfully
+  instruction: {kind: text, description: the goal the robot was given}
+  plan: {kind: plan, description: "the current plan; its first action is the one that failed"}
+  available_actions: {kind: text, description: "what each action does, from the action schema"}
+  format_examples: {kind: text, description: "example answers (plans), from the action schema"}
   scene:
     kind: text
     required: false
-    description: a Look stage's scene description (LRa)
+    description: the Look stage's description of the scene (LERa, LRa, ERa)
   explanation:
     kind: text
     required: false
-    description: an Explain stage's corrected plan with reasons (LERa, ERa)
+    description: the Explain stage's ideas and plan (LERa, ERa)
+  executed:
+    kind: plan
+    required: false
+    description: the actions of the current plan carried out before the failure
+  failure_hints:
+    kind: text
+    required: false
+    description: what can go wrong during execution, from the action schema
+  rules:
+    kind: text
+    required: false
+    description: rules of thumb for plans, from the action schema
+  action_calls:
+    kind: text
+    required: false
+    description: every action written out with every object it can take
 output: plan
 template: replan.j2
-decoding: {temperature: 0.0, max_tokens: 300}
+decoding: {temperature: null, max_tokens: 1000}
+# the official runner stops at a plan it cannot use; lera-flow re-asks (see docs/fidelity.md)
 reasks: 2
 reask_template: |-
-  Your previous answer could not be parsed as a plan: {{ error }}
-  Answer again with only the plan, written exactly like the examples, and nothing else.
+  Your previous answer could not be read as a plan: {{ error }}
+  Answer again with the new plan only, a list of actions written like the example answers.

@@ -13,7 +13,7 @@ import json
 import os
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -24,6 +24,7 @@ from lera_flow.agent.records import EpisodeRecord, FailureCategory
 from lera_flow.envs.base import Environment
 from lera_flow.messages import Image
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
+from lera_flow.pipeline.spec import FrameHistory
 
 ORACLE = "none"
 """Pipeline name of the Oracle agent: no replanning (see ``AgentOptions.oracle_policy``)."""
@@ -191,10 +192,20 @@ def _frame_writer(frames_dir: str | None) -> Callable[[Image], None] | None:
     return write
 
 
-def _replanner(settings: EpisodeSettings) -> tuple[Replanner | None, bool, bool]:
-    """(replanner, uses_image, wants_hints) for the settings' pipeline."""
+class Replanning(NamedTuple):
+    """What the agent needs to know about the settings' pipeline."""
+
+    replanner: Replanner | None
+    uses_image: bool = False
+    wants_hints: bool = False
+    frame_history: FrameHistory | None = None
+    """Set when a stage reads ``input.images`` (the pipeline's ``frames``)."""
+
+
+def _replanner(settings: EpisodeSettings) -> Replanning:
+    """The replanner for the settings' pipeline and how the agent must feed it."""
     if settings.is_oracle:
-        return None, False, False
+        return Replanning(None)
     from lera_flow.pipeline.runner import run_pipeline
 
     pipeline = get_pipeline(settings)
@@ -204,7 +215,8 @@ def _replanner(settings: EpisodeSettings) -> tuple[Replanner | None, bool, bool]
     def replan(inputs: ReplanInputs) -> ReplanResult:
         return run_pipeline(pipeline, inputs, router, search_path=settings.search_path)
 
-    return replan, bool(pipeline.uses_image), any(is_reference_model(m) for m in models)
+    frames = pipeline.spec.frames if pipeline.uses_frame_history else None
+    return Replanning(replan, bool(pipeline.uses_image), any(is_reference_model(m) for m in models), frames)
 
 
 def prepare(settings: EpisodeSettings) -> None:
@@ -219,13 +231,14 @@ def run_episode(settings: EpisodeSettings) -> EpisodeRecord:
     """Run one scenario and return its record. Replan failures are recorded, not raised."""
     started = time.perf_counter()
     env = get_env(settings.env, settings.env_options)
-    replanner, uses_image, wants_hints = _replanner(settings)
+    replanning = _replanner(settings)
     agent = Agent(
         env,
-        replanner=replanner,
+        replanner=replanning.replanner,
         checker=Checker(settings.agent.checker_flip_p, task=settings.task, run=settings.run),
-        uses_image=uses_image,
-        wants_hints=wants_hints,
+        uses_image=replanning.uses_image,
+        wants_hints=replanning.wants_hints,
+        frame_history=replanning.frame_history,
         max_replans=settings.agent.max_replans,
         save_frames=settings.agent.save_frames,
         frame_sink=_frame_writer(settings.frames_dir),

@@ -20,6 +20,7 @@ from lera_flow.agent.records import EndReason, ReplanRecord, StepRecord
 from lera_flow.envs.base import Environment, GoalStatus, Task
 from lera_flow.messages import Image
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
+from lera_flow.pipeline.spec import FrameHistory
 from lera_flow.schemas.plan import Action, Plan
 
 Replanner = Callable[[ReplanInputs], ReplanResult]
@@ -48,6 +49,8 @@ class Agent:
     ``save_frames``: also render and keep a frame after every step.
     ``oracle_policy``: without a replanner, ``stop`` at the first reported failure
     or ``skip`` the failed action and go on.
+    ``frame_history``: the replanner reads ``input.images``; keep a frame of the
+    start and of every step, and hand it the ones this asks for.
     """
 
     def __init__(
@@ -62,6 +65,7 @@ class Agent:
         save_frames: bool = False,
         frame_sink: FrameSink | None = None,
         oracle_policy: str = "skip",
+        frame_history: FrameHistory | None = None,
     ) -> None:
         if oracle_policy not in ("stop", "skip"):
             raise ValueError(f"oracle_policy must be 'stop' or 'skip', got {oracle_policy!r}")
@@ -74,6 +78,7 @@ class Agent:
         self.save_frames = save_frames
         self.frame_sink = frame_sink
         self.oracle_policy = oracle_policy
+        self.frame_history = frame_history if replanner is not None else None
 
     def _frame(self, image: Image | None) -> str | None:
         if image is None:
@@ -86,12 +91,17 @@ class Agent:
         env = self.env
         task = env.reset(task_id, run)
         out = LoopResult(task=task)
-        if self.save_frames:
-            out.initial_frame_sha256 = self._frame(env.observe(image=True).image)
+        history: list[Image] = []
+        keep_history = self.frame_history is not None
+        if self.save_frames or keep_history:
+            first = env.observe(image=True).image
+            out.initial_frame_sha256 = self._frame(first)
+            history += [first] if first is not None else []
         plan: Plan = task.plan
         plan_index = 0
         i = 0
         executed: list[Action] = []
+        plan_start = 0  # index in ``executed`` where the current plan's actions begin
         while i < len(plan):
             action = plan[i]
             outcome = env.execute(action)
@@ -102,11 +112,13 @@ class Agent:
                 failed and self.replanner is not None and len(out.replans) < self.max_replans
             )
             observation = None
-            if self.save_frames or (replanning and self.uses_image):
+            if self.save_frames or keep_history or (replanning and self.uses_image):
                 observation = env.observe(image=True)
             elif replanning:
                 observation = env.observe(image=False)
             frame_sha = self._frame(observation.image) if observation is not None else None
+            if keep_history and observation is not None and observation.image is not None:
+                history.append(observation.image)
             out.steps.append(
                 StepRecord(
                     index=step_index,
@@ -142,13 +154,16 @@ class Agent:
                 )
                 break
             remaining = Plan(actions=plan.actions[i:])
+            shown = self.frame_history.pick(history) if self.frame_history is not None else ()
             inputs = ReplanInputs(
                 instruction=task.instruction,
                 image=observation.image if observation is not None and self.uses_image else None,
+                images=shown,
                 observation=observation.text
                 if observation is not None and getattr(env, "text_observations", False)
                 else "",
                 executed_actions=Plan(actions=tuple(executed)),
+                executed_in_plan=Plan(actions=tuple(executed[plan_start:])),
                 failed_action=action,
                 remaining_plan=remaining,
                 plan=plan,
@@ -163,6 +178,7 @@ class Agent:
                     step=step_index,
                     failed_action=action,
                     frame_sha256=frame_sha if self.uses_image or self.save_frames else None,
+                    frames_sha256=tuple(f.sha256 for f in shown),
                     observation=inputs.observation,
                     old_plan=remaining,
                     new_plan=result.plan,
@@ -177,6 +193,7 @@ class Agent:
                 break
             plan = result.plan
             plan_index += 1
+            plan_start = len(executed)
             i = 0
         out.goals = tuple(env.goal_status())
         return out

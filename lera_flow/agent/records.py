@@ -70,6 +70,8 @@ class ReplanRecord(BaseModel):
     """Index of the step whose failure triggered it."""
     failed_action: Action
     frame_sha256: str | None = None
+    frames_sha256: tuple[str, ...] = ()
+    """The frame history the pipeline was shown (``input.images``), oldest first."""
     observation: str = ""
     """The environment's text observation handed to the pipeline (VirtualHome's graph view)."""
     old_plan: Plan

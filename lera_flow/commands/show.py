@@ -15,7 +15,10 @@ from lera_flow.yaml_source import display_path
 
 
 def describe_decoding(decoding: Decoding) -> str:
-    return " ".join(f"{k}={v}" for k, v in decoding.model_dump(exclude_none=True).items())
+    settings = decoding.model_dump(exclude_none=True)
+    if decoding.temperature is None:
+        settings = {"temperature": "provider-default", **settings}
+    return " ".join(f"{k}={v}" for k, v in settings.items())
 
 
 def describe(pipeline: Pipeline) -> str:
@@ -27,6 +30,9 @@ def describe(pipeline: Pipeline) -> str:
         lines.append(f"  file:          {display_path(pipeline.source)}")
     lines.append(f"  action schema: {spec.action_schema}")
     lines.append(f"  sees images:   {'yes' if pipeline.uses_image else 'no'}")
+    if pipeline.uses_frame_history:
+        frames = spec.frames
+        lines.append(f"  frames:        the last {frames.count}, {frames.stride} apart (one per executed action)")
     lines.append("")
     for number, stage in enumerate(pipeline.stages, start=1):
         source = display_path(stage.spec.source) if stage.spec.source else "?"

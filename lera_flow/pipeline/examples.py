@@ -99,19 +99,13 @@ def example_inputs(env: str = "tabletop") -> ReplanInputs:
     return ReplanInputs(
         instruction="put the cyan block in the red bowl",
         image=example_image(),
+        images=(example_image(),),
         executed_actions=Plan.of(_PLAN.actions[:3]),
         failed_action=_PLAN[3],
         remaining_plan=Plan.of(_PLAN.actions[3:]),
         plan=_PLAN,
         objects=("cyan block", "gray block", "pink block", "brown block", "red bowl"),
     )
-
-
-def schema_texts(name: str, search_path: Iterable[str] = ()) -> dict[str, str]:
-    """``available_actions``, ``key_facts``, ``examples`` from the action schema ``name``."""
-    from lera_flow.schemas.action_schema import load_action_schema
-
-    return load_action_schema(name, tuple(search_path)).prompt_texts()
 
 
 def example_variables(
@@ -124,7 +118,12 @@ def example_variables(
         from lera_flow.envs import get_entry
 
         schema = get_entry(env).action_schema  # plans must be in the environment's language
-    agent = agent_values(example_inputs(env), **schema_texts(schema, search_path))
+    from lera_flow.schemas.action_schema import load_action_schema
+    from lera_flow.schemas.calls import render_calls
+
+    inputs = example_inputs(env)
+    loaded = load_action_schema(schema, tuple(search_path))
+    agent = agent_values(inputs, **loaded.prompt_texts(), action_calls=render_calls(loaded, inputs.objects))
     outputs: dict[str, Any] = {}
     for other in pipeline.stages:
         if other.spec.output == "plan":

@@ -24,8 +24,13 @@ class ReplanInputs(BaseModel):
     instruction: str
     image: Image | None = None
     images: tuple[Image, ...] = ()
+    """The last frames, oldest first (the current one last), as the pipeline's ``frames`` asks."""
     observation: str = ""
     executed_actions: Plan = Plan()
+    """Every action executed so far in the episode (reported successful)."""
+    executed_in_plan: Plan | None = None
+    """The actions of the current plan executed before the failure (after a replan, only the
+    new plan's); None: the same as ``executed_actions``."""
     failed_action: Action | None = None
     remaining_plan: Plan = Plan()
     """The plan from the failed action on (the failed action first)."""

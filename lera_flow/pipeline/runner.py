@@ -151,7 +151,10 @@ def run_pipeline(
 
     prepared = _prepare(pipeline, action_schema, search_path)
     default_model = model or getattr(getattr(router, "settings", None), "model", None)
-    agent = agent_values(inputs, **prepared.schema_texts)
+    from lera_flow.schemas.calls import render_calls
+
+    calls = render_calls(prepared.schema, inputs.objects) if prepared.schema.list_calls else None
+    agent = agent_values(inputs, **prepared.schema_texts, action_calls=calls)
     outputs: dict[str, Any] = {}
     records: list[StageRecord] = []
     hint_plan: Plan | None = None

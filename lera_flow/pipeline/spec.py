@@ -8,11 +8,14 @@ executing a loaded pipeline is ``lera_flow.pipeline.runner``.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Sequence, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from lera_flow.stages.spec import InputKind, StageSpec
 from lera_flow.messages import Decoding
+
+T = TypeVar("T")
 
 AGENT_INPUTS: dict[str, InputKind] = {
     "instruction": "text",
@@ -20,16 +23,45 @@ AGENT_INPUTS: dict[str, InputKind] = {
     "images": "images",
     "observation": "text",
     "executed_actions": "plan",
+    "executed_in_plan": "plan",
     "failed_action": "action",
     "remaining_plan": "plan",
     "plan": "plan",
     "available_actions": "text",
+    "action_calls": "text",
     "key_facts": "text",
+    "failure_hints": "text",
+    "rules": "text",
     "examples": "text",
+    "format_examples": "text",
 }
 """Values a pipeline can wire as ``input.<name>``. The agent provides the first
-eight; the runner renders ``available_actions``, ``key_facts`` and ``examples``
-from the action schema."""
+nine (``images``: the last frames, as the pipeline's ``frames`` asks;
+``executed_in_plan``: what the current plan executed before it failed, the
+official prompts' "successful actions"); the runner renders the rest from the
+action schema (``action_calls`` from the episode's objects too)."""
+
+
+class FrameHistory(BaseModel):
+    """Which past frames ``input.images`` holds: the last ``count``, ``stride`` frames apart.
+
+    The agent keeps one frame per executed action (and one of the start), so
+    ``count: 4, stride: 1`` shows the scene after each of the last three actions
+    and now. The official configs count simulation-video frames instead
+    (``images_to_use``, ``images_step``; see docs/fidelity.md).
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    count: int = Field(1, ge=1, le=32, description="frames in input.images, the newest last")
+    stride: int = Field(1, ge=1, le=100, description="frames between two that are shown (1: consecutive)")
+
+    def pick(self, frames: Sequence[T]) -> tuple[T, ...]:
+        """The frames to show from a history (oldest first): the newest, then every
+        ``stride``-th one back, ``count`` at most, oldest first."""
+        newest = len(frames) - 1
+        chosen = [frames[i] for i in range(newest, -1, -self.stride)][: self.count]
+        return tuple(reversed(chosen))
 
 
 class DecodingOverride(BaseModel):
@@ -63,6 +95,8 @@ class PipelineSpec(BaseModel):
     name: str
     description: str = ""
     action_schema: str = "tabletop"
+    frames: FrameHistory = FrameHistory()
+    """What ``input.images`` holds (the official ``images_to_use`` / ``images_step``)."""
     stages: dict[str, StageNode]
     output: str = Field(description="'<stage>.output' of the stage whose plan is the result")
 
@@ -104,3 +138,8 @@ class Pipeline(BaseModel):
             for s in self.stages
             for ref in s.node.inputs.values()
         )
+
+    @property
+    def uses_frame_history(self) -> bool:
+        """A stage reads ``input.images``: the agent keeps a frame of every step."""
+        return any(ref == "input.images" for s in self.stages for ref in s.node.inputs.values())

@@ -81,28 +81,30 @@ def stage_variables(
     return variables
 
 
-def agent_values(
-    inputs: Any,
-    *,
-    available_actions: str | None = None,
-    key_facts: str | None = None,
-    examples: str | None = None,
-) -> dict[str, Any]:
+def agent_values(inputs: Any, **schema_texts: str | None) -> dict[str, Any]:
     """``input.*`` values from a ``ReplanInputs`` plus the texts rendered from the action schema.
 
-    An empty image history, observation or plan becomes None (absent); an
-    empty executed-actions plan stays an empty ``Plan`` (templates test its length).
+    ``schema_texts`` are ``available_actions``, ``action_calls``, ``key_facts``,
+    ``failure_hints``, ``rules``, ``examples`` and ``format_examples``; one not
+    given (or empty) is absent. An empty image history, observation or plan
+    becomes None (absent); an empty executed-actions plan stays an empty
+    ``Plan`` (templates test its length).
     """
-    return {
+    unknown = set(schema_texts) - set(AGENT_INPUTS)
+    if unknown:
+        raise TypeError(f"agent_values() got unknown schema texts {sorted(unknown)}")
+    in_plan = inputs.executed_in_plan
+    values: dict[str, Any] = {name: None for name in AGENT_INPUTS}
+    values.update({name: text or None for name, text in schema_texts.items()})
+    values.update({
         "instruction": inputs.instruction,
         "image": inputs.image,
         "images": tuple(inputs.images) or None,
         "observation": inputs.observation or None,
         "executed_actions": inputs.executed_actions,
+        "executed_in_plan": inputs.executed_actions if in_plan is None else in_plan,
         "failed_action": inputs.failed_action,
         "remaining_plan": inputs.remaining_plan,
         "plan": inputs.plan,
-        "available_actions": available_actions,
-        "key_facts": key_facts,
-        "examples": examples,
-    }
+    })
+    return values

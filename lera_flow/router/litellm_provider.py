@@ -73,13 +73,14 @@ class LiteLLMProvider:
         kwargs: dict[str, Any] = {
             "model": request.model,
             "messages": to_openai_messages(request.messages),
-            "temperature": request.decoding.temperature,
             "max_tokens": request.decoding.max_tokens,
             "timeout": settings.timeout_s,
             "max_retries": 0,  # the router retries (one policy for every provider)
             "num_retries": 0,
             "drop_params": True,
         }
+        if request.decoding.temperature is not None:  # None: the provider's default
+            kwargs["temperature"] = request.decoding.temperature
         if request.decoding.top_p is not None:
             kwargs["top_p"] = request.decoding.top_p
         if request.decoding.seed is not None:

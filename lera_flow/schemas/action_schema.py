@@ -137,6 +137,13 @@ class ActionSchemaFields(BaseModel):
     actions: dict[str, ActionSpec]
     ends_with: str | None = Field(None, description="action every plan must end with (e.g. done)")
     key_facts: tuple[str, ...] = Field((), description="short environment facts for the Look prompt")
+    failure_hints: tuple[str, ...] = Field(
+        (), description="what can go wrong during execution, told to every stage (the official prompts' hint)"
+    )
+    rules: tuple[str, ...] = Field((), description="rules of thumb for plans (the official prompts' advice)")
+    list_calls: bool = Field(
+        False, description="prompts spell out every action with every object it takes (official tabletop prompts)"
+    )
     examples: tuple[Example, ...] = ()
     source: Path | None = Field(None, exclude=True, description="where the schema was loaded from")
 
@@ -183,12 +190,15 @@ class ActionSchema(ActionSchemaFields):
     # -- prompt text ---------------------------------------------------------
 
     def prompt_texts(self) -> dict[str, str]:
-        """The pipeline inputs rendered from this schema: ``available_actions``,
-        ``key_facts`` and ``examples``."""
+        """The pipeline inputs rendered from this schema: ``available_actions``, ``key_facts``,
+        ``examples``, ``failure_hints``, ``rules`` and ``format_examples``."""
         return {
             "available_actions": self.render_available_actions(),
             "key_facts": self.render_key_facts(),
             "examples": self.render_examples(),
+            "failure_hints": _bullets(self.failure_hints),
+            "rules": _bullets(self.rules),
+            "format_examples": self.render_format_examples(),
         }
 
     def render_available_actions(self) -> str:
@@ -199,7 +209,14 @@ class ActionSchema(ActionSchemaFields):
         return "\n".join(lines)
 
     def render_key_facts(self) -> str:
-        return "\n".join(f"- {' '.join(fact.split())}" for fact in self.key_facts)
+        return _bullets(self.key_facts)
+
+    def render_format_examples(self) -> str:
+        """The examples' new plans alone, one per line: what an answer looks like."""
+        from lera_flow.schemas.parser import parse_plan
+        from lera_flow.schemas.render import render_plan
+
+        return "\n".join(render_plan(parse_plan(ex.new_plan, self, ex.objects)) for ex in self.examples)
 
     def render_examples(self) -> str:
         """The few-shot examples, plans in the canonical ``render_plan`` format."""
@@ -227,6 +244,10 @@ class ActionSchema(ActionSchemaFields):
         payload = {"schema": self.model_dump(mode="json"), "action_order": list(self.actions)}
         text = json.dumps(payload, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
         return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _bullets(lines: Iterable[str]) -> str:
+    return "\n".join(f"- {' '.join(line.split())}" for line in lines)
 
 
 def _matches(types: dict[str, TypeSpec], type_name: str, folded: str, depth: int) -> bool:

@@ -53,3 +53,19 @@ def test_the_environment_schema_is_an_override_the_user_can_still_beat() -> None
         "action_schema=tabletop",
         "action_schema=mine",
     )
+
+
+def test_tabletop_4_frame_pipeline_sees_the_last_four_frames() -> None:
+    for run in range(10):
+        record = run_episode(EpisodeSettings(env="tabletop", task=1, run=run, pipeline="lera-4frames",
+                                             model="reference"))
+        if record.replans:
+            replan = record.replans[0]
+            # one frame per executed action: the ones after the three actions before the failed
+            # place, and the one after it (the current frame, last)
+            frames = [s.frame_sha256 for s in record.steps[: replan.step + 1]]
+            assert replan.frames_sha256 == tuple(frames[-4:])
+            assert replan.frame_sha256 == frames[-1]
+            assert record.success
+            return
+    raise AssertionError("no run of task 1 dropped the cube")

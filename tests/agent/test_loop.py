@@ -5,6 +5,7 @@ from __future__ import annotations
 from lera_flow.agent.checker import Checker
 from lera_flow.agent.loop import Agent
 from lera_flow.pipeline.result import ReplanFailure, ReplanInputs, ReplanResult
+from lera_flow.pipeline.spec import FrameHistory
 from lera_flow.schemas.plan import Action, Plan
 
 from tests.agent.fake_env import FakeEnv
@@ -131,3 +132,48 @@ def test_checker_flip_is_seeded_and_changes_verdicts() -> None:
     assert v1 == v2 and a[0] == v1[0]
     assert 20 < v1.count(False) < 100
     assert all(Checker(0.0, task=4, run=2).verdict(True) for _ in range(50))
+
+
+class RecordingEnv(FakeEnv):
+    """A fake env that remembers every frame it rendered, in order."""
+
+    def __init__(self, **kw) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(**kw)
+        self.frames: list = []
+
+    def observe(self, *, image: bool):  # type: ignore[no-untyped-def]
+        observation = super().observe(image=image)
+        if observation.image is not None:
+            self.frames.append(observation.image)
+        return observation
+
+
+def test_frame_history_hands_the_last_frames_oldest_first() -> None:
+    env = RecordingEnv(drops={(2, 0): {1}})  # the second place drops: a long history first
+    replanner = CorrectReplanner(env)
+    out = agent(env, replanner, uses_image=True, frame_history=FrameHistory(count=3, stride=2)).run(2, 0)
+    seen = replanner.seen[0]
+    failed_at = out.replans[0].step
+    history = env.frames[: failed_at + 2]  # the start frame, then one per step up to the failure
+    assert seen.images == (history[-5], history[-3], history[-1])
+    assert all(a is b for a, b in zip(seen.images, (history[-5], history[-3], history[-1])))
+    assert seen.image is history[-1]  # the current frame is the newest one
+    assert out.replans[0].frames_sha256 == tuple(i.sha256 for i in seen.images)
+    assert out.initial_frame_sha256 == env.frames[0].sha256
+
+
+def test_without_a_frame_history_only_replans_render() -> None:
+    env = RecordingEnv(drops={(2, 0): {1}})
+    replanner = CorrectReplanner(env)
+    agent(env, replanner, uses_image=True).run(2, 0)
+    assert len(env.frames) == 1 and replanner.seen[0].images == ()
+
+
+def test_executed_in_plan_restarts_with_every_new_plan() -> None:
+    env = FakeEnv(drops={(2, 0): {0, 1}})  # the first place drops, and the re-place drops again
+    replanner = CorrectReplanner(env)
+    agent(env, replanner).run(2, 0)
+    first, second = replanner.seen[:2]
+    assert first.executed_in_plan == first.executed_actions  # nothing was replanned yet
+    assert len(second.executed_in_plan) < len(second.executed_actions)
+    assert second.executed_actions.actions[-len(second.executed_in_plan):] == second.executed_in_plan.actions

@@ -12,13 +12,21 @@ from lera_flow.pipeline.examples import example_image
 
 
 def test_render_look_shows_both_messages_and_summarises_the_image(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["render", "lera", "--stage", "look", "--example"]) == 0
+    assert main(["render", "lera-plus", "--stage", "look", "--example"]) == 0
     out = capsys.readouterr().out
     assert "--- system ---" in out and "--- user ---" in out
     image = example_image()
     assert f"[image: 240x240 PNG, sha256 {image.sha256[:12]}…" in out
     assert base64.b64encode(image.png).decode()[:40] not in out
     assert "Action that failed: place('red bowl')" in out
+
+
+def test_render_the_official_look_as_one_user_message(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["render", "lera", "--stage", "look", "--example"]) == 0
+    out = capsys.readouterr().out
+    assert "1 message(s)" in out and "--- system ---" not in out
+    assert "[place('red bowl'), done()]" in out  # the whole current plan
+    assert f"[image: 240x240 PNG, sha256 {example_image().sha256[:12]}…" in out
 
 
 def test_render_text_stage_has_no_image(capsys: pytest.CaptureFixture[str]) -> None:

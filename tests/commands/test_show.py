@@ -14,7 +14,7 @@ def test_show_lists_stages_in_order_with_their_wiring(capsys: pytest.CaptureFixt
     assert "model:    openai/gpt-4o" in out
     assert "<- input.image (image)" in out
     assert "<- look.output (text)" in out
-    assert "temperature=0.0" in out
+    assert "temperature=provider-default max_tokens=1000" in out  # as the official calls
     assert "output: replan.output (plan)" in out
     assert "sees images:   yes" in out
 

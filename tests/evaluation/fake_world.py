@@ -12,7 +12,7 @@ import hashlib
 from typing import Any
 
 from lera_flow.agent import episode as episode_module
-from lera_flow.agent.episode import get_env, register_env
+from lera_flow.agent.episode import Replanning, get_env, register_env
 from lera_flow.evaluation import harness
 from lera_flow.pipeline.result import ReplanFailure, ReplanInputs, ReplanResult, StageRecord
 
@@ -28,7 +28,7 @@ def _stage(name: str, prompt: str, output: str) -> StageRecord:
 
 def _replanner(settings: Any):  # type: ignore[no-untyped-def]
     if settings.is_oracle:
-        return None, False, False
+        return Replanning(None)
     env = get_env(settings.env, settings.env_options)
 
     def replan(inputs: ReplanInputs) -> ReplanResult:
@@ -45,7 +45,7 @@ def _replanner(settings: Any):  # type: ignore[no-untyped-def]
         return ReplanResult(pipeline=settings.pipeline, plan=plan,
                             stages=(look, _stage("replan", "new plan?", str(plan))))
 
-    return replan, True, True
+    return Replanning(replan, uses_image=True, wants_hints=True)
 
 
 def install(monkeypatch, env: FakeEnv | None = None) -> FakeEnv:  # type: ignore[no-untyped-def]

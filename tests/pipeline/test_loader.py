@@ -12,9 +12,15 @@ from lera_flow.pipeline.loader import load_pipeline
 SHIPPED = {
     "lera": (["look", "explain", "replan"], True),
     "lra": (["look", "replan"], True),
-    "era": (["explain", "replan"], False),
+    "era": (["look", "explain", "replan"], False),  # the official ERa: Look without the image
     "ra": (["replan"], False),
     "baseline": (["replan"], True),
+    "lera-4frames": (["look", "explain", "replan"], True),
+    "lera-plus": (["look", "explain", "replan"], True),
+    "lra-plus": (["look", "replan"], True),
+    "era-plus": (["explain", "replan"], False),
+    "ra-plus": (["replan"], False),
+    "baseline-plus": (["replan"], True),
 }
 
 
@@ -30,10 +36,18 @@ def test_every_shipped_pipeline_loads_in_paper_order(name: str) -> None:
     assert pipeline.output_stage == final.id and final.spec.output == "plan"
 
 
-def test_only_look_sees_the_image_in_lera() -> None:
-    for stage in load_pipeline("lera").stages:
+@pytest.mark.parametrize("name", ["lera", "lera-4frames", "lera-plus"])
+def test_only_look_sees_the_image_in_lera(name: str) -> None:
+    for stage in load_pipeline(name).stages:
         wired = set(stage.node.inputs.values())
-        assert ("input.image" in wired) is (stage.id == "look"), stage.id
+        assert bool(wired & {"input.image", "input.images"}) is (stage.id == "look"), stage.id
+
+
+def test_the_4_frame_variant_asks_for_the_last_four_frames() -> None:
+    pipeline = load_pipeline("lera-4frames")
+    assert (pipeline.spec.frames.count, pipeline.spec.frames.stride) == (4, 1)
+    assert pipeline.uses_frame_history and not load_pipeline("lera").uses_frame_history
+    assert load_pipeline("lera").spec.frames.count == 1
 
 
 def test_baseline_is_one_replan_style_call_with_the_image() -> None:
@@ -43,8 +57,15 @@ def test_baseline_is_one_replan_style_call_with_the_image() -> None:
     assert stage.spec.output == "plan"
 
 
-def test_era_explain_gets_no_scene() -> None:
+def test_era_looks_without_an_image_and_replan_reads_look() -> None:
     stages = {s.id: s for s in load_pipeline("era").stages}
+    assert not load_pipeline("era").uses_image
+    assert stages["explain"].node.inputs["scene"] == "look.output"
+    assert stages["replan"].node.inputs["scene"] == "look.output"
+
+
+def test_era_plus_explains_from_text_alone() -> None:
+    stages = {s.id: s for s in load_pipeline("era-plus").stages}
     assert "scene" not in stages["explain"].node.inputs
     assert not stages["explain"].spec.inputs["scene"].required
 
@@ -67,7 +88,7 @@ def test_overrides_set_models_decoding_and_schema_before_validation() -> None:
     assert stages["look"].model == "gemini/gemini-1.5-pro"
     assert stages["explain"].model == "reference"
     assert stages["replan"].decoding.max_tokens == 99
-    assert stages["replan"].decoding.temperature == 0.0  # the rest comes from the spec
+    assert stages["replan"].decoding.temperature is None  # the rest comes from the spec
     assert stages["replan"].reasks == 4
 
 
@@ -117,14 +138,14 @@ def test_stages_run_after_what_they_read_whatever_the_file_order(tmp_path: Path)
 name: reordered
 stages:
   replan:
-    uses: replan
+    uses: replan_plus
     inputs: {explanation: explain.output, instruction: input.instruction, plan: input.remaining_plan,
              available_actions: input.available_actions, examples: input.examples}
   explain:
-    uses: explain
+    uses: explain_plus
     inputs: {scene: look.output, instruction: input.instruction, plan: input.remaining_plan}
   look:
-    uses: look
+    uses: look_plus
     inputs: {image: input.image, instruction: input.instruction, failed_action: input.failed_action}
 output: replan.output
 """)
@@ -135,10 +156,10 @@ def test_a_three_stage_cycle_is_named_in_reading_order(tmp_path: Path) -> None:
     path = _write(tmp_path, """\
 name: loop
 stages:
-  a: {uses: explain, inputs: {instruction: input.instruction, plan: input.plan, scene: c.output}}
-  b: {uses: explain, inputs: {instruction: input.instruction, plan: input.plan, scene: a.output}}
-  c: {uses: explain, inputs: {instruction: input.instruction, plan: input.plan, scene: b.output}}
-  r: {uses: replan, inputs: {instruction: input.instruction, plan: input.plan, explanation: c.output,
+  a: {uses: explain_plus, inputs: {instruction: input.instruction, plan: input.plan, scene: c.output}}
+  b: {uses: explain_plus, inputs: {instruction: input.instruction, plan: input.plan, scene: a.output}}
+  c: {uses: explain_plus, inputs: {instruction: input.instruction, plan: input.plan, scene: b.output}}
+  r: {uses: replan_plus, inputs: {instruction: input.instruction, plan: input.plan, explanation: c.output,
                              available_actions: input.available_actions, examples: input.examples}}
 output: r.output
 """)
@@ -152,11 +173,11 @@ def test_a_plan_output_may_feed_a_text_slot(tmp_path: Path) -> None:
 name: two-replans
 stages:
   draft:
-    uses: replan
+    uses: replan_plus
     inputs: {instruction: input.instruction, plan: input.remaining_plan,
              available_actions: input.available_actions, examples: input.examples}
   final:
-    uses: replan
+    uses: replan_plus
     inputs: {explanation: draft.output, instruction: input.instruction, plan: draft.output,
              available_actions: input.available_actions, examples: input.examples}
 output: final.output

@@ -104,7 +104,7 @@ def test_replay_miss_on_a_changed_template(tmp_path: Path) -> None:
     stages = tmp_path / "search" / "stages"
     shutil.copytree(resources.shipped_dir("stages"), stages)
     template = stages / "replan.j2"
-    template.write_text(template.read_text().replace("New plan:", "New plan (only the plan):"))
+    template.write_text(template.read_text().replace("Write a new plan", "Write a better plan"))
     edited = load_pipeline("ra", search_path=[str(tmp_path / "search")], default_model="openai/fake-vlm")
     router = Router(RouterSettings(model="openai/fake-vlm"), ResponseCache(tmp_path / "c", "replay"))
     with pytest.raises(CacheMiss) as err:

@@ -144,7 +144,20 @@ def _between(text: str, start: str, ends: Sequence[str]) -> str:
     return rest[:cut].strip()
 
 
+OFFICIAL_EXECUTED = "Actions of the current plan carried out successfully:"
+OFFICIAL_PLAN = "Current plan (the first action is the one that did not succeed):"
+OFFICIAL_SCENE = "Scene description and thoughts on what went wrong:"
+OFFICIAL_IDEAS = "Ideas for solving the problem:"
+"""Section headings of the shipped (official-information) templates; the *_plus ones differ."""
+
+
 def _stage_of(system: str, user: str) -> StageKind:
+    if "Answer format:" in user and OFFICIAL_PLAN in user:
+        return "replan"
+    if "Suggest how the problem can be solved." in user:
+        return "explain"
+    if "Study the scene and describe" in user:
+        return "look"
     if user.rstrip().endswith("New plan:") or "into a new plan" in system:
         return "replan"
     if "Action that failed:" in user or "You are the eyes of a robot" in system:
@@ -152,6 +165,27 @@ def _stage_of(system: str, user: str) -> StageKind:
     if "Current plan (from the failed action on)" in user or "Explain what went wrong" in user:
         return "explain"
     return "unknown"
+
+
+def _section(text: str, heading: str) -> str:
+    """The lines under ``heading`` up to the next blank line ("none" reads as empty)."""
+    body = _between(text, heading + "\n", ("\n\n",)) if heading in text else ""
+    return "" if body == "none" else body
+
+
+def _official_prompt(user: str, common: dict[str, Any]) -> Prompt:
+    """A request rendered from the shipped templates (one user message, official sections)."""
+    plan = parse_steps(_section(user, OFFICIAL_PLAN))
+    ends = ("\n" + OFFICIAL_IDEAS, "\nAvailable actions:", "\n" + OFFICIAL_EXECUTED)
+    return Prompt(
+        **common,
+        instruction=_between(user, "Goal:\n", ("\n\n",)),
+        executed=parse_steps(_section(user, OFFICIAL_EXECUTED)),
+        old_plan=plan,
+        failed=plan[0] if plan else None,
+        scene=_between(user, OFFICIAL_SCENE + "\n", ends) if OFFICIAL_SCENE in user else "",
+        explanation=_between(user, OFFICIAL_IDEAS + "\n", ("\nAnswer format:",)) if OFFICIAL_IDEAS in user else "",
+    )
 
 
 def read_prompt(messages: Sequence[dict[str, Any]]) -> Prompt:
@@ -173,6 +207,8 @@ def read_prompt(messages: Sequence[dict[str, Any]]) -> Prompt:
     stage = _stage_of(system, user)
     common = {"stage": stage, "digest": digest, "attempt": attempt, "has_image": has_image,
               "previous_answer": previous, "error": error}
+    if stage != "unknown" and OFFICIAL_PLAN in user:
+        return _official_prompt(user, common)
     if stage == "replan":
         failed = parse_steps(_line_value(user, "Failure: the action "))
         return Prompt(

@@ -8,6 +8,7 @@ from lera_flow.errors import PlanError
 from lera_flow.messages import Image
 from lera_flow.router.litellm_provider import to_openai_messages
 from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.calls import render_calls
 from lera_flow.schemas.parser import parse_plan
 from lera_flow.schemas.plan import Action, Plan
 from lera_flow.stages.loader import load_stage_spec
@@ -36,14 +37,18 @@ RECOVERY = [
 ]
 
 
+TEXTS = SCHEMA.prompt_texts()
+SCHEMA_INPUTS = {
+    "available_actions": TEXTS["available_actions"], "rules": TEXTS["rules"],
+    "failure_hints": TEXTS["failure_hints"], "action_calls": render_calls(SCHEMA, OBJECTS),
+}
+
+
 def replan_messages(*, explanation: str | None = None, executed: Plan = EXECUTED,
                     remaining: Plan = REMAINING, instruction: str = INSTRUCTION) -> list[dict]:
     spec = load_stage_spec("replan")
-    variables = {
-        "instruction": instruction, "plan": remaining, "executed": executed,
-        "failed_action": remaining[0], "available_actions": SCHEMA.render_available_actions(),
-        "examples": SCHEMA.render_examples(),
-    }
+    variables = {"instruction": instruction, "plan": remaining, "executed": executed,
+                 "format_examples": TEXTS["format_examples"], **SCHEMA_INPUTS}
     if explanation is not None:
         variables["explanation"] = explanation
     return to_openai_messages(render_stage(spec, variables))
@@ -52,14 +57,14 @@ def replan_messages(*, explanation: str | None = None, executed: Plan = EXECUTED
 def explain_messages() -> list[dict]:
     spec = load_stage_spec("explain")
     variables = {"instruction": INSTRUCTION, "plan": REMAINING, "executed": EXECUTED,
-                 "failed_action": REMAINING[0], "scene": "A block lies on the table."}
+                 "scene": "A block lies on the table.", **SCHEMA_INPUTS}
     return to_openai_messages(render_stage(spec, variables))
 
 
 def look_messages(png: bytes = b"\x89PNG fake frame") -> list[dict]:
     spec = load_stage_spec("look")
-    variables = {"instruction": INSTRUCTION, "failed_action": REMAINING[0], "plan": REMAINING,
-                 "image": Image(png=png, label="frame"), "key_facts": SCHEMA.render_key_facts()}
+    variables = {"instruction": INSTRUCTION, "plan": REMAINING, "executed": EXECUTED,
+                 "image": Image(png=png, label="frame"), "failure_hints": TEXTS["failure_hints"]}
     return to_openai_messages(render_stage(spec, variables))
 
 

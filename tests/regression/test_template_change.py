@@ -60,8 +60,8 @@ def replay_settings(name: str, tmp_path: Path, search_path: Path) -> EpisodeSett
 @pytest.mark.parametrize(
     ("name", "stage", "old", "new"),
     [
-        ("lera-sim-vlm", "explain", "in plain language", "in simple language"),
-        ("ra-sim-vlm", "replan", "Use only the actions", "Use just the actions"),
+        ("lera-sim-vlm", "explain", "Suggest how the problem can be solved", "Suggest how to solve the problem"),
+        ("ra-sim-vlm", "replan", "Add no comments", "Add no remarks"),
     ],
 )
 def test_one_changed_word_is_a_cache_miss_naming_the_stage(
@@ -80,8 +80,8 @@ def test_one_changed_word_is_a_cache_miss_naming_the_stage(
 
 def test_the_cli_reports_the_stage_of_the_miss(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     rec = recording("lera-sim-vlm")
-    changed = stage_copy(tmp_path / "changed", "look", old="Then list the possible reasons",
-                         new="Then name the possible reasons")
+    changed = stage_copy(tmp_path / "changed", "look", old="Study the scene",
+                         new="Look at the scene")
     cache_dir = tmp_path / "cache"
     with ResponseCache(cache_dir, "record") as cache:
         import_cassette(cache, rec.cassette)

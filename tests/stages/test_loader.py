@@ -11,7 +11,9 @@ from lera_flow import resources
 from lera_flow.errors import StageSpecError, TemplateError
 from lera_flow.stages.loader import load_stage_spec
 
-SHIPPED = ["look", "explain", "replan", "replan_with_image"]
+OFFICIAL = ["look", "explain", "replan", "replan_with_image"]
+PLUS = [f"{name}_plus" for name in OFFICIAL]
+SHIPPED = OFFICIAL + PLUS
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -19,7 +21,10 @@ def test_every_shipped_stage_spec_loads(name: str) -> None:
     spec = load_stage_spec(name)
     assert spec.name == name
     assert spec.source is not None and spec.source.name == f"{name}.yaml"
-    assert spec.decoding.temperature == 0.0
+    if name in OFFICIAL:  # as the official calls: max_tokens 1000, the provider's temperature
+        assert spec.decoding.temperature is None and spec.decoding.max_tokens == 1000
+    else:
+        assert spec.decoding.temperature == 0.0
 
 
 def test_shipped_specs_are_all_listed() -> None:
@@ -31,11 +36,11 @@ def test_only_look_and_the_baseline_see_images() -> None:
         name for name in SHIPPED
         if any(i.kind in ("image", "images") for i in load_stage_spec(name).inputs.values())
     }
-    assert with_images == {"look", "replan_with_image"}
+    assert with_images == {"look", "replan_with_image", "look_plus", "replan_with_image_plus"}
 
 
 def test_plan_stages_allow_reasks_and_have_a_reask_message() -> None:
-    for name in ("replan", "replan_with_image"):
+    for name in ("replan", "replan_with_image", "replan_plus", "replan_with_image_plus"):
         spec = load_stage_spec(name)
         assert spec.output == "plan"
         assert spec.reasks == 2

@@ -39,7 +39,7 @@ def _spec(tmp: Path, template: str, inputs: str) -> StageSpec:
 
 
 def test_look_sends_a_system_and_a_user_message_with_the_image_as_a_part() -> None:
-    system, user = render_stage(load_stage_spec("look"), LOOK_VARS)
+    system, user = render_stage(load_stage_spec("look_plus"), LOOK_VARS)
     assert system.role == "system" and user.role == "user"
     assert system.images == ()
     assert user.images == (INPUTS.image,)
@@ -52,7 +52,7 @@ def test_look_sends_a_system_and_a_user_message_with_the_image_as_a_part() -> No
 def test_image_bytes_never_appear_in_any_text() -> None:
     png = INPUTS.image.png
     b64 = base64.b64encode(png).decode()
-    for message in render_stage(load_stage_spec("look"), LOOK_VARS):
+    for message in render_stage(load_stage_spec("look_plus"), LOOK_VARS):
         for part in message.content:
             if isinstance(part, TextPart):
                 assert b64[:40] not in part.text
@@ -94,11 +94,11 @@ def test_images_input_places_every_image_in_order(tmp_path: Path) -> None:
 def test_missing_required_variable_names_stage_template_and_variable() -> None:
     variables = {k: v for k, v in LOOK_VARS.items() if k != "instruction"}
     with pytest.raises(TemplateError) as info:
-        render_stage(load_stage_spec("look"), variables, stage_id="look_stage")
+        render_stage(load_stage_spec("look_plus"), variables, stage_id="look_stage")
     err = info.value
     assert err.stage == "look_stage" and err.variable == "instruction"
-    assert "look.j2" in err.template
-    assert "'look_stage'" in str(err) and "look.j2" in str(err) and "'instruction'" in str(err)
+    assert "look_plus.j2" in err.template
+    assert "'look_stage'" in str(err) and "look_plus.j2" in str(err) and "'instruction'" in str(err)
 
 
 def test_undefined_attribute_at_render_time_names_the_line(tmp_path: Path) -> None:
@@ -125,7 +125,7 @@ def test_static_private_attribute_access_is_refused_at_load(tmp_path: Path) -> N
 
 
 def test_optional_slots_may_be_left_out_or_none() -> None:
-    spec = load_stage_spec("replan")
+    spec = load_stage_spec("replan_plus")
     (_, user_absent) = render_stage(spec, REPLAN_VARS)
     (_, user_none) = render_stage(spec, {**REPLAN_VARS, "explanation": None, "scene": None})
     assert user_absent == user_none
@@ -135,13 +135,13 @@ def test_optional_slots_may_be_left_out_or_none() -> None:
 
 
 def test_schema_texts_go_into_the_replan_system_message() -> None:
-    system, user = render_stage(load_stage_spec("replan"), REPLAN_VARS)
+    system, user = render_stage(load_stage_spec("replan_plus"), REPLAN_VARS)
     assert "ACTIONS-LIST" in system.text and "EXAMPLES-LIST" in system.text
     assert "place('red bowl'), done()" in user.text
 
 
 def test_wrong_kind_and_unknown_variables_are_refused() -> None:
-    spec = load_stage_spec("replan")
+    spec = load_stage_spec("replan_plus")
     with pytest.raises(TemplateError, match="should be a plan"):
         render_stage(spec, {**REPLAN_VARS, "plan": "locate('a')"})
     with pytest.raises(TemplateError, match="Did you mean 'explanation'"):
@@ -149,19 +149,19 @@ def test_wrong_kind_and_unknown_variables_are_refused() -> None:
 
 
 def test_a_plan_or_action_in_a_text_slot_renders_as_its_text() -> None:
-    spec = load_stage_spec("replan")
+    spec = load_stage_spec("replan_plus")
     (_, user) = render_stage(spec, {**REPLAN_VARS, "explanation": Plan.of([Action.of("done")])})
     assert "done()" in user.text
 
 
 def test_numbered_filter_numbers_plan_steps() -> None:
-    spec = load_stage_spec("explain")
+    spec = load_stage_spec("explain_plus")
     (_, user) = render_stage(spec, {"instruction": "x", "plan": INPUTS.remaining_plan})
     assert "1. place('red bowl')\n2. done()" in user.text
 
 
 def test_reask_message_carries_the_parse_error() -> None:
-    message = render_reask(load_stage_spec("replan"), "step 2: unknown action 'jump'", "jump()")
+    message = render_reask(load_stage_spec("replan_plus"), "step 2: unknown action 'jump'", "jump()")
     assert message.role == "user"
     assert "step 2: unknown action 'jump'" in message.text
     assert "only the plan" in message.text
@@ -184,8 +184,8 @@ def test_template_hash_follows_spec_and_template_text(tmp_path: Path) -> None:
 
 
 def test_template_is_compiled_once_per_file() -> None:
-    spec = load_stage_spec("look")
-    assert compiled(spec) is compiled(load_stage_spec("look"))
+    spec = load_stage_spec("look_plus")
+    assert compiled(spec) is compiled(load_stage_spec("look_plus"))
 
 
 def test_an_image_skipped_by_the_template_logic_is_an_error(tmp_path: Path) -> None:

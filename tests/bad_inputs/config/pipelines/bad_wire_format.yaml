@@ -1,12 +1,12 @@
 name: bad-wire
 stages:
   explain:
-    uses: explain
+    uses: explain_plus
     inputs:
       instruction: input.instruction
       plan: input.remaining_plan
   replan:
-    uses: replan
+    uses: replan_plus
     inputs:
       explanation: explain.out
       instruction: input.instruction

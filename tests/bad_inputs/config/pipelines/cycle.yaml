@@ -1,13 +1,13 @@
 name: cycle
 stages:
   explain:
-    uses: explain
+    uses: explain_plus
     inputs:
       instruction: input.instruction
       plan: input.remaining_plan
       scene: replan.output
   replan:
-    uses: replan
+    uses: replan_plus
     inputs:
       explanation: explain.output
       instruction: input.instruction

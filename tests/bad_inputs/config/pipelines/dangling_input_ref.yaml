@@ -1,13 +1,13 @@
 name: dangling-input
 stages:
   look:
-    uses: look
+    uses: look_plus
     inputs:
       image: input.imgae
       instruction: input.instruction
       failed_action: input.failed_action
   replan:
-    uses: replan
+    uses: replan_plus
     inputs:
       scene: look.output
       instruction: input.instruction

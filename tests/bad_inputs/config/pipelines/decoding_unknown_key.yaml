@@ -1,7 +1,7 @@
 name: typo-decoding
 stages:
   replan:
-    uses: replan
+    uses: replan_plus
     decoding: {temprature: 0.2}
     inputs:
       instruction: input.instruction

@@ -1,7 +1,7 @@
 name: image-into-text
 stages:
   replan:
-    uses: replan
+    uses: replan_plus
     inputs:
       instruction: input.instruction
       plan: input.remaining_plan

@@ -1,7 +1,7 @@
 name: wrong-type
 stages:
   replan:
-    uses: replan
+    uses: replan_plus
     model: 42
     inputs:
       instruction: input.instruction

@@ -1,7 +1,7 @@
 name: text-output
 stages:
   explain:
-    uses: explain
+    uses: explain_plus
     inputs:
       instruction: input.instruction
       plan: input.remaining_plan

@@ -1,13 +1,13 @@
 name: reasks-text
 stages:
   explain:
-    uses: explain
+    uses: explain_plus
     reasks: 3
     inputs:
       instruction: input.instruction
       plan: input.remaining_plan
   replan:
-    uses: replan
+    uses: replan_plus
     inputs:
       explanation: explain.output
       instruction: input.instruction

@@ -1,7 +1,7 @@
 name: self-cycle
 stages:
   replan:
-    uses: replan
+    uses: replan_plus
     inputs:
       instruction: input.instruction
       plan: replan.output

@@ -1,7 +1,7 @@
 name: reserved
 stages:
   input:
-    uses: replan
+    uses: replan_plus
     inputs:
       instruction: input.instruction
       plan: input.remaining_plan

@@ -1,5 +1,5 @@
 name: tabs
 stages:
   replan:
-	uses: replan
+	uses: replan_plus
 output: replan.output

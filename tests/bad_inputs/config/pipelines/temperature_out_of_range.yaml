@@ -1,7 +1,7 @@
 name: hot
 stages:
   replan:
-    uses: replan
+    uses: replan_plus
     decoding:
       temperature: 5
     inputs:

@@ -1,12 +1,12 @@
 name: text-into-plan
 stages:
   explain:
-    uses: explain
+    uses: explain_plus
     inputs:
       instruction: input.instruction
       plan: input.remaining_plan
   replan:
-    uses: replan
+    uses: replan_plus
     inputs:
       instruction: input.instruction
       plan: explain.output

@@ -2,7 +2,7 @@ name: unknown-schema
 action_schema: tabletpo
 stages:
   replan:
-    uses: replan
+    uses: replan_plus
     inputs:
       instruction: input.instruction
       plan: input.remaining_plan

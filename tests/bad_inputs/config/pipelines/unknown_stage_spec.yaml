@@ -5,7 +5,7 @@ stages:
     inputs:
       image: input.image
   replan:
-    uses: replan
+    uses: replan_plus
     inputs:
       scene: look.output
       instruction: input.instruction

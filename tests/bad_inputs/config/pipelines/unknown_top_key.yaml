@@ -1,5 +1,5 @@
 name: typo
 stagse:
   replan:
-    uses: replan
+    uses: replan_plus
 output: replan.output

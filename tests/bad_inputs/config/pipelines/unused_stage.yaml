@@ -1,13 +1,13 @@
 name: unused
 stages:
   look:
-    uses: look
+    uses: look_plus
     inputs:
       image: input.image
       instruction: input.instruction
       failed_action: input.failed_action
   replan:
-    uses: replan
+    uses: replan_plus
     inputs:
       instruction: input.instruction
       plan: input.remaining_plan

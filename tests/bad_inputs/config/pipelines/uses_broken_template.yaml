@@ -6,7 +6,7 @@ stages:
       instruction: input.instruction
       plan: input.remaining_plan
   replan:
-    uses: replan
+    uses: replan_plus
     inputs:
       explanation: ask.output
       instruction: input.instruction
