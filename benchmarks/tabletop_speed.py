@@ -1,11 +1,12 @@
 """Speed of the tabletop environment: the 100 scenarios without and with replanning.
 
-Runs the 100 no-replan (Oracle) scenarios in a process pool, then the 100
-scenarios with ``lera`` + ``reference`` through ``lera_flow.agent`` (a frame
-rendered per replan). If the agent package cannot run, a stand-in loop
-replaces the plan by the environment's reference hints and renders one frame
-per replan. Prints wall time, scenarios/s and the time of a 4-action episode;
-``--profile`` prints where one process spends its time.
+Runs the 100 no-replan (Oracle: stops at the first reported failure) scenarios
+in a process pool, then the 100 scenarios with ``lera`` + ``reference`` through
+``lera_flow.agent`` (a frame rendered per replan). If the agent package cannot
+run, a stand-in loop replaces the plan by the environment's reference hints and
+renders one frame per replan. Prints wall time, scenarios/s, the time of a
+4-action episode, SR/GCR and how many drops left the block unpickable where it
+landed; ``--profile`` prints where one process spends its time.
 
     python benchmarks/tabletop_speed.py [--jobs 2] [--profile] [--save-frames docs/frames]
 """
@@ -38,15 +39,24 @@ def _env() -> TabletopEnv:
     return _ENV
 
 
-def oracle_episode(scenario: tuple[int, int]) -> tuple[int, int, bool, float, float]:
-    """(task, run, success, GCR, seconds): the ground-truth plan, failed actions skipped."""
+Result = tuple[int, int, bool, float, float, list[str]]
+"""(task, run, success, GCR, seconds, why each drop's block could not be picked, "" if it could)."""
+
+
+def _drops(env: TabletopEnv) -> list[str]:
+    return [d.pick_problem for d in env.drop_log]
+
+
+def oracle_episode(scenario: tuple[int, int]) -> Result:
+    """The ground-truth plan up to the first reported failure (the official Oracle)."""
     started = time.perf_counter()
     env = _env()
     task = env.reset(*scenario)
     for action in task.plan:
-        env.execute(action)
+        if not env.execute(action).detected:
+            break
     status = [g.satisfied for g in env.goal_status()]
-    return (*scenario, all(status), sum(status) / len(status), time.perf_counter() - started)
+    return (*scenario, all(status), sum(status) / len(status), time.perf_counter() - started, _drops(env))
 
 
 def _parse(text: str) -> Action:
@@ -55,7 +65,7 @@ def _parse(text: str) -> Action:
     return Action.of(match.group(1), *([match.group(2)] if match.group(2) else []))
 
 
-def hints_episode(scenario: tuple[int, int]) -> tuple[int, int, bool, float, float]:
+def hints_episode(scenario: tuple[int, int]) -> Result:
     """Stand-in replanner: on failure render a frame and take the reference hints' plan."""
     started = time.perf_counter()
     env = _env()
@@ -63,7 +73,7 @@ def hints_episode(scenario: tuple[int, int]) -> tuple[int, int, bool, float, flo
     plan, i, replans = list(task.plan), 0, 0
     while i < len(plan):
         outcome = env.execute(plan[i])
-        if outcome.success:
+        if outcome.detected:
             if plan[i].name == "done":
                 break
             i += 1
@@ -75,17 +85,19 @@ def hints_episode(scenario: tuple[int, int]) -> tuple[int, int, bool, float, flo
         hints = env.reference_hints(plan[i], Plan.of(plan[i:]))
         plan, i = [_parse(t) for t in hints.plan], 0
     status = [g.satisfied for g in env.goal_status()]
-    return (*scenario, all(status), sum(status) / len(status), time.perf_counter() - started)
+    return (*scenario, all(status), sum(status) / len(status), time.perf_counter() - started, _drops(env))
 
 
-def agent_episode(scenario: tuple[int, int]) -> tuple[int, int, bool, float, float]:
+def agent_episode(scenario: tuple[int, int]) -> Result:
     """The real agent loop: ``lera`` pipeline, ``reference`` model, no cache."""
-    from lera_flow.agent.episode import EpisodeSettings, run_episode
+    from lera_flow.agent.episode import EpisodeSettings, get_env, run_episode
 
     started = time.perf_counter()
-    record = run_episode(EpisodeSettings(task=scenario[0], run=scenario[1], pipeline="lera", model="reference"))
+    settings = EpisodeSettings(task=scenario[0], run=scenario[1], pipeline="lera", model="reference")
+    record = run_episode(settings)
     gcr = record.goals_satisfied / max(record.goals_total, 1)
-    return (*scenario, record.success, gcr, time.perf_counter() - started)
+    env = get_env(settings.env, settings.env_options)  # the episode's environment, in this process
+    return (*scenario, record.success, gcr, time.perf_counter() - started, _drops(env))  # type: ignore[arg-type]
 
 
 def agent_available() -> str:
@@ -117,6 +129,9 @@ def report(label: str, results: list, wall: float, cpu: float) -> None:
     sr = sum(r[2] for r in results) / n
     gcr = sum(r[3] for r in results) / n
     four = sorted(r[4] for r in results if r[0] == 1)
+    drops = [why for r in results for why in r[5]]
+    stuck = [why for why in drops if why]
+    lost = [f"task {r[0]} run {r[1]}" for r in results if not r[2]]
     print(
         f"{label}: {n} scenarios in {wall:.2f} s wall = {n / wall:.1f} scenarios/s "
         f"(CPU {cpu:.2f} s in workers, load average {os.getloadavg()[0]:.1f}); "
@@ -124,6 +139,11 @@ def report(label: str, results: list, wall: float, cpu: float) -> None:
         f"4-action episode (task 1, median) {1000 * four[len(four) // 2]:.0f} ms; "
         f"mean episode {1000 * sum(r[4] for r in results) / n:.0f} ms (incl. scene builds)"
     )
+    share = f"{100 * len(stuck) / len(drops):.1f}%" if drops else "-"
+    print(f"  drops: {len(drops)}, left the block unpickable where it landed: {len(stuck)} ({share})"
+          + "".join(f"\n    {why}" for why in stuck))
+    if label.startswith("lera"):
+        print(f"  episodes lost: {', '.join(lost) or 'none'}")
 
 
 def profile(fn, scenarios: list[tuple[int, int]]) -> None:
@@ -145,12 +165,12 @@ def save_frames(directory: Path) -> None:
     plan, i, replans, dropped = list(task.plan), 0, 0, False
     while i < len(plan) and replans <= MAX_REPLANS:
         outcome = env.execute(plan[i])
-        if outcome.success:
+        if outcome.detected:
             if plan[i].name == "done":
                 break
             i += 1
             continue
-        if not dropped and "dropped" in outcome.message:
+        if not dropped and outcome.fault == "drop":
             (directory / "tabletop_after_drop.png").write_bytes(env.render().png)
             dropped = True
         replans += 1

@@ -39,7 +39,7 @@ SURFACE_FORMS: tuple[tuple[str, float], ...] = (
 """How a Replan answer is written, with first-attempt weights."""
 
 MISTAKES = (
-    "missing_locate",  # drops the locate before a pick: parses, and the tabletop executor does not mind
+    "missing_locate",  # drops the locate before a pick: parses; the pick then grasps nothing at the stale pose
     "no_pick",  # forgets to pick the block up again: parses, the place fails in execution
     "no_done",  # forgets done(): the parser rejects it, a re-ask follows
     "wrong_object",  # "cyan cube" for "cyan block": unknown object, a re-ask follows

@@ -84,7 +84,9 @@ def _resolve(filename: str, urdf_dir: Path) -> Path:
 def lowpoly_urdf(urdf: str = "xarm/xarm6_with_gripper.urdf") -> str:
     """Path of the low-polygon URDF (built on first use)."""
     source = Path(pybullet_data.getDataPath()) / urdf
-    digest = hashlib.sha256(source.read_bytes() + f"{CELLS}:{FACE_BUDGET}:{VERSION}".encode()).hexdigest()[:16]
+    # the copy refers to the collision meshes by absolute path, so the path is part of the key
+    key = source.read_bytes() + f"{source}:{CELLS}:{FACE_BUDGET}:{VERSION}".encode()
+    digest = hashlib.sha256(key).hexdigest()[:16]
     target = Path(tempfile.gettempdir()) / f"lera_flow_lowpoly_{digest}"
     out = target / "robot.urdf"
     if out.exists():

@@ -183,7 +183,7 @@ def build_scene(objects: tuple[str, ...], robot_urdf: str = ROBOT_URDF, client: 
             robot_urdf,
             basePosition=(0.0, 0.0, TABLE_TOP),
             useFixedBase=True,
-            flags=pb.URDF_ENABLE_CACHED_GRAPHICS_SHAPES,
+            flags=0,  # caching graphics shapes costs more than it saves when the world is rebuilt
             physicsClientId=client,
         )
     except pb.error as exc:  # pragma: no cover - broken pybullet_data
