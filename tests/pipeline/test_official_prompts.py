@@ -73,8 +73,8 @@ IDEAS = "Ideas for solving the problem:"
 ITEMS: dict[str, dict[str, Check]] = {
     "look": {
         "failure notice": FAILURE_NOTICE,
-        "describe objects, arm and gripper": has("each object and where it is, the robot arm and where it is, "
-                                                 "and the gripper, where it is and what it holds"),
+        "describe objects, arm and gripper": has("each object and where it is, the robot's arm (or body) and "
+                                                 "where it is, and its gripper (or hands): where it is and what it holds"),
         "drop hint": HINT,
         "actions carried out in the current plan": EXECUTED,
         "the whole current plan": CURRENT_PLAN,
