@@ -1,10 +1,7 @@
 """Every call an episode's objects allow: the official prompts' list of available actions.
 
-``render_calls(schema, objects)`` spells out each action of the schema with
-every object (or combination of objects) whose names fit its argument types,
-in the Replan format (``pick('cyan block')``), actions in schema order and
-objects in vocabulary order. Only schemas with ``list_calls`` ask for it: a
-household vocabulary would make the list thousands of lines long.
+Each action with every object (or combination) its argument types accept, in the
+Replan format; only schemas with ``list_calls`` want it (a household list would be huge).
 """
 
 from __future__ import annotations

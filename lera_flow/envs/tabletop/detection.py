@@ -1,11 +1,7 @@
 """The official LERa failure detector: what the tabletop reports after each action.
 
-The official runner (AmpiroMax/LERa, ``PyBulletExps/utils.py``) reports a
-``locate`` as failed only for an unknown object, never reports a ``pick`` as
-failed, reports a ``place`` as failed unless the block the last ``pick`` named
-ends on top of the target, and ``done`` as failed unless every goal pair holds.
-``OfficialDetector`` keeps the one piece of state those rules need; the true
-outcome of an action is the environment's business, not this module's.
+The rules of ``PyBulletExps/utils.py`` (see ``OfficialDetector.report``) and the one
+piece of state they need; the true outcome of an action is the environment's business.
 """
 
 from __future__ import annotations
@@ -16,7 +12,12 @@ from lera_flow.schemas.plan import Action
 
 
 class OfficialDetector:
-    """The reported verdicts of the official runner, one action at a time."""
+    """The reported verdicts of the official runner, one action at a time.
+
+    ``locate`` fails only for an unknown object (the environment reports that
+    itself), ``pick`` never fails, ``place`` fails unless the block the last
+    ``pick`` named ends on top of the target, ``done`` unless every goal holds.
+    """
 
     def __init__(self) -> None:
         self.named_in_gripper: str | None = None

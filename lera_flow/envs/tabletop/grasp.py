@@ -1,11 +1,7 @@
 """Where the gripper meets the scene: which block a closing gripper holds, what a lowered block rests on.
 
-Pure functions over object positions (read from PyBullet by the environment).
-A gripper closed at a pose holds a block only if one is really there, within
-the grasp tolerance; a block lowered at (x, y) stops on the highest surface
-under it (the table, a bowl's floor or a block's top), as the official
-"descend until contact" does. Closing jaws square a cube that rests tilted
-on an edge; one tilted further than ``MAX_GRASP_TILT`` cannot be grasped.
+Pure functions over object positions that the environment reads from PyBullet;
+moving the arm is ``robot``, deciding what an action does is ``env``.
 """
 
 from __future__ import annotations
@@ -29,7 +25,8 @@ FOOTPRINT = 2 * BLOCK_HALF
 
 
 def block_at(point: Position, positions: Mapping[str, Position], exclude: Sequence[str] = ()) -> str | None:
-    """The block a gripper closing at ``point`` would hold (the nearest within tolerance), or None."""
+    """The block a gripper closing at ``point`` would hold: the nearest one really there, within
+    the grasp tolerance (a stale pose holds nothing), or None."""
     near = [
         (math.hypot(p[0] - point[0], p[1] - point[1]), name)
         for name, p in positions.items()
@@ -42,7 +39,8 @@ def block_at(point: Position, positions: Mapping[str, Position], exclude: Sequen
 
 
 def surface_under(x: float, y: float, positions: Mapping[str, Position], exclude: Sequence[str] = ()) -> float:
-    """Height of the highest surface a block lowered at (x, y) would stop on."""
+    """Height of the highest surface a block lowered at (x, y) would stop on (the table, a bowl's
+    floor or a block's top), as the official "descend until contact" finds it."""
     top = TABLE_TOP
     for name, (px, py, pz) in positions.items():
         if name in exclude:
