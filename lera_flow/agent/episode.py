@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -21,6 +21,7 @@ from lera_flow.agent.options import AgentOptions
 from lera_flow.agent.records import EpisodeRecord, FailureCategory
 from lera_flow.envs.base import Environment
 from lera_flow.messages import Image
+from lera_flow.pipeline.spec import FrameHistory
 
 ORACLE = "none"
 """Pipeline name of the Oracle agent: no replanning (see ``AgentOptions.oracle_policy``)."""
@@ -43,6 +44,15 @@ class EpisodeIdentity(BaseModel):
     @property
     def is_oracle(self) -> bool:
         return self.pipeline == ORACLE
+
+
+class Replanning(NamedTuple):
+    """How an episode repairs its plan: the replanner (None: the Oracle) and what it reads."""
+
+    replanner: Replanner | None
+    uses_image: bool = False
+    frame_history: FrameHistory | None = None
+    """The pipeline's ``frames`` when a stage reads ``input.images``."""
 
 
 def frame_writer(frames_dir: str | None) -> Callable[[Image], None] | None:
@@ -69,23 +79,23 @@ def frame_writer(frames_dir: str | None) -> Callable[[Image], None] | None:
 def run_episode(
     identity: EpisodeIdentity,
     env: Environment,
-    replanner: Replanner | None,
+    replanning: Replanning,
     *,
     agent: AgentOptions,
-    uses_image: bool = False,
     frame_sink: Callable[[Image], None] | None = None,
 ) -> EpisodeRecord:
     """Run one scenario and return its record. Replan failures are recorded, not raised.
 
     ``agent`` must have its Oracle policy resolved (the environment's default
-    filled in); ``replanner`` None is the Oracle.
+    filled in).
     """
     started = time.perf_counter()
     loop = Agent(
         env,
-        replanner=replanner,
+        replanner=replanning.replanner,
         checker=Checker(agent.checker_flip_p, task=identity.task, run=identity.run),
-        uses_image=uses_image,
+        uses_image=replanning.uses_image,
+        frame_history=replanning.frame_history,
         max_replans=agent.max_replans,
         save_frames=agent.save_frames,
         frame_sink=frame_sink,

@@ -34,7 +34,7 @@ EpisodeKey = tuple[str, str, int, int]
 
 
 class StepRecord(BaseModel):
-    """One executed action with the true and the checker's verdicts."""
+    """One executed action: its true outcome, what the environment reported, what the checker said."""
 
     model_config = ConfigDict(frozen=True)
 
@@ -44,8 +44,14 @@ class StepRecord(BaseModel):
     """0 for the initial plan, k for the plan produced by the k-th replan."""
     action: Action
     true_success: bool
+    """What really happened (a pick that grasped nothing is False here)."""
+    reported_success: bool | None = None
+    """What the environment's failure detector reported (the official tabletop rules call
+    every pick a success); None in records from before it was kept (then: ``true_success``)."""
     checker_success: bool
-    """What the agent believed (``true_success`` unless the imperfect checker flipped it)."""
+    """What the agent acted on: the reported verdict, unless the imperfect checker flipped it."""
+    fault: str = ""
+    """The environment's injected failure that struck this action (tabletop: ``drop``)."""
     message: str = ""
     skipped: bool = False
     """The Oracle agent moved past this failed action."""
@@ -64,6 +70,8 @@ class ReplanRecord(BaseModel):
     """Index of the step whose failure triggered it."""
     failed_action: Action
     frame_sha256: str | None = None
+    frames_sha256: tuple[str, ...] = ()
+    """The frame history the pipeline was shown (``input.images``), oldest first."""
     observation: str = ""
     """The environment's text observation handed to the pipeline (VirtualHome's graph view)."""
     old_plan: Plan
@@ -114,6 +122,28 @@ class EpisodeRecord(BaseModel):
     @property
     def n_replans(self) -> int:
         return len(self.replans)
+
+    @property
+    def replans_resolved(self) -> int:
+        """Replanning attempts that resolved their failure (the paper's SRep counts these).
+
+        An attempt resolves its failure when it returned a valid plan and that plan
+        then either ran to the end of a successful episode, or was stopped only by
+        something that is not the plan's fault: an injected failure (a drop) or an
+        imperfect-checker flip.
+        """
+        resolved = 0
+        for replan in self.replans:
+            if replan.new_plan is None:
+                continue
+            steps = [s for s in self.steps if s.plan_index == replan.index]
+            last = steps[-1] if steps else None
+            if last is None or last.checker_success:
+                resolved += self.success
+                continue
+            reported = last.true_success if last.reported_success is None else last.reported_success
+            resolved += bool(last.fault) or last.checker_success != reported
+        return resolved
 
     @property
     def group(self) -> str:

@@ -89,7 +89,7 @@ def compare_rows(named, names: dict[str, str] | None = None) -> list[dict[str, A
     for pipeline, model in keys:
         found = [next((r for r in s.rows if r.pipeline == pipeline and r.model == model), None) for _, s in named]
         first = next(r for r in found if r is not None)
-        for metric in ("SR", "GCR", "SRep"):
+        for metric in ("SR", "GCR", "SRep", "SRep_attempts"):
             base = getattr(first.metrics, metric)
             values, deltas, overlaps = [], [], []
             for r in found:

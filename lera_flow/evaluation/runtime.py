@@ -14,9 +14,8 @@ import threading
 from dataclasses import dataclass, field
 from typing import Any, Sequence
 
-from lera_flow.agent.episode import ORACLE, EpisodeIdentity, frame_writer, run_episode
+from lera_flow.agent.episode import ORACLE, EpisodeIdentity, Replanning, frame_writer, run_episode
 from lera_flow.agent.lease import SharedEnvironment
-from lera_flow.agent.loop import Replanner
 from lera_flow.agent.options import AgentOptions
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
 from lera_flow.envs.base import Environment
@@ -110,10 +109,10 @@ class Runtime:
                 self._router = Router(settings, cache, limiter=limiter, accounting=accounting)
             return self._router
 
-    def replanner(self, pipeline_name: str, model: str) -> tuple[Replanner | None, bool]:
-        """(replanner, whether it looks at images) for a pipeline x model; the Oracle has none."""
+    def replanner(self, pipeline_name: str, model: str) -> Replanning:
+        """How a pipeline x model replans: the runner bound to this router, and what it reads."""
         if pipeline_name == ORACLE:
-            return None, False
+            return Replanning(None)
         from lera_flow.pipeline.runner import run_pipeline
 
         pipeline = self.pipeline(pipeline_name, model)
@@ -122,19 +121,19 @@ class Runtime:
         def replan(inputs: ReplanInputs) -> ReplanResult:
             return run_pipeline(pipeline, inputs, router)
 
-        return replan, pipeline.uses_image
+        frames = pipeline.spec.frames if pipeline.uses_frame_history else None
+        return Replanning(replan, pipeline.uses_image, frames)
 
     # -- episodes -----------------------------------------------------------------
     def run(self, key: EpisodeKey) -> EpisodeRecord:
         """Run episode ``key`` (pipeline, model, task, run); safe to call from many threads."""
         pipeline, model, task, run = key
-        replanner, uses_image = self.replanner(pipeline, model)
+        replanning = self.replanner(pipeline, model)
         identity = EpisodeIdentity(env=self.spec.env, env_options=self._env_options, pipeline=pipeline,
                                    model=model, task=task, run=run, overrides=tuple(self.spec.overrides))
         lease = self.environment.lease()
         try:
-            return run_episode(identity, lease, replanner, agent=self.agent, uses_image=uses_image,
-                               frame_sink=self._frame_sink)
+            return run_episode(identity, lease, replanning, agent=self.agent, frame_sink=self._frame_sink)
         finally:
             lease.finish()
 

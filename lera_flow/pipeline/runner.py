@@ -102,7 +102,11 @@ def run_pipeline(
     from lera_flow.schemas.parser import parse_plan
     from lera_flow.stages.render import render_stage
 
-    agent = agent_values(inputs, **pipeline.schema_texts)
+    from lera_flow.schemas.calls import render_calls
+
+    schema = pipeline.action_schema
+    calls = render_calls(schema, inputs.objects) if schema.list_calls else None
+    agent = agent_values(inputs, **pipeline.schema_texts, action_calls=calls)
     outputs: dict[str, Any] = {}
     records: list[StageRecord] = []
 

@@ -51,3 +51,19 @@ def test_the_environment_schema_replaces_the_pipeline_s_unless_the_user_sets_one
     assert load_pipeline("lera", action_schema="virtualhome").action_schema.name == "virtualhome"
     mine = load_pipeline("lera", action_schema="virtualhome", overrides=["action_schema=tabletop"])
     assert mine.spec.action_schema == "tabletop"  # the user's --set wins
+
+
+
+def test_tabletop_4_frame_pipeline_sees_the_last_four_frames() -> None:
+    for run in range(10):
+        record = episode("tabletop", 1, run, pipeline="lera-4frames")
+        if record.replans:
+            replan = record.replans[0]
+            # one frame per executed action: the ones after the three actions before the failed
+            # place, and the one after it (the current frame, last)
+            frames = [s.frame_sha256 for s in record.steps[: replan.step + 1]]
+            assert replan.frames_sha256 == tuple(frames[-4:])
+            assert replan.frame_sha256 == frames[-1]
+            assert record.success
+            return
+    raise AssertionError("no run of task 1 dropped the cube")

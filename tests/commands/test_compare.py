@@ -43,4 +43,4 @@ def test_compare_warns_on_every_mismatch_and_refuses_other_environments(tmp_path
     assert main(["compare", str(tmp_path / "A"), str(tmp_path / "T"), "--force", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert any("environment differ" in w for w in data["warnings"])
-    assert {r["metric"] for r in data["rows"]} == {"SR", "GCR", "SRep"}
+    assert {r["metric"] for r in data["rows"]} == {"SR", "GCR", "SRep", "SRep_attempts"}

@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 from typing import Any
 
+from lera_flow.agent.episode import Replanning
 from lera_flow.evaluation import harness
 from lera_flow.evaluation.runtime import Runtime
 from lera_flow.evaluation.spec import RunSpec
@@ -30,7 +31,7 @@ def _stage(name: str, prompt: str, output: str) -> StageRecord:
 
 def _replanner(self: Runtime, pipeline: str, model: str):  # type: ignore[no-untyped-def]
     if pipeline == "none":
-        return None, False
+        return Replanning(None)
     env = self.environment.env
 
     def replan(inputs: ReplanInputs) -> ReplanResult:
@@ -49,7 +50,7 @@ def _replanner(self: Runtime, pipeline: str, model: str):  # type: ignore[no-unt
         plan = env.correct_plan()  # type: ignore[attr-defined]
         return ReplanResult(pipeline=pipeline, plan=plan, stages=(look, _stage("replan", "new plan?", str(plan))))
 
-    return replan, True
+    return Replanning(replan, uses_image=True)
 
 
 def spec(out: Any, **values: Any) -> RunSpec:
