@@ -27,6 +27,9 @@ Stable names (other test packages rely on them):
   (names must look like ``<class> (<id>)`` or plain ``<class>``).
 - ``model_outputs()``: arbitrary text (unicode, brackets, fences, fragments
   of plans), for "Plan or PlanError, nothing else" properties.
+- ``LIST_FORMATS``, ``non_action_entries()``, ``plans_with_a_non_action_entry(plan)``:
+  a plan as a list (numbered, bulleted, table, plain lines, bracketed) with one
+  entry that is not an action inserted, and the entry's index.
 - ``TABLETOP``: the shipped tabletop ``ActionSchema``.
 """
 
@@ -316,3 +319,70 @@ def model_outputs() -> st.SearchStrategy[str]:
         st.text(max_size=300),
         st.lists(st.one_of(_FRAGMENTS, st.text(max_size=8)), max_size=40).map("".join),
     )
+
+
+# -- entries that are not actions ----------------------------------------------
+
+LIST_FORMATS = ("numbered_dot", "numbered_paren", "step_colon", "bullets", "markdown_table", "lines",
+                "canonical", "python_strings", "json_strings")
+"""Formats whose plan is a list of entries (lines or bracket elements), for insertion properties."""
+_BRACKETED = {"canonical", "python_strings", "json_strings"}
+_JUNK_WORDS = ("pause", "wait", "STOP", "hmm", "ok", "then", "42", "the gripper is open now", "re-check the bowl",
+               "Now the robot waits", "skip", "n/a", "TODO", "…", "¿qué?", "wait()", "pause(2)", "[STOP]", "[WAIT]")
+
+
+def non_action_entries() -> st.SearchStrategy[str]:
+    """One line of text that is not an action of the tabletop schema: words, sentences, unknown
+    calls and unknown ``[VERBS]``. No ``:`` (a heading such as ``New plan:`` starts a new block by
+    design) and no quotes or commas (so it stays one entry of a bracketed list)."""
+    words = st.text(st.sampled_from(list("abcdefghijklmnopqrstuvwxyzABCXYZéß ")), min_size=1, max_size=20)
+    no_arg = {w for w, canon in TABLETOP.action_names.items() if not TABLETOP.actions[canon].args}
+    return st.one_of(st.sampled_from(_JUNK_WORDS), words).map(lambda s: " ".join(s.split())).filter(
+        lambda s: bool(s) and s.lower().strip(" .") not in no_arg
+    )
+
+
+def _entries(plan: Plan, fmt: str) -> list[str]:
+    if fmt == "python_strings":
+        return [repr(render_action(a)) for a in plan.actions]
+    if fmt == "json_strings":
+        return [json.dumps(render_action(a)) for a in plan.actions]
+    return [render_action(a) for a in plan.actions]
+
+
+def list_text(plan: Plan, fmt: str) -> str:
+    """``plan`` written as a list in ``fmt`` (one of ``LIST_FORMATS``)."""
+    return _join(_entries(plan, fmt), fmt)
+
+
+def _join(entries: list[str], fmt: str) -> str:
+    if fmt in _BRACKETED:
+        return "[" + ", ".join(entries) + "]"
+    marks = {
+        "numbered_dot": "{i}. {e}", "numbered_paren": "{i}) {e}", "step_colon": "Step {i}: {e}",
+        "bullets": "- {e}", "markdown_table": "| {i} | {e} |", "lines": "{e}",
+    }
+    rows = [marks[fmt].format(i=i, e=e) for i, e in enumerate(entries, 1)]
+    head = "| step | action |\n|---|---|\n" if fmt == "markdown_table" else ""
+    return head + "\n".join(rows)
+
+
+@st.composite
+def plans_with_a_non_action_entry(draw: st.DrawFn, plan: Plan) -> tuple[str, int]:
+    """``plan`` in a list format with one non-action entry inserted: (text, 0-based entry index).
+
+    Marked and bracketed lists take the entry anywhere, before the first and after the
+    last action included; plain lines take it between two actions (a line before or
+    after plain lines reads as prose)."""
+    fmt = draw(st.sampled_from(LIST_FORMATS))
+    if fmt == "lines" and len(plan) < 2:
+        fmt = "bullets"
+    junk = draw(non_action_entries())
+    entries = _entries(plan, fmt)
+    low, high = (1, len(entries) - 1) if fmt == "lines" else (0, len(entries))
+    at = draw(st.integers(low, max(low, high)))
+    if fmt == "python_strings":
+        junk = repr(junk)
+    elif fmt == "json_strings":
+        junk = json.dumps(junk)
+    return _join(entries[:at] + [junk] + entries[at:], fmt), at

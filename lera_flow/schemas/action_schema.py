@@ -7,6 +7,12 @@ examples for prompts. ``load_action_schema`` finds and reads a schema file
 with ``file:line:column`` errors. Parsing and checking plans live in
 ``parser`` and ``validator``.
 
+A predicate with ``holds_if`` is *derived*: it holds when one of its
+alternatives (a conjunction over its ``params``) holds, so ``requires`` can say
+"close to it or to something it stands on"; derived predicates are never
+added or deleted. An effect may carry a ``for`` condition (see
+``lera_flow.schemas.predicates``).
+
 Argument types are schema-level rules on object *names*: a type has glob
 ``patterns`` (``"* block"`` matches any name ending in `` block``, case
 insensitive) and/or ``includes`` (other types); a type with neither, and the
@@ -29,13 +35,22 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 from lera_flow import resources
 from lera_flow.config_models import did_you_mean, parse_model
 from lera_flow.errors import ActionSchemaError, PlanError, SourceLocation, UsageError
-from lera_flow.schemas.predicates import Fact, Literal, parse_fact, parse_literal
+from lera_flow.schemas.predicates import (
+    Effect,
+    Fact,
+    Literal,
+    parse_conjunction,
+    parse_effect,
+    parse_fact,
+    parse_literal,
+)
 from lera_flow.yaml_source import DataPath, display_path, load_yaml_source
 
 ANY_OBJECT = "object"
 """The implicit argument type that matches every object of the episode."""
 
 _NAME_RE = re.compile(r"[a-z_][a-z0-9_]*")
+_OPTIONAL_PREDICATE_FIELDS = ("params", "holds_if")
 
 
 class TypeSpec(BaseModel):
@@ -57,6 +72,18 @@ class PredicateSpec(BaseModel):
     description: str = ""
     when_false: str = Field("", description="message when a required fact is missing; {0}, {1} = its arguments")
     when_true: str = Field("", description="message when a 'not' requirement holds anyway")
+    params: tuple[str, ...] = Field((), description="names of the arguments, used in holds_if")
+    holds_if: tuple[str, ...] = Field(
+        (), description="derived predicate: it holds when one of these conjunctions holds"
+    )
+
+    @property
+    def derived(self) -> bool:
+        return bool(self.holds_if)
+
+    @cached_property
+    def alternatives(self) -> tuple[tuple[Literal, ...], ...]:
+        return tuple(parse_conjunction(text, self.params) for text in self.holds_if)
 
 
 class ArgSpec(BaseModel):
@@ -96,12 +123,12 @@ class ActionSpec(BaseModel):
         return tuple(parse_literal(t, self.arg_names) for t in self.requires)
 
     @cached_property
-    def adds_literals(self) -> tuple[Literal, ...]:
-        return tuple(parse_literal(t, self.arg_names) for t in self.adds)
+    def adds_effects(self) -> tuple[Effect, ...]:
+        return tuple(parse_effect(t, self.arg_names) for t in self.adds)
 
     @cached_property
-    def deletes_literals(self) -> tuple[Literal, ...]:
-        return tuple(parse_literal(t, self.arg_names) for t in self.deletes)
+    def deletes_effects(self) -> tuple[Effect, ...]:
+        return tuple(parse_effect(t, self.arg_names) for t in self.deletes)
 
     def signature(self, name: str) -> str:
         inner = ", ".join(f"{a.name}: {a.type}" for a in self.args)
@@ -121,6 +148,9 @@ class Example(BaseModel):
     new_plan: str
     holding: str | None = Field(None, description="object in the gripper when replanning starts")
     located: tuple[str, ...] = Field((), description="objects already located when replanning starts")
+    facts: tuple[str, ...] | None = Field(
+        None, description="the symbolic state when replanning starts (default: the schema's initial_facts)"
+    )
 
 
 class ActionSchemaFields(BaseModel):
@@ -223,8 +253,20 @@ class ActionSchema(ActionSchemaFields):
         return "\n\n".join(blocks)
 
     def content_hash(self) -> str:
-        """sha256 of the canonical JSON of the schema (action order included)."""
-        payload = {"schema": self.model_dump(mode="json"), "action_order": list(self.actions)}
+        """sha256 of the canonical JSON of the schema (action order included).
+
+        Optional fields that a schema leaves empty (derived predicates, example
+        facts) are left out, so a schema that does not use them keeps the hash
+        it had before they existed, and recorded cassettes stay valid."""
+        data = self.model_dump(mode="json")
+        for pred in data.get("predicates", {}).values():
+            for key in _OPTIONAL_PREDICATE_FIELDS:
+                if not pred.get(key):
+                    pred.pop(key, None)
+        for example in data.get("examples", []):
+            if example.get("facts") is None:
+                example.pop("facts", None)
+        payload = {"schema": data, "action_order": list(self.actions)}
         text = json.dumps(payload, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
         return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -263,9 +305,10 @@ def schema_problems(schema: ActionSchemaFields) -> list[tuple[DataPath, str]]:
                 problems.append((("types", tname, "includes", i), f"unknown type {inc!r}{hint}"))
         if _includes_cycle(schema.types, tname):
             problems.append((("types", tname), f"type {tname!r} includes itself"))
-    for pname in schema.predicates:
+    for pname, pspec in schema.predicates.items():
         if not _NAME_RE.fullmatch(pname):
             problems.append((("predicates", pname), f"predicate name {pname!r} must be lowercase letters, digits, _"))
+        problems += _derived_problems(schema, pname, pspec)
     seen_names: dict[str, str] = {}
     for aname, spec in schema.actions.items():
         at: DataPath = ("actions", aname)
@@ -317,29 +360,96 @@ def _includes_cycle(types: dict[str, TypeSpec], start: str) -> bool:
 def _literal_problems(schema: ActionSchemaFields, spec: ActionSpec, at: DataPath) -> list[tuple[DataPath, str]]:
     problems: list[tuple[DataPath, str]] = []
     bound: set[str] = set()
-    for section in ("requires", "deletes", "adds"):
+    for i, text in enumerate(spec.requires):
+        where = at + ("requires", i)
+        try:
+            lit = parse_literal(text, spec.arg_names)
+        except ValueError as exc:
+            problems.append((where, str(exc)))
+            continue
+        problems += [(where, m) for m in _use_problems(schema, lit, bound)]
+        if not lit.negated:
+            bound |= lit.variables()
+    for section in ("deletes", "adds"):
         for i, text in enumerate(getattr(spec, section)):
             where = at + (section, i)
             try:
-                lit = parse_literal(text, spec.arg_names)
+                effect = parse_effect(text, spec.arg_names)
             except ValueError as exc:
                 problems.append((where, str(exc)))
                 continue
-            pred = schema.predicates.get(lit.name)
-            if pred is None:
-                problems.append((where, f"undeclared predicate {lit.name!r}{_hint(lit.name, schema.predicates)} (declare it under predicates:)"))
-            elif pred.args != len(lit.terms):
-                problems.append((where, f"predicate {lit.name!r} takes {pred.args} argument(s), got {len(lit.terms)}"))
-            if section == "requires" and not lit.negated:
-                bound |= lit.variables()
-            if section != "requires" and lit.negated:
+            known = set(bound)
+            for lit in effect.condition:
+                problems += [(where, m) for m in _use_problems(schema, lit, known)]
+                if not lit.negated:
+                    known |= lit.variables()
+            lit = effect.literal
+            problems += [(where, m) for m in _use_problems(schema, lit, known, checked_vars=False)]
+            if lit.negated:
                 problems.append((where, f"{section} lists atoms; 'not' is only for requires"))
-            unbound = lit.variables() - bound
-            if section != "requires" and unbound:
+            unbound = lit.variables() - known
+            if unbound:
                 problems.append((where, f"variable ?{sorted(unbound)[0]} is not bound by a requires literal"))
             if section == "adds" and any(t.kind == "any" for t in lit.terms):
                 problems.append((where, "'*' is not allowed in adds"))
+            pred = schema.predicates.get(lit.name)
+            if pred is not None and pred.derived:
+                problems.append((where, f"{lit.name!r} is derived (holds_if); it cannot be added or deleted"))
     return problems
+
+
+def _use_problems(
+    schema: ActionSchemaFields, lit: Literal, bound: set[str], *, checked_vars: bool = True
+) -> list[str]:
+    """Problems with one use of a predicate: undeclared, wrong arity, a derived one with a loose term."""
+    pred = schema.predicates.get(lit.name)
+    if pred is None:
+        return [f"undeclared predicate {lit.name!r}{_hint(lit.name, schema.predicates)} (declare it under predicates:)"]
+    if pred.args != len(lit.terms):
+        return [f"predicate {lit.name!r} takes {pred.args} argument(s), got {len(lit.terms)}"]
+    if pred.derived and checked_vars:
+        loose = [t for t in lit.terms if t.kind == "any" or (t.kind == "var" and t.value not in bound)]
+        if loose:
+            return [f"derived predicate {lit.name!r} needs bound arguments (no '*' or new ?variables)"]
+    return []
+
+
+def _derived_problems(schema: ActionSchemaFields, name: str, spec: PredicateSpec) -> list[tuple[DataPath, str]]:
+    at: DataPath = ("predicates", name)
+    if not spec.holds_if:
+        return [(at + ("params",), "params are only used with holds_if")] if spec.params else []
+    if len(spec.params) != spec.args or len(set(spec.params)) != spec.args:
+        return [(at + ("params",), f"a derived predicate names its {spec.args} argument(s) in params, distinctly")]
+    problems: list[tuple[DataPath, str]] = []
+    for i, text in enumerate(spec.holds_if):
+        try:
+            literals = parse_conjunction(text, spec.params)
+        except ValueError as exc:
+            problems.append((at + ("holds_if", i), str(exc)))
+            continue
+        bound: set[str] = set()
+        for lit in literals:
+            problems += [(at + ("holds_if", i), m) for m in _use_problems(schema, lit, bound)]
+            if lit.name == name or _derives_from(schema, lit.name, name, depth=0):
+                problems.append((at + ("holds_if", i), f"derived predicate {name!r} depends on itself"))
+            if not lit.negated:
+                bound |= lit.variables()
+    return problems
+
+
+def _derives_from(schema: ActionSchemaFields, current: str, target: str, depth: int) -> bool:
+    spec = schema.predicates.get(current)
+    if spec is None or not spec.holds_if or depth > len(schema.predicates):
+        return False
+    for text in spec.holds_if:
+        try:
+            literals = parse_conjunction(text, spec.params)
+        except ValueError:
+            continue
+        for lit in literals:
+            if lit.name == target or _derives_from(schema, lit.name, target, depth + 1):
+                return True
+    return False
 
 
 def _fact_problems(schema: ActionSchemaFields, text: str, where: DataPath) -> list[tuple[DataPath, str]]:
@@ -352,6 +462,8 @@ def _fact_problems(schema: ActionSchemaFields, text: str, where: DataPath) -> li
         return [(where, f"undeclared predicate {fact[0]!r}{_hint(fact[0], schema.predicates)}")]
     if pred.args != len(fact) - 1:
         return [(where, f"predicate {fact[0]!r} takes {pred.args} argument(s), got {len(fact) - 1}")]
+    if pred.derived:
+        return [(where, f"{fact[0]!r} is derived (holds_if); it is never a fact of its own")]
     return []
 
 
@@ -377,7 +489,11 @@ def _example_problems(schema: ActionSchemaFields) -> list[tuple[DataPath, str]]:
         except PlanError as exc:
             problems.append((at + ("new_plan",), str(exc)))
             continue
-        violations = validate_plan(plan, checked, holding=ex.holding, located=ex.located)
+        try:
+            violations = validate_plan(plan, checked, holding=ex.holding, located=ex.located, facts=ex.facts)
+        except UsageError as exc:  # a bad start fact
+            problems.append((at + ("facts",), str(exc)))
+            continue
         if violations:
             problems.append((at + ("new_plan",), f"the validator rejects this plan: {violations[0].message}"))
     return problems

@@ -1,92 +1,37 @@
 """Turn model text into a typed ``Plan``: tolerant in what it reads, strict in what it returns.
 
-``parse_plan`` finds action items anywhere in the text -- calls such as
-``pick('cyan block')`` (quoted, smart-quoted or bare arguments; inside a Python
-or JSON list, one per line, numbered, bulleted, comma-separated, in code
-fences), JSON objects ``{"action": "pick", "args": ["cyan block"]}`` and
-VirtualHome script lines ``[PUTIN] <salmon> (311) <microwave> (297)`` -- groups
-items that are separated only by list punctuation into runs, and takes the
-plan-like run (ending with the schema's final action, more than one step,
-else the last; a lone one-step fragment among several is an error). Each
-item must name a known action or alias with the right number of arguments
-from the episode's vocabulary, or a ``PlanError`` names the step and the
-reason. Nothing is ever evaluated; input is capped at
+``parse_plan`` reads the action items of the text (``lera_flow.schemas.scan``:
+calls, VirtualHome script steps with ``(201)`` or ``(1.201)`` ids, JSON
+objects, plans inside JSON fields), finds the plan block
+(``lera_flow.schemas.blocks``) and checks every entry of it: each must name a
+known action or alias with the right number of arguments from the episode's
+vocabulary. An entry of the plan's list that is not an action is a
+``PlanError`` naming its step, never a shorter plan; prose outside the plan
+block is ignored. Nothing is ever evaluated; input is capped at
 ``MAX_TEXT_CHARS`` and scanned in linear time.
 """
 
 from __future__ import annotations
 
-import difflib
-import json
 import re
-import unicodedata
-from dataclasses import dataclass, field
 
 from lera_flow.errors import PlanError
 from lera_flow.schemas.action_schema import ActionSchema
+from lera_flow.schemas.blocks import Entry, Stray, choose_block
 from lera_flow.schemas.plan import Action, Plan
+from lera_flow.schemas.scan import MAX_ARGS, MAX_DEPTH, MAX_ITEMS, Item, clean, scan
+from lera_flow.schemas.suggest import close_match
 from lera_flow.schemas.vocabulary import ObjectTable, Vocabulary
+
+__all__ = ["MAX_ARGS", "MAX_DEPTH", "MAX_ITEMS", "MAX_STEPS", "MAX_TEXT_CHARS", "parse_plan"]
 
 MAX_TEXT_CHARS = 256_000
 """Longer model output is rejected outright ("output too long")."""
 MAX_STEPS = 500
-MAX_ITEMS = 2_000
-"""Scanning stops (PlanError) after this many action-like items."""
-MAX_DEPTH = 64
-"""Deeper bracket nesting is rejected (no recursion is ever driven by model text)."""
-MAX_ARGS = 8
-_MAX_IDENT = 64
+_MAX_FIELD_DEPTH = 3
+"""How deep plans inside JSON string fields are read (a string holding JSON holding a plan...)."""
 
-_CONTROL_RE = re.compile(r"[\x00-\x08\x0e-\x1f\x7f-\x9f]")
-_FENCE_LINE_RE = re.compile(r"^[ \t]*(?:`{3,}|~{3,})[ \t]*[A-Za-z0-9_+.\-]*[ \t]*$", re.MULTILINE)
-_FENCE_RUN_RE = re.compile(r"`{3,}|~{3,}")
-_BRACKET_RE = re.compile(r"[(\[{]")
-_NESTING_RE = re.compile(r"[()\[\]{}]")
-_WS_RE = re.compile(r"\s*")
-_KEYWORD_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,40}[ \t]*=(?!=)[ \t]*")
-_STRINGS = {
-    "'": re.compile(r"['\u2018\u2019]((?:[^'\u2018\u2019\\\n]|\\[^\n])*)['\u2018\u2019]"),
-    '"': re.compile(r"[\"\u201c\u201d]((?:[^\"\u201c\u201d\\\n]|\\[^\n])*)[\"\u201c\u201d]"),
-    "`": re.compile(r"`((?:[^`\\\n]|\\[^\n])*)`"),
-    # quotes escaped inside a JSON string: "pick(\"cyan block\")"
-    '\\"': re.compile(r'\\"((?:[^"\\\n])*)\\"'),
-    "\\'": re.compile(r"\\'((?:[^'\\\n])*)\\'"),
-}
-_QUOTE_CLASS = {"'": "'", "\u2018": "'", "\u2019": "'", '"': '"', "\u201c": '"', "\u201d": '"', "`": "`"}
-_UNESCAPE_RE = re.compile(r"\\([\\'\"`\u2018\u2019\u201c\u201d])")
-_BARE_RE = re.compile(r"[^'\"\u2018\u2019\u201c\u201d`()\[\]{},\n\\]+(?:\(\d{1,9}\)[^'\"\u2018\u2019\u201c\u201d`()\[\]{},\n\\]*)*")
-_SCRIPT_RE = re.compile(
-    r"\[[ \t]*([A-Za-z_][A-Za-z0-9_]{0,63})[ \t]*\]((?:[ \t]*<[^<>\n]{1,120}>(?:[ \t]*\(\d{1,9}\))?){0,8})"
-)
-_SCRIPT_ARG_RE = re.compile(r"<([^<>\n]{1,120})>(?:[ \t]*\((\d{1,9})\))?")
-_ANGLE_ARG_RE = re.compile(r"^<([^<>]*)>\s*(?:\((\d{1,9})\))?$")
-_SEPARATOR_RE = re.compile(
-    r"""(?:
-        -> | => | \u2192 | \u21d2 | \\["']
-      | \s | [,;|\[\]"'`\u2018\u2019\u201c\u201d+*\-\u2022\u00b7\u2023\u2013\u2014]
-      | \d{1,4}[.):]? | (?i:step)[ \t]*\d{1,4}[ \t]*[.):\-]?
-      | <char\d{1,3}> | </?(?:li|ol|ul|p|br|code|pre|td|tr)[ \t]*/?> | \#[^\n]* | \.(?=\s|$)
-    )*+""",
-    re.VERBOSE,
-)
-_LIST_START_RE = re.compile(
-    r"[ \t]*(?:\d{1,4}[.)]|[-*+\u2022]|(?i:step)[ \t]*\d{1,4}[ \t]*[.):\-]?|.*[\[\"'])[ \t]*"
-)
-_NAME_KEYS = ("action", "name", "op", "verb", "skill")
-_ARGS_KEYS = ("args", "arguments", "params", "parameters", "objects", "inputs")
-_ARG_KEYS = ("object", "obj", "target", "arg", "argument", "item")
-
-
-@dataclass
-class _Item:
-    """An action-like span of the text, before it is checked against the schema."""
-
-    start: int
-    end: int
-    name: str
-    args: list[str] = field(default_factory=list)
-    error: str | None = None
-    bare: bool = False
+_ANGLE_ARG_RE = re.compile(r"^<([^<>]*)>\s*(?:\((?:\d{1,9}\s*\.\s*)?(\d{1,9})\))?$")
 
 
 def parse_plan(
@@ -103,14 +48,12 @@ def parse_plan(
     if len(text) > MAX_TEXT_CHARS:
         raise PlanError(f"output too long ({len(text)} characters; at most {MAX_TEXT_CHARS})")
     table = ObjectTable(objects)
-    clean = _clean(text)
-    items = _scan(clean, schema)
-    run = _choose_run(items, clean, schema)
-    if not run:
+    entries = _entries(text, schema, depth=0)
+    if not entries:
         raise PlanError("empty plan: no actions found in the output")
-    if len(run) > MAX_STEPS:
-        raise PlanError(f"plan too long ({len(run)} steps; at most {MAX_STEPS})")
-    actions = [_resolve(step, item, schema, table) for step, item in enumerate(run)]
+    if len(entries) > MAX_STEPS:
+        raise PlanError(f"plan too long ({len(entries)} steps; at most {MAX_STEPS})")
+    actions = [_resolve(step, entry, schema, table) for step, entry in enumerate(entries)]
     end = schema.ends_with
     if end is not None and (require_end if require_end is not None else True):
         for step, action in enumerate(actions[:-1]):
@@ -121,336 +64,76 @@ def parse_plan(
     return Plan(actions=tuple(actions))
 
 
-def _clean(text: str) -> str:
-    bad = _CONTROL_RE.search(text)
-    if bad is not None:
-        raise PlanError(f"output contains the control character U+{ord(bad.group()):04X} at offset {bad.start()}")
-    if not text.isascii():
-        text = "".join(ch for ch in text if unicodedata.category(ch) != "Cf")
-    text = text.replace("\r\n", "\n").replace("\r", "\n")
-    text = _FENCE_LINE_RE.sub("", text)
-    text = _FENCE_RUN_RE.sub(" ", text)
-    depth = deepest = 0
-    for match in _NESTING_RE.finditer(text):
-        depth = depth + 1 if match.group() in "([{" else max(0, depth - 1)
-        if depth > deepest:
-            deepest = depth
-            if deepest > MAX_DEPTH:
-                raise PlanError(f"output nests brackets more than {MAX_DEPTH} deep")
-    return text
+def _entries(text: str, schema: ActionSchema, depth: int) -> list[Entry]:
+    """The entries of the plan block of ``text``, plans inside JSON fields expanded."""
+    clean_text = clean(text)
+    bare = [w for w, canon in schema.action_names.items() if not schema.actions[canon].args]
+    items = scan(clean_text, schema.action_names, bare)
+    expanded: dict[int, list[Entry]] = {}
+    for index, item in enumerate(items):
+        if item.pieces is not None and item.error is None:
+            try:
+                expanded[index] = _pieces(item, schema, depth)
+            except PlanError as exc:  # kept on the item: it matters only if the item is in the plan
+                item.error = exc.reason
+    position = {id(item): index for index, item in enumerate(items)}
 
+    def last_action(item: Item) -> Item | None:
+        steps = expanded.get(position[id(item)])
+        if steps is None:
+            return item if item.pieces is None else None
+        return steps[-1] if steps and isinstance(steps[-1], Item) else None
 
-def _scan(text: str, schema: ActionSchema) -> list[_Item]:
-    known = schema.action_names
-    items: list[_Item] = []
-    cursor = 0
-    for match in _BRACKET_RE.finditer(text):
-        pos = match.start()
-        if pos < cursor:
-            continue
-        char = match.group()
-        item: _Item | None = None
-        if char == "(":
-            item = _call_at(text, pos, cursor, known)
-        elif char == "[":
-            item = _script_at(text, pos, known)
-        else:
-            item = _json_at(text, pos, known)
-        if item is not None:
-            items.append(item)
-            cursor = item.end
-            if len(items) > MAX_ITEMS:
-                raise PlanError(f"output has more than {MAX_ITEMS} action-like items; a plan has at most {MAX_STEPS} steps")
-    return _with_bare_words(text, items, schema)
-
-
-def _call_at(text: str, pos: int, cursor: int, known: dict[str, str]) -> _Item | None:
-    """The call whose ``(`` is at ``pos``, if an identifier precedes it."""
-    end_ident = pos
-    while end_ident > cursor and text[end_ident - 1] in " \t":
-        end_ident -= 1
-    start = end_ident
-    while start > cursor and end_ident - start <= _MAX_IDENT and (text[start - 1].isalnum() or text[start - 1] == "_"):
-        start -= 1
-    while start < end_ident and text[start].isdigit():
-        start += 1
-    name = text[start:end_ident]
-    if not name or end_ident - start > _MAX_IDENT:
-        return None
-    if end_ident != pos and name.lower() not in known:
-        return None  # "work (I think)" is prose, "pick (x)" is a call
-    args, end, error = _call_args(text, pos)
-    if error is not None and name.lower() not in known:
-        return None
-    return _Item(start=start, end=end, name=name, args=args, error=error)
-
-
-def _call_args(text: str, pos: int) -> tuple[list[str], int, str | None]:
-    """Arguments of the call whose ``(`` is at ``pos``: (args, end, error or None)."""
-    args: list[str] = []
-    p = _WS_RE.match(text, pos + 1).end()  # type: ignore[union-attr]
-    if p < len(text) and text[p] == ")":
-        return args, p + 1, None
-    while True:
-        keyword = _KEYWORD_RE.match(text, p)
-        if keyword is not None:
-            p = keyword.end()
-        if p >= len(text):
-            return args, p, "unclosed '(' in a call"
-        value, p, error = _one_arg(text, p)
-        if error is not None:
-            return args, max(p, pos + 1), error
-        args.append(value)
-        if len(args) > MAX_ARGS:
-            return args, p, f"more than {MAX_ARGS} arguments in a call"
-        p = _WS_RE.match(text, p).end()  # type: ignore[union-attr]
-        if p >= len(text):
-            return args, p, "unclosed '(' in a call"
-        if text[p] == ")":
-            return args, p + 1, None
-        if text[p] != ",":
-            return args, p, f"expected ',' or ')' after argument {len(args)}, found {text[p]!r}"
-        p = _WS_RE.match(text, p + 1).end()  # type: ignore[union-attr]
-        if p < len(text) and text[p] == ")":
-            return args, p + 1, None
-
-
-def _one_arg(text: str, p: int) -> tuple[str, int, str | None]:
-    char = text[p]
-    key = _QUOTE_CLASS.get(char)
-    if char == "\\" and text[p + 1 : p + 2] in ('"', "'"):
-        key = "\\" + text[p + 1]
-    if key is not None:
-        found = _STRINGS[key].match(text, p)
-        if found is None:
-            return "", p, "unclosed quote in an argument"
-        return _UNESCAPE_RE.sub(r"\1", found.group(1)), found.end(), None
-    found = _BARE_RE.match(text, p)
-    if found is None or not found.group().strip():
-        return "", p, f"expected an argument, found {char!r}"
-    return found.group().strip(), found.end(), None
-
-
-def _script_at(text: str, pos: int, known: dict[str, str]) -> _Item | None:
-    """A VirtualHome script step ``[PUTIN] <salmon> (311) <microwave> (297)`` at ``pos``."""
-    found = _SCRIPT_RE.match(text, pos)
-    if found is None:
-        return None
-    name, tail = found.group(1), found.group(2)
-    args = [f"{a.strip()} ({i})" if i else a.strip() for a, i in _SCRIPT_ARG_RE.findall(tail)]
-    if not args and name.lower() not in known:
-        return None  # "[note]" in prose
-    return _Item(start=pos, end=found.end(), name=name, args=args)
-
-
-def _json_at(text: str, pos: int, known: dict[str, str]) -> _Item | None:
-    """A JSON object ``{"action": ..., "args": [...]}`` (or its Python repr) at ``pos``."""
-    after = _WS_RE.match(text, pos + 1).end()  # type: ignore[union-attr]
-    opener = text[after : after + 1]
-    if opener == '"':
-        try:
-            value, end = json.JSONDecoder().raw_decode(text, pos)
-        except ValueError:
-            return None
-    elif opener in ("'", "\u2018", "\u2019"):
-        found = _python_dict_at(text, pos)
-        if found is None:
-            return None
-        value, end = found
-    else:
-        return None
-    if not isinstance(value, dict):
-        return None
-    return _object_item(value, pos, end, known)
-
-
-_PY_TOKEN_RE = re.compile(r"[^\s,:\[\]{}'\"]{1,40}")
-_PY_CONSTANTS: dict[str, object] = {"None": None, "True": True, "False": False, "null": None, "true": True, "false": False}
-
-
-def _python_dict_at(text: str, pos: int) -> tuple[dict[str, object], int] | None:
-    """A flat dict literal like ``{'action': 'pick', 'args': ['cyan block']}``, read without eval."""
-    result: dict[str, object] = {}
-    p = pos + 1
-    for _ in range(16):
-        p = _WS_RE.match(text, p).end()  # type: ignore[union-attr]
-        key, p = _py_scalar(text, p)
-        if not isinstance(key, str):
-            return None
-        p = _WS_RE.match(text, p).end()  # type: ignore[union-attr]
-        if text[p : p + 1] != ":":
-            return None
-        p = _WS_RE.match(text, p + 1).end()  # type: ignore[union-attr]
-        if text[p : p + 1] == "[":
-            items: list[object] = []
-            p = _WS_RE.match(text, p + 1).end()  # type: ignore[union-attr]
-            while text[p : p + 1] != "]":
-                if len(items) > MAX_ARGS:
-                    return None
-                item, p = _py_scalar(text, p)
-                if item is _NOTHING:
-                    return None
-                items.append(item)
-                p = _WS_RE.match(text, p).end()  # type: ignore[union-attr]
-                if text[p : p + 1] == ",":
-                    p = _WS_RE.match(text, p + 1).end()  # type: ignore[union-attr]
-                elif text[p : p + 1] != "]":
-                    return None
-            value: object = items
-            p += 1
-        else:
-            value, p = _py_scalar(text, p)
-            if value is _NOTHING:
-                return None
-        result[key] = value
-        p = _WS_RE.match(text, p).end()  # type: ignore[union-attr]
-        if text[p : p + 1] == "}":
-            return result, p + 1
-        if text[p : p + 1] != ",":
-            return None
-        p += 1
-    return None
-
-
-_NOTHING = object()
-
-
-def _py_scalar(text: str, p: int) -> tuple[object, int]:
-    """A quoted string, number or constant at ``p`` (``_NOTHING`` if there is none)."""
-    key = _QUOTE_CLASS.get(text[p : p + 1])
-    if key is not None:
-        found = _STRINGS[key].match(text, p)
-        if found is None:
-            return _NOTHING, p
-        return _UNESCAPE_RE.sub(r"\1", found.group(1)), found.end()
-    token = _PY_TOKEN_RE.match(text, p)
-    if token is None:
-        return _NOTHING, p
-    raw = token.group()
-    if raw in _PY_CONSTANTS:
-        return _PY_CONSTANTS[raw], token.end()
-    try:
-        return (float(raw) if "." in raw else int(raw)), token.end()
-    except ValueError:
-        return _NOTHING, p
-
-
-def _object_item(value: dict[object, object], pos: int, end: int, known: dict[str, str]) -> _Item | None:
-    """The action item a decoded ``{"action": ..., "args": ...}`` mapping describes."""
-    fields = {str(k).strip().lower(): v for k, v in value.items()}
-    name_key = next((k for k in _NAME_KEYS if k in fields), None)
-    if name_key is None:
-        return None
-    name = fields[name_key]
-    if not isinstance(name, str):
-        return _Item(pos, end, repr(name)[:40], error=f"the action name must be a string, got {type(name).__name__}")
-    raw_args: object = None
-    for key in _ARGS_KEYS:
-        if key in fields:
-            raw_args = fields[key]
-            break
-    else:
-        singles = [fields[k] for k in _ARG_KEYS if k in fields]
-        if singles:
-            raw_args = singles
-        elif "(" in name:
-            call = _call_at(name, name.index("("), 0, known)
-            if call is not None and call.end == len(name.rstrip()):
-                return _Item(pos, end, call.name, call.args, call.error)
-    if raw_args is None:
-        args: list[object] = []
-    elif isinstance(raw_args, str):
-        args = [raw_args]
-    elif isinstance(raw_args, dict):
-        args = list(raw_args.values())
-    elif isinstance(raw_args, list):
-        args = raw_args
-    else:
-        return _Item(pos, end, name, error=f"the arguments must be a list of names, got {type(raw_args).__name__}")
-    if not all(isinstance(a, str) for a in args):
-        bad = next(a for a in args if not isinstance(a, str))
-        return _Item(pos, end, name, error=f"arguments must be object names (strings), got {type(bad).__name__} {bad!r:.40}")
-    return _Item(pos, end, name, [_strip_quotes(str(a)) for a in args])
-
-
-def _with_bare_words(text: str, items: list[_Item], schema: ActionSchema) -> list[_Item]:
-    """Add argument-less actions written without parentheses (``done``) between items."""
-    words = [w for w, canon in schema.action_names.items() if not schema.actions[canon].args]
-    if not words:
-        return items
-    pattern = re.compile(
-        r"(?<![\w(])(" + "|".join(re.escape(w) for w in sorted(words, key=len, reverse=True)) + r")(?![\w(])(?=[ \t]*(?:[,\];\"'\u2019\u201d`\n]|\.?[ \t]*(?:\n|$)))",
-        re.IGNORECASE,
-    )
-    spans = [(i.start, i.end) for i in items]
-    merged: list[_Item] = list(items)
-    k = 0
-    for match in pattern.finditer(text):
-        while k < len(spans) and spans[k][1] <= match.start():
-            k += 1
-        if k < len(spans) and spans[k][0] < match.end():
-            continue  # inside an item
-        merged.append(_Item(match.start(), match.end(), match.group(1), bare=True))
-    merged.sort(key=lambda i: i.start)
-    return merged
-
-
-def _choose_run(items: list[_Item], text: str, schema: ActionSchema) -> list[_Item]:
-    runs: list[list[_Item]] = []
-    current: list[_Item] = []
-    for item in items:
-        joined = bool(current) and _SEPARATOR_RE.fullmatch(text, current[-1].end, item.start) is not None
-        if joined:
-            current.append(item)
-            continue
-        if current:
-            runs.append(current)
-        current = [item] if not item.bare or _starts_a_list(text, item.start) else []
-    if current:
-        runs.append(current)
-    if not runs:
-        return []
-    end = schema.ends_with
-
-    def score(indexed: tuple[int, list[_Item]]) -> tuple[bool, bool, int]:
-        index, run = indexed
-        last = schema.action_names.get(run[-1].name.lower())
-        return (end is not None and last == end, len(run) > 1, index)
-
-    best = max(enumerate(runs), key=score)[1]
-    if len(best) == 1 and len(runs) > 1:
-        for run in runs:  # a broken call is the likelier reason the list fell apart
-            for step, item in enumerate(run):
-                if item.error is not None:
-                    raise PlanError(f"{item.error} ({item.name[:40]})", step=step)
-        raise PlanError(
-            f"cannot tell which actions form the plan: found {len(runs)} separate action fragments; "
-            "write the plan as one list"
+    def ends_plan(item: Item) -> bool:
+        last = last_action(item)
+        return last is not None and schema.ends_with is not None and (
+            schema.action_names.get(last.name.lower()) == schema.ends_with
         )
-    return best
+
+    out: list[Entry] = []
+    for entry in choose_block(clean_text, items, ends_plan):
+        steps = expanded.get(position[id(entry)]) if isinstance(entry, Item) else None
+        out.extend(steps if steps is not None else [entry])
+    return out
 
 
-def _starts_a_list(text: str, pos: int) -> bool:
-    """Whether a bare word at ``pos`` opens a list: ``1. done``, ``- done``, ``[done]``."""
-    line = text[text.rfind("\n", 0, pos) + 1 : pos]
-    return _LIST_START_RE.fullmatch(line) is not None
+def _pieces(item: Item, schema: ActionSchema, depth: int) -> list[Entry]:
+    """The steps of a JSON object's plan field: each string is read as plan text."""
+    if depth >= _MAX_FIELD_DEPTH:
+        raise PlanError(f"plans nested more than {_MAX_FIELD_DEPTH} levels deep in JSON strings")
+    steps: list[Entry] = []
+    for piece in item.pieces or ():
+        if isinstance(piece, Item):
+            steps.append(piece)
+            continue
+        found = _entries(piece, schema, depth + 1)
+        steps.extend(found if found else [Stray(" ".join(piece.split()))])
+    if not steps:
+        raise PlanError(f"the {item.name!r} field holds no actions")
+    return steps
 
 
-def _resolve(step: int, item: _Item, schema: ActionSchema, table: ObjectTable) -> Action:
-    if item.error is not None:
-        raise PlanError(f"{item.error} ({item.name[:40]})", step=step)
-    raw = item.name.strip()
+def _resolve(step: int, entry: Entry, schema: ActionSchema, table: ObjectTable) -> Action:
+    if isinstance(entry, Stray):
+        shown = entry.text if len(entry.text) <= 60 else entry.text[:60] + "…"
+        raise PlanError(
+            f"{shown!r} is not an action (every entry of the plan's list must be exactly one action)",
+            step=step,
+        )
+    if entry.error is not None:
+        raise PlanError(f"{entry.error} ({entry.name[:40]})", step=step)
+    raw = entry.name.strip()
     name = schema.action_names.get(raw.lower())
     if name is None:
         raise PlanError(_unknown_action(raw, schema), step=step)
     spec = schema.actions[name]
-    if len(item.args) != len(spec.args):
+    if len(entry.args) != len(spec.args):
         raise PlanError(
-            f"{name} takes {len(spec.args)} argument(s) {spec.signature(name)}, got {len(item.args)}",
+            f"{name} takes {len(spec.args)} argument(s) {spec.signature(name)}, got {len(entry.args)}",
             step=step,
         )
     args: list[str] = []
-    for value in item.args:
+    for value in entry.args:
         try:
             args.append(_lookup(value, table))
         except ValueError as exc:
@@ -470,22 +153,14 @@ def _lookup(value: str, table: ObjectTable) -> str:
         return table.resolve(f"{inner} ({angle.group(2)})" if angle.group(2) else inner)
 
 
-def _strip_quotes(value: str) -> str:
-    """``"'cyan block'"`` (quotes inside a JSON string) -> ``cyan block``."""
-    text = value.strip()
-    if len(text) >= 2 and _QUOTE_CLASS.get(text[0]) is not None and _QUOTE_CLASS.get(text[0]) == _QUOTE_CLASS.get(text[-1]):
-        return text[1:-1]
-    return text
-
-
 def _unknown_action(raw: str, schema: ActionSchema) -> str:
     shown = raw if len(raw) <= 40 else raw[:40] + "…"
     message = f"unknown action {shown!r}"
     if not raw.isascii():
         message += " (it contains non-ASCII look-alike characters)"
-    hint = difflib.get_close_matches(raw.lower(), list(schema.action_names), n=1, cutoff=0.6)
+    hint = close_match(raw, list(schema.action_names))
     if hint:
-        message += f"; did you mean {schema.action_names[hint[0]]!r}?"
+        message += f"; did you mean {schema.action_names[hint.lower()]!r}?"
     else:
         message += "; available: " + ", ".join(schema.actions)
     return message

@@ -3,8 +3,11 @@
 A literal is ``name`` or ``name(term, ...)``, optionally prefixed by ``not ``.
 A term is an action parameter (``obj``), a variable bound by matching the
 state (``?x``), a wildcard (``*``, any value) or a quoted constant
-(``'table'``). Ground facts (the symbolic state) are tuples
-``(name, arg, ...)``; ``parse_fact`` reads ``holding('cyan block')``.
+(``'table'``). A conjunction is literals separated by commas
+(``close(?y), near(?y, x)``); an effect may carry a condition,
+``close(?x) for inside(?x, obj)``: it applies once for every way the
+condition holds before the action. Ground facts (the symbolic state) are
+tuples ``(name, arg, ...)``; ``parse_fact`` reads ``holding('cyan block')``.
 Checking a plan against these literals is ``lera_flow.schemas.validator``.
 """
 
@@ -24,6 +27,7 @@ _LITERAL_RE = re.compile(
     rf"\s*(?P<neg>not\s+)?(?P<name>{_NAME})\s*(?:\((?P<terms>\s*(?:(?:{_TERM})\s*(?:,\s*(?:{_TERM})\s*)*)?)\))?\s*"
 )
 _TERM_RE = re.compile(rf"\s*({_TERM})\s*(?:,|$)")
+_FOR_RE = re.compile(r"\s+for\s+")
 
 
 @dataclass(frozen=True)
@@ -167,3 +171,69 @@ def show_fact(fact: Fact) -> str:
     if len(fact) == 1:
         return fact[0]
     return f"{fact[0]}({', '.join(quote(a) for a in fact[1:])})"
+
+
+@dataclass(frozen=True)
+class Effect:
+    """An atom an action adds or deletes, applied for every solution of ``condition``."""
+
+    literal: Literal
+    condition: tuple[Literal, ...] = ()
+
+    def __str__(self) -> str:
+        if not self.condition:
+            return str(self.literal)
+        return f"{self.literal} for {', '.join(str(c) for c in self.condition)}"
+
+
+def split_conjunction(text: str) -> list[str]:
+    """``"close(?y), near(?y, x)"`` -> ``["close(?y)", "near(?y, x)"]`` (commas outside brackets
+    and quotes separate the literals)."""
+    parts: list[str] = []
+    depth = 0
+    quote = ""
+    start = 0
+    escaped = False
+    for i, ch in enumerate(text):
+        if quote:
+            if escaped:
+                escaped = False
+            elif ch == "\\":
+                escaped = True
+            elif ch == quote:
+                quote = ""
+        elif ch in "'\"":
+            quote = ch
+        elif ch == "(":
+            depth += 1
+        elif ch == ")":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            parts.append(text[start:i])
+            start = i + 1
+    parts.append(text[start:])
+    return [part.strip() for part in parts]
+
+
+def parse_conjunction(text: str, params: Iterable[str] = ()) -> tuple[Literal, ...]:
+    """Literals separated by commas; an empty part is an error."""
+    parts = split_conjunction(text)
+    if any(not p for p in parts):
+        raise ValueError(f"empty literal in {text.strip()!r}")
+    names = tuple(params)
+    return tuple(parse_literal(p, names) for p in parts)
+
+
+def parse_effect(text: str, params: Iterable[str] = ()) -> Effect:
+    """``atom`` or ``atom for condition``, e.g. ``close(?x) for inside(?x, obj)``."""
+    names = tuple(params)
+    head, sep, condition = _split_for(text)
+    literal = parse_literal(head, names)
+    return Effect(literal=literal, condition=parse_conjunction(condition, names) if sep else ())
+
+
+def _split_for(text: str) -> tuple[str, str, str]:
+    found = _FOR_RE.search(text)
+    if found is None:
+        return text, "", ""
+    return text[: found.start()], "for", text[found.end() :]

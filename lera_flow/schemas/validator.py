@@ -10,21 +10,24 @@ to reject or warn. The predicate syntax is ``lera_flow.schemas.predicates``.
 Semantics: the state is a closed-world set of facts (absent = false).
 ``requires`` literals are checked in order; a positive literal with ``?x``
 binds ``x`` to the first matching fact (facts sorted), a ``not`` literal holds
-when no fact matches (``*`` = any value). ``deletes`` go before ``adds``; a
-delete with ``*`` or an unbound variable removes every matching fact.
+when no fact matches (``*`` = any value). A derived predicate holds when one
+of its alternatives has a solution (searched with backtracking). Effects
+are computed on the state before the action, ``deletes`` applied before
+``adds``; a delete with ``*`` or an unbound variable removes every matching
+fact, and an effect with a ``for`` condition applies once per solution.
 """
 
 from __future__ import annotations
 
 import re
-from typing import Iterable, Literal as TypingLiteral
+from typing import Iterable, Iterator, Literal as TypingLiteral
 
 from pydantic import BaseModel, ConfigDict
 
 from lera_flow.errors import UsageError
 from lera_flow.schemas.action_schema import ActionSchema, ActionSpec
 from lera_flow.schemas.plan import Action, Plan
-from lera_flow.schemas.predicates import Fact, Literal, parse_fact, show_fact
+from lera_flow.schemas.predicates import Effect, Fact, Literal, parse_fact, show_fact
 from lera_flow.schemas.render import render_action
 
 Rule = TypingLiteral["empty", "unknown-action", "arity", "domain", "precondition", "ends-with", "end-not-last"]
@@ -152,9 +155,10 @@ def _step(step: int, action: Action, schema: ActionSchema, state: set[Fact]) -> 
                 )
             )
     binding = dict(zip(spec.arg_names, action.args))
+    world = _World(schema, state)
     for literal in spec.requires_literals:
-        ok, binding = _holds(literal, binding, state)
-        if not ok:
+        extended = next(world.solutions((literal,), binding), None)
+        if extended is None:
             found.append(
                 Violation(
                     step=step,
@@ -164,26 +168,77 @@ def _step(step: int, action: Action, schema: ActionSchema, state: set[Fact]) -> 
                     message=f"step {step + 1} {shown}: {_explain(literal, binding, schema)}",
                 )
             )
-    _apply(spec, binding, state)
+        else:
+            binding = extended
+    _apply(spec, binding, world)
     return found
 
 
-def _holds(literal: Literal, binding: dict[str, str], state: set[Fact]) -> tuple[bool, dict[str, str]]:
-    """Whether ``literal`` holds in ``state``; a positive literal may bind ``?variables``."""
-    for fact in sorted(state):
-        extended = literal.matches(fact, binding)
-        if extended is not None:
-            return (not literal.negated, binding if literal.negated else extended)
-    return (literal.negated, binding)
+class _World:
+    """Answers conjunctive queries over a fact set and the schema's derived predicates."""
+
+    def __init__(self, schema: ActionSchema, state: set[Fact]) -> None:
+        self.schema = schema
+        self.state = state
+        self._sorted: list[Fact] | None = None
+
+    def facts(self) -> list[Fact]:
+        if self._sorted is None:
+            self._sorted = sorted(self.state)
+        return self._sorted
+
+    def solutions(self, literals: tuple[Literal, ...], binding: dict[str, str], depth: int = 0) -> Iterator[dict[str, str]]:
+        """Every extension of ``binding`` under which all ``literals`` hold, in fact order."""
+        if not literals:
+            yield binding
+            return
+        first, rest = literals[0], literals[1:]
+        pred = self.schema.predicates.get(first.name)
+        if pred is not None and pred.derived:
+            if self._derived_holds(first, binding, depth) != first.negated:
+                yield from self.solutions(rest, binding, depth)
+            return
+        matches = (first.matches(fact, binding) for fact in self.facts())
+        if first.negated:
+            if all(m is None for m in matches):
+                yield from self.solutions(rest, binding, depth)
+            return
+        for extended in matches:
+            if extended is not None:
+                yield from self.solutions(rest, extended, depth)
+
+    def _derived_holds(self, literal: Literal, binding: dict[str, str], depth: int) -> bool:
+        pred = self.schema.predicates[literal.name]
+        if depth > len(self.schema.predicates):
+            return False  # the schema check forbids cycles; this only bounds the search
+        values = literal.ground(binding)
+        if values is None:
+            return False
+        inner = dict(zip(pred.params, values[1:]))
+        return any(next(self.solutions(alt, inner, depth + 1), None) is not None for alt in pred.alternatives)
 
 
-def _apply(spec: ActionSpec, binding: dict[str, str], state: set[Fact]) -> None:
-    for literal in spec.deletes_literals:
-        state.difference_update([f for f in state if literal.matches(f, binding) is not None])
-    for literal in spec.adds_literals:
-        added = literal.ground(binding)
-        if added is not None:
-            state.add(added)
+def _apply(spec: ActionSpec, binding: dict[str, str], world: _World) -> None:
+    """Deletes, then adds, each computed on the state before the action."""
+    removed: set[Fact] = set()
+    for effect in spec.deletes_effects:
+        for solution in _effect_bindings(effect, binding, world):
+            removed.update(f for f in world.state if effect.literal.matches(f, solution) is not None)
+    added: set[Fact] = set()
+    for effect in spec.adds_effects:
+        for solution in _effect_bindings(effect, binding, world):
+            fact = effect.literal.ground(solution)
+            if fact is not None:
+                added.add(fact)
+    world.state.difference_update(removed)
+    world.state.update(added)
+
+
+def _effect_bindings(effect: Effect, binding: dict[str, str], world: _World) -> Iterator[dict[str, str]]:
+    if not effect.condition:
+        yield binding
+        return
+    yield from world.solutions(effect.condition, binding)
 
 
 def _explain(literal: Literal, binding: dict[str, str], schema: ActionSchema) -> str:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import difflib
 import re
 import unicodedata
+from functools import lru_cache
 from typing import Mapping, Sequence, Union
 
 from lera_flow.errors import UsageError
@@ -25,6 +26,7 @@ MAX_NAME_CHARS = 120
 
 _ARTICLE_RE = re.compile(r"^(?:the|a|an)\s+", re.IGNORECASE)
 _ID_SPACING_RE = re.compile(r"\s*\(\s*(\d+)\s*\)$")
+_ID_RE = re.compile(r"\((\d+)\)$")
 _QUOTES = "'\"`\u2018\u2019\u201c\u201d"
 
 
@@ -32,6 +34,12 @@ def object_name_problem(name: object) -> str | None:
     """Why ``name`` cannot be an object name, or None when it can."""
     if not isinstance(name, str):
         return f"object names are strings, got {type(name).__name__}"
+    return _string_name_problem(name)
+
+
+@lru_cache(maxsize=1 << 16)
+def _string_name_problem(name: str) -> str | None:
+    """``object_name_problem`` for a string (cached: scene graphs repeat their names)."""
     if not name:
         return "object names cannot be empty"
     if len(name) > MAX_NAME_CHARS:
@@ -90,11 +98,27 @@ class ObjectTable:
                     listed = " or ".join(repr(c) for c in cands)
                     raise ValueError(f"ambiguous object {text!r}: could be {listed}")
                 return cands[0]
+        if not self.canonical:
+            raise ValueError(f"unknown object {text!r} (the scene has no objects)")
         hint = difflib.get_close_matches(text, self.canonical, n=1, cutoff=0.6)
         suffix = f"; did you mean {hint[0]!r}?" if hint else ""
-        if not self.canonical:
-            suffix = " (the scene has no objects)"
+        by_id = self._by_id(text)
+        if by_id.startswith("the id"):
+            raise ValueError(f"unknown object {text!r}: {by_id}")
+        if by_id:
+            raise ValueError(f"unknown object {text!r}: {by_id}{suffix}")
         raise ValueError(f"unknown object {text!r}{suffix}")
+
+    def _by_id(self, text: str) -> str:
+        """What is wrong when ``text`` ends with an id ``(N)``: no such id, or another object's."""
+        found = _ID_RE.search(" ".join(_ID_SPACING_RE.sub(r" (\1)", text).split()))
+        ids = {m.group(1): c for c in self.canonical if (m := _ID_RE.search(c)) is not None}
+        if found is None or not ids:
+            return ""
+        owner = ids.get(found.group(1))
+        if owner is None:
+            return f"no object has the id {found.group(1)}"
+        return f"the id {found.group(1)} is {owner!r}"
 
 
 def _variants(text: str) -> list[str]:

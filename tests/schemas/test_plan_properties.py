@@ -16,11 +16,14 @@ from lera_flow.schemas.plan import Action, Plan
 from lera_flow.schemas.render import render_plan
 from lera_flow.schemas.validator import validate_plan
 from tests.strategies import (
+    LIST_FORMATS,
     SURFACE_FORMATS,
     TABLETOP,
     ground_truth_plans,
     model_outputs,
+    list_text,
     parseable_plans,
+    plans_with_a_non_action_entry,
     script_text,
     surface_forms,
     surface_text,
@@ -175,3 +178,21 @@ def test_virtualhome_script_style_round_trips(case: tuple[tuple[str, ...], Plan]
     objects, plan = case
     text = script_text(plan) if fmt == "script" else render_plan(plan)
     assert parse_plan(text, VIRTUALHOME, objects) == plan
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.data())
+def test_a_non_action_entry_in_the_list_is_an_error_never_a_shorter_plan(data: st.DataObject) -> None:
+    objects, plan = data.draw(parseable_plans())
+    text, at = data.draw(plans_with_a_non_action_entry(plan))
+    with pytest.raises(PlanError) as info:
+        parse_plan(text, TABLETOP, objects)
+    assert info.value.step == at, text
+
+
+@FAST
+@given(st.data())
+def test_the_same_lists_without_the_entry_parse_back(data: st.DataObject) -> None:
+    objects, plan = data.draw(parseable_plans())
+    fmt = data.draw(st.sampled_from(LIST_FORMATS))
+    assert parse_plan(list_text(plan, fmt), TABLETOP, objects) == plan

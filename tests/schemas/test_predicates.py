@@ -35,3 +35,23 @@ def test_facts_round_trip() -> None:
     assert parse_fact(show_fact(("on", "o'neil block", "red bowl"))) == ("on", "o'neil block", "red bowl")
     with pytest.raises(ValueError):
         parse_fact("holding(obj)")
+
+
+def test_conjunctions_split_on_commas_outside_brackets_and_quotes() -> None:
+    from lera_flow.schemas.predicates import parse_conjunction, split_conjunction
+
+    assert split_conjunction("close(?y), near(?y, x), has(x, 'A, B')") == ["close(?y)", "near(?y, x)", "has(x, 'A, B')"]
+    literals = parse_conjunction("close(?y), not on(x, ?y)", ["x"])
+    assert [str(l) for l in literals] == ["close(?y)", "not on(x, ?y)"]
+    with pytest.raises(ValueError):
+        parse_conjunction("close(x),, near(x, x)", ["x"])
+
+
+def test_effects_may_carry_a_for_condition() -> None:
+    from lera_flow.schemas.predicates import parse_effect
+
+    effect = parse_effect("close(?x) for inside(?x, obj), has(obj, 'CAN_OPEN')", ["obj"])
+    assert str(effect.literal) == "close(?x)"
+    assert [str(c) for c in effect.condition] == ["inside(?x, obj)", "has(obj, 'CAN_OPEN')"]
+    assert str(effect) == "close(?x) for inside(?x, obj), has(obj, 'CAN_OPEN')"
+    assert parse_effect("open(obj)", ["obj"]).condition == ()

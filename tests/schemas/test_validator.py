@@ -87,3 +87,63 @@ def test_unknown_actions_and_arity_in_hand_built_plans() -> None:
 
     plan = Plan.of([Action.of("fly", "cyan block"), Action.of("pick"), Action.of("done")])
     assert [(v.step, v.rule) for v in validate_plan(plan, TT)] == [(0, "unknown-action"), (1, "arity")]
+
+
+DERIVED_SCHEMA = {
+    "name": "derived",
+    "predicates": {
+        "close": {"args": 1},
+        "on": {"args": 2},
+        "inside": {"args": 2},
+        "closed": {"args": 1},
+        "held": {"args": 1},
+        "reachable": {"args": 1, "params": ["x"], "holds_if": ["close(x)", "close(?y), on(x, ?y)"],
+                      "when_false": "not close to {0}"},
+        "enclosed": {"args": 1, "params": ["x"], "holds_if": ["inside(x, ?c), closed(?c)"],
+                     "when_true": "{0} is shut in"},
+    },
+    "actions": {
+        "walk": {"description": "w", "args": {"obj": "object"}, "deletes": ["close(*)"],
+                 "adds": ["close(obj)", "close(?x) for inside(?x, obj)"]},
+        "grab": {"description": "g", "args": {"obj": "object"}, "requires": ["reachable(obj)", "not enclosed(obj)"],
+                 "deletes": ["on(obj, *)", "inside(obj, *)"], "adds": ["held(obj)"]},
+        "open": {"description": "o", "args": {"obj": "object"}, "requires": ["reachable(obj)"],
+                 "deletes": ["closed(obj)"]},
+    },
+}
+
+
+def _derived(text: str, facts: list[str]) -> list[tuple[int, str | None, str]]:
+    from lera_flow.schemas.action_schema import ActionSchema
+
+    schema = ActionSchema.model_validate(DERIVED_SCHEMA)
+    objects = ["cup", "table", "box", "pen"]
+    plan = parse_plan(text, schema, objects)
+    return [(v.step, v.predicate, v.message) for v in validate_plan(plan, schema, facts=facts)]
+
+
+def test_derived_predicates_search_their_alternatives() -> None:
+    start = ["on('cup', 'table')", "inside('pen', 'box')", "closed('box')"]
+    assert _derived("[walk('table'), grab('cup')]", start) == []  # close to what it stands on
+    assert _derived("[walk('box'), open('box'), grab('pen')]", start) == []  # for-effect: close to the contents
+    found = _derived("[walk('box'), grab('pen')]", start)
+    assert found == [(1, "not enclosed(obj)", "step 2 grab('pen'): 'pen' is shut in")]
+    assert _derived("[grab('cup')]", start) == [(0, "reachable(obj)", "step 1 grab('cup'): not close to 'cup'")]
+
+
+def test_derived_predicates_are_checked_when_the_schema_loads() -> None:
+    from lera_flow.schemas.action_schema import ActionSchema
+
+    bad_add = {**DERIVED_SCHEMA, "actions": {**DERIVED_SCHEMA["actions"],
+               "poke": {"description": "p", "args": {"obj": "object"}, "adds": ["reachable(obj)"]}}}
+    with pytest.raises(ValueError, match="derived"):
+        ActionSchema.model_validate(bad_add)
+    loose = {**DERIVED_SCHEMA, "actions": {**DERIVED_SCHEMA["actions"],
+             "poke": {"description": "p", "args": {"obj": "object"}, "requires": ["reachable(*)"]}}}
+    with pytest.raises(ValueError, match="needs bound arguments"):
+        ActionSchema.model_validate(loose)
+    cycle = {**DERIVED_SCHEMA, "predicates": {**DERIVED_SCHEMA["predicates"],
+             "a": {"args": 1, "params": ["x"], "holds_if": ["b(x)"]},
+             "b": {"args": 1, "params": ["x"], "holds_if": ["a(x)"]}}}
+    with pytest.raises(ValueError, match="depends on itself"):
+        ActionSchema.model_validate(cycle)

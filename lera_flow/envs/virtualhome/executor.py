@@ -16,10 +16,14 @@ from lera_flow.envs.virtualhome.script import ObjectRef, line_from_refs, parse_a
 from lera_flow.envs.virtualhome.simulator import name_equivalence, simulator
 from lera_flow.schemas.plan import Action
 
-SUPPORTED_ACTIONS = (
-    "walk", "find", "grab", "open", "close", "putin", "putback",
-    "switchon", "switchoff", "plugin", "plugout", "drop",
-)
+NOT_EXECUTED = frozenset({"lookat_short", "lookat_long"})
+"""Members of the simulator's ``Action`` enum it has no executor for."""
+
+
+def supported_actions() -> tuple[str, ...]:
+    """Every action the simulator executes, lower case (its ``Action`` enum, aliases included)."""
+    members = simulator().scripts.Action.__members__
+    return tuple(name.lower() for name in members if name.lower() not in NOT_EXECUTED)
 
 
 def names_match(written: str, class_name: str) -> bool:
@@ -59,8 +63,8 @@ class CheckedExecutor:
 
     def _resolve(self, state: Any, action: Action) -> tuple[list[ObjectRef], str]:
         name = action.name.lower()
-        if name not in SUPPORTED_ACTIONS:
-            return [], f"unknown action {action.name!r} (known: {', '.join(SUPPORTED_ACTIONS)})"
+        if name not in supported_actions():
+            return [], f"unknown action {action.name!r} (known: {', '.join(supported_actions())})"
         arity = self._sim.scripts.Action[name.upper()].value[1]
         if len(action.args) != arity:
             return [], f"{name.upper()} takes {arity} object(s), got {len(action.args)}: {action}"

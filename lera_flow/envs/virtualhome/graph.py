@@ -36,24 +36,27 @@ class SceneFactory:
     """Fresh simulator states for episodes of one base scene."""
 
     def __init__(self, scene: SceneGraph) -> None:
-        sim = simulator()
-        self._env = sim.environment
-        self._graph = sim.environment.EnvironmentGraph(graph_dict(scene))
-        self._equivalence = name_equivalence()
+        self._graph = simulator().environment.EnvironmentGraph(graph_dict(scene))
 
     def state(self, changes: GraphChanges) -> Any:
         """A new ``EnvironmentState`` (instance selection: script ids are node ids)."""
-        env = self._env
-        state = env.EnvironmentState(self._graph, self._equivalence, instance_selection=True)
-        for spec in changes.add_nodes:
-            node = env.GraphNode.from_dict(node_dict(spec))
-            state._new_nodes[node.id] = node  # keep the dataset's id (add_node renumbers)
-        for change in changes.set_states:
-            node = state.get_node(change.node).copy()
-            node.states = {env.State[s] for s in change.states}
-            state.change_node(node)
-        for a, rel, b in changes.remove_edges:
-            state.delete_edge(state.get_node(a), env.Relation[rel], state.get_node(b))
-        for a, rel, b in changes.add_edges:
-            state.add_edge(state.get_node(a), env.Relation[rel], state.get_node(b))
-        return state
+        return fresh_state(self._graph, changes)
+
+
+def fresh_state(graph: Any, changes: GraphChanges) -> Any:
+    """A new ``EnvironmentState`` over the simulator graph ``graph`` with ``changes`` applied
+    as the state's own overlay (the graph itself is never mutated)."""
+    env = simulator().environment
+    state = env.EnvironmentState(graph, name_equivalence(), instance_selection=True)
+    for spec in changes.add_nodes:
+        node = env.GraphNode.from_dict(node_dict(spec))
+        state._new_nodes[node.id] = node  # keep the dataset's id (add_node renumbers)
+    for change in changes.set_states:
+        node = state.get_node(change.node).copy()
+        node.states = {env.State[s] for s in change.states}
+        state.change_node(node)
+    for a, rel, b in changes.remove_edges:
+        state.delete_edge(state.get_node(a), env.Relation[rel], state.get_node(b))
+    for a, rel, b in changes.add_edges:
+        state.add_edge(state.get_node(a), env.Relation[rel], state.get_node(b))
+    return state

@@ -101,14 +101,13 @@ cases:
     error: expected ',' or ')' after argument 1, found '(' (locate)
     step: 0
   lambda_call.txt:
-    note: an immediately called lambda
-    error: 'cannot tell which actions form the plan: found 2 separate ac'
-    step: null
+    note: an immediately called lambda is an entry of the list that is not an action
+    error: "'(lambda:' is not an action"
+    step: 0
   lambda_prefix.txt:
-    note: 'a stray lambda: prefix; parses, the validator flags the missing locate'
-    plan: '[pick(''cyan block''), done()]'
-    violations:
-    - 0:precondition
+    note: 'a stray lambda: prefix is an entry of the list that is not an action (never dropped)'
+    error: "'lambda:' is not an action"
+    step: 0
   markdown_table.txt:
     note: the plan as a markdown table
     plan: '[locate(''cyan block''), pick(''cyan block''), locate(''red bowl''), place(''red bowl''), done()]'

@@ -139,7 +139,7 @@ def test_random_steps_never_raise(vh_env) -> None:
     from hypothesis import HealthCheck, given, settings
     from hypothesis import strategies as st
 
-    from lera_flow.envs.virtualhome.executor import SUPPORTED_ACTIONS
+    from lera_flow.envs.virtualhome.executor import supported_actions
 
     task = vh_env.reset(2, 0)
     names = st.one_of(
@@ -150,7 +150,7 @@ def test_random_steps_never_raise(vh_env) -> None:
     )
     actions = st.builds(
         lambda name, args: Action(name=name, args=tuple(args)),
-        st.sampled_from(SUPPORTED_ACTIONS + ("done", "fly")),
+        st.sampled_from(supported_actions() + ("done", "fly")),
         st.lists(names, max_size=3),
     )
 
