@@ -10,6 +10,8 @@ Catch ``LeraFlowError`` to catch them all. The tree::
     │   │   ├── PipelineError     pipeline YAML: keys, wiring, cycles, types
     │   │   ├── StageSpecError    stage spec YAML
     │   │   ├── ActionSchemaError action schema YAML
+    │   │   ├── TaskFileError     a VirtualHome task file (YAML or JSON): graph,
+    │   │   │                     plan or goals
     │   │   └── TemplateError     Jinja2 syntax error, missing variable, or an
     │   │                         attempt to escape the sandbox
     │   ├── UsageError            a bad command-line argument or API argument
@@ -125,6 +127,10 @@ class StageSpecError(ConfigError):
 
 class ActionSchemaError(ConfigError):
     """An action schema file is wrong."""
+
+
+class TaskFileError(ConfigError):
+    """A user's VirtualHome task file is wrong: its graph, plan or goals."""
 
 
 class TemplateError(ConfigError):

@@ -1,16 +1,17 @@
-"""VirtualHome-ChaOS: household tasks with changed container states (``VirtualHomeEnv``).
+"""VirtualHome environments: the ChaOS suite, eai-eval's real tasks (EAI), and users' task files.
 
-Importing this package does not import the simulator; building a
-``VirtualHomeEnv`` does (``eai-eval``, installed with ``pip install --no-deps
-"eai-eval==1.0.5"``). ``describe_tasks()`` is what ``lera-flow tasks --env
-virtualhome`` prints; it reads only the shipped dataset.
+Importing this package does not import the simulator; building an environment
+does (``eai-eval``, installed with ``pip install --no-deps "eai-eval==1.0.5"``).
+``build_env(options)`` picks the environment for ``--env-opt suite=chaos|eai``
+or ``dataset=PATH``; ``describe_tasks(options)`` is what ``lera-flow tasks
+--env virtualhome`` prints, from task data alone.
 """
 
 from __future__ import annotations
 
 from lera_flow.envs.entry import EnvironmentEntry
 from lera_flow.envs.virtualhome.dataset import DATASET_VERSION, load_dataset
-from lera_flow.envs.virtualhome.env import VirtualHomeEnv
+from lera_flow.envs.virtualhome.env import VirtualHomeEnv, build_env
 from lera_flow.envs.virtualhome.options import VirtualHomeOptions
 from lera_flow.envs.virtualhome.simulator import INSTALL_COMMAND
 
@@ -20,30 +21,45 @@ __all__ = [
     "INSTALL_COMMAND",
     "VirtualHomeEnv",
     "VirtualHomeOptions",
+    "build_env",
     "describe_tasks",
     "load_dataset",
 ]
 
 
 def describe_tasks(options: VirtualHomeOptions | None = None) -> str:
-    """A summary of the dataset: counts per task type and change kind, then every episode."""
-    from lera_flow.envs.virtualhome.summary import summary_text
+    """Counts per task type (or category) and change kind, then every episode."""
+    from lera_flow.envs.virtualhome import summary
 
-    return summary_text(load_dataset(options.dataset if options is not None else None))
+    options = options or VirtualHomeOptions()
+    if options.tasks_from == "chaos":
+        return summary.summary_text(load_dataset())
+    if options.tasks_from == "eai":
+        from lera_flow.envs.virtualhome.eai_suite import CHANGE_KINDS, EaiSource, load_variants
+
+        text = summary.graph_summary_text("VirtualHome EAI (eai-eval 1.0.5, TrimmedTestScene1)",
+                                          EaiSource().tasks(), CHANGE_KINDS)
+        return text + f"\n\nVariants: {load_variants().generator} (seed {load_variants().seed})."
+    from lera_flow.envs.virtualhome.task_file import FileSource
+
+    source = FileSource(options.dataset or "")
+    return summary.graph_summary_text(f"Task file {source.label}", source.tasks())
 
 
 ENTRY = EnvironmentEntry(
     name="virtualhome",
-    description="VirtualHome-ChaOS household tasks on the evolving-graph simulator (eai-eval)",
-    factory="lera_flow.envs.virtualhome.env:VirtualHomeEnv",
+    description="VirtualHome household tasks on the evolving-graph simulator (eai-eval): "
+    "the ChaOS suite, eai-eval's real tasks (suite=eai), or your own (dataset=PATH)",
+    factory="lera_flow.envs.virtualhome.env:build_env",
     options=VirtualHomeOptions,
     action_schema="virtualhome",
     runs_per_task=1,
     oracle_policy="skip",
     oracle_policy_reason=(
-        "a ChaOS change blocks one step of the ground-truth plan; skipping it lets the "
-        "Oracle still reach the goals the change does not touch, so GCR measures how much "
-        "of the task survives the change"
+        "in both suites a ChaOS change blocks one step of the ground-truth plan (unchanged tasks "
+        "have no failing step); skipping that step, as the paper's text has it, lets the Oracle "
+        "still reach the goals the change does not touch, so its GCR measures how much of a task "
+        "survives the change, where stopping would also drop the goals later steps reach"
     ),
     describe_tasks=describe_tasks,
 )

@@ -1,10 +1,11 @@
-"""``VirtualHomeEnv``: VirtualHome-ChaOS behind the ``Environment`` protocol.
+"""``VirtualHomeEnv``: the generated VirtualHome-ChaOS suite behind the ``Environment`` protocol.
 
 One task per episode of the shipped dataset (``task_id`` = episode id, one run:
-run 0), family = task type. ``execute`` runs one script step through
-``CheckedExecutor``; ``goal_status`` checks the episode's edge and state goals;
-``observe`` gives the graph as text and, when asked, a schematic picture;
-``reference_hints`` gives the privileged planner's plan from the true state.
+run 0), family = task type. Stepping is ``VirtualHomeBase``'s; ``goal_status``
+checks the episode's edge and state goals; ``observe`` gives the graph as text
+and, when asked, a schematic picture; ``reference_hints`` gives the privileged
+planner's plan from the true state. ``build_env`` picks the environment for
+the options (this suite, the EAI suite or a task file).
 """
 
 from __future__ import annotations
@@ -12,9 +13,9 @@ from __future__ import annotations
 from functools import cached_property
 from typing import Any, Sequence
 
-from lera_flow.envs.base import GoalStatus, Observation, StepOutcome, Task
+from lera_flow.envs.base import GoalStatus, Observation, Task
+from lera_flow.envs.virtualhome.base_env import VirtualHomeBase
 from lera_flow.envs.virtualhome.dataset import ChaosDataset, Episode, load_dataset
-from lera_flow.envs.virtualhome.executor import CheckedExecutor
 from lera_flow.envs.virtualhome.graph import SceneFactory
 from lera_flow.envs.virtualhome.observation import observation_text
 from lera_flow.envs.virtualhome.options import VirtualHomeOptions
@@ -28,47 +29,58 @@ from lera_flow.messages import ReferenceHints
 from lera_flow.schemas.plan import Action, Plan
 
 
-class VirtualHomeEnv:
+def options_from(options: VirtualHomeOptions | None, values: dict[str, Any]) -> VirtualHomeOptions:
+    """``options`` with keyword overrides, validated like ``--env-opt`` values."""
+    if options is not None and not values:
+        return options
+    from lera_flow.options import validate_options
+
+    base = options.model_dump() if options is not None else {}
+    return validate_options({**base, **values}, VirtualHomeOptions, flag="--env-opt",
+                            owner="environment 'virtualhome'")
+
+
+def build_env(options: VirtualHomeOptions | None = None, **values: Any) -> VirtualHomeBase:
+    """The VirtualHome environment the options ask for: ``suite=chaos`` (default), ``suite=eai``,
+    or the user's own task file (``dataset=PATH``)."""
+    options = options_from(options, values)
+    if options.tasks_from != "chaos":
+        from lera_flow.envs.virtualhome.graph_env import GraphTasksEnv
+
+        return GraphTasksEnv(options)
+    return VirtualHomeEnv(options)
+
+
+class VirtualHomeEnv(VirtualHomeBase):
     """VirtualHome-ChaOS on the evolving-graph simulator (see the module docstring)."""
 
-    name = "virtualhome"
-    action_schema = "virtualhome"
-    runs_per_task = 1
-    text_observations = True
-    """Models see the text view of the graph: there is no camera, only a schematic."""
+    suite_label = "VirtualHome-ChaOS"
 
     def __init__(self, options: VirtualHomeOptions | None = None, **values: Any) -> None:
-        """``options`` (or its fields as keywords, e.g. ``VirtualHomeEnv(dataset=path)``)."""
-        if options is None or values:
-            from lera_flow.options import validate_options
-
-            base = options.model_dump() if options is not None else {}
-            options = validate_options({**base, **values}, VirtualHomeOptions, flag="--env-opt",
-                                       owner="environment 'virtualhome'")
-        self.options = options
-        self.dataset: ChaosDataset = load_dataset(options.dataset)
+        """``options`` (or its fields as keywords)."""
+        super().__init__()
+        self.options = options_from(options, values)
+        if self.options.tasks_from != "chaos":
+            raise UsageError("VirtualHomeEnv serves the chaos suite; use build_env (or make_env) for other suites")
+        self.dataset: ChaosDataset = load_dataset()
         self._factory = SceneFactory(self.dataset.scene)  # imports the simulator
-        self._executor = CheckedExecutor()
         self._episodes = {e.episode_id: e for e in self.dataset.episodes}
         characters = [n.id for n in self.dataset.scene.nodes if n.class_name == "character"]
         if not characters:
             raise SimulationError("the VirtualHome scene has no character node")
         self._character = characters[0]
         self._kitchen = self._kitchen_containers()
-        self._state: Any = None
-        self._episode: Episode | None = None
-        self._last_message = ""
 
     # -- tasks ---------------------------------------------------------------
 
     @cached_property
     def _tasks(self) -> dict[int, Task]:
-        return {e.episode_id: self._task(e) for e in self.dataset.episodes}
+        return {e.episode_id: self._make_task(e) for e in self.dataset.episodes}
 
     def tasks(self) -> Sequence[Task]:
         return tuple(self._tasks.values())
 
-    def _task(self, episode: Episode) -> Task:
+    def _make_task(self, episode: Episode) -> Task:
         view = StateView(self._factory.state(episode.changes), self._character)
         names = object_names(self.dataset.scene, episode)
         return Task(
@@ -107,38 +119,21 @@ class VirtualHomeEnv:
 
     # -- protocol ------------------------------------------------------------
 
-    def reset(self, task_id: int, run: int) -> Task:
-        if run != 0:
-            raise UsageError(
-                f"VirtualHome-ChaOS has one run per episode (run 0), got run {run}; use --runs 1"
-            )
-        episode = self._episodes.get(task_id)
-        if episode is None:
-            raise UsageError(
-                f"unknown VirtualHome-ChaOS episode {task_id} (episodes 1..{len(self._episodes)})"
-            )
-        self._episode = episode
-        self._state = self._factory.state(episode.changes)
-        self._last_message = ""
-        return self._tasks[task_id]
+    def _task(self, task_id: int) -> Task | None:
+        return self._tasks.get(task_id)
 
-    def execute(self, action: Action) -> StepOutcome:
-        self._require_episode()
-        if action.name.lower() == "done":
-            unmet = [g.goal for g in self.goal_status() if not g.satisfied]
-            outcome = StepOutcome(
-                success=not unmet, message="all goals hold" if not unmet else f"unmet: {'; '.join(unmet)}"
-            )
-        else:
-            outcome, self._state = self._executor.step(self._state, action)
-        self._last_message = outcome.message if not outcome.success else self._last_message
-        return outcome
+    def _task_count(self) -> int:
+        return len(self._episodes)
 
-    def goal_status(self) -> tuple[GoalStatus, ...]:
-        episode = self._require_episode()
-        view = self._view()
+    def _start_state(self, task_id: int) -> Any:
+        return self._factory.state(self._episodes[task_id].changes)
+
+    def _character_id(self) -> int:
+        return self._character
+
+    def _goal_checks(self, view: StateView) -> tuple[GoalStatus, ...]:
         return tuple(
-            GoalStatus(goal=view.describe_goal(g), satisfied=view.goal_holds(g)) for g in episode.goals
+            GoalStatus(goal=view.describe_goal(g), satisfied=view.goal_holds(g)) for g in self.episode.goals
         )
 
     def observe(self, *, image: bool) -> Observation:
@@ -159,18 +154,11 @@ class VirtualHomeEnv:
         view = self._view()
         needs_on = any(g.subject == episode.container_id and g.state == "ON" for g in episode.goals)
         actions = reference_actions(view, episode.object_id, episode.container_id, needs_on)
-        failure = ""
-        if failed_action is not None:
-            failure = f"{failed_action} failed: {self._last_message}" if self._last_message else f"{failed_action} failed"
         return ReferenceHints(
             plan=tuple(render_action(a) for a in actions),
             facts=tuple(scene_facts(view, episode.object_id, episode.container_id)),
-            failure=failure,
+            failure=self._failure_text(failed_action),
         )
-
-    def close(self) -> None:
-        self._state = None
-        self._episode = None
 
     # -- extras (not part of the protocol) -------------------------------------
 
@@ -178,13 +166,8 @@ class VirtualHomeEnv:
     def episode(self) -> Episode:
         return self._require_episode()
 
-    def _view(self) -> StateView:
-        return StateView(self._state, self._character)
-
     def _require_episode(self) -> Episode:
-        if self._episode is None:
-            raise SimulationError("call reset(task_id, run) before using the VirtualHome environment")
-        return self._episode
+        return self._episodes[self._require_task().task_id]
 
     def _relevant_containers(self, episode: Episode) -> list[int]:
         ids = [episode.container_id] + self._kitchen

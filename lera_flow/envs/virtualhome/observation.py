@@ -99,3 +99,32 @@ def observation_text(
         lines.append("Task object:")
         lines.append(f"- {obj.name}: {object_location(view, object_id)}")
     return "\n".join(lines)
+
+
+def task_objects_text(view: StateView, object_ids: list[int]) -> str:
+    """The observation for a task on its own graph: rooms, the agent, and each object the
+    task names (its states and where it is)."""
+    rooms = [n.name for n in view.rooms()]
+    agent_room = view.room_of(view.character_id)
+    held = view.held()
+    posture = sorted(s.lower() for s in view.agent_states() & {"SITTING", "LYING"})
+    near = [n.name for n in view.close_to_agent() if n.id in set(object_ids)]
+    facing = [n.name for n in view.related(view.character_id, "FACING") if n.id in set(object_ids)]
+    lines = [
+        "Scene graph of the household (text; no camera image).",
+        f"Rooms: {', '.join(rooms)}.",
+        f"Agent: in {agent_room.name if agent_room else '?'}; "
+        f"holding {', '.join(n.name for n in held) if held else 'nothing'}"
+        + (f"; {', '.join(posture)}" if posture else "")
+        + f"; next to {', '.join(near) if near else 'none of the listed objects'}"
+        + (f"; facing {', '.join(facing)}" if facing else "")
+        + ".",
+        "Objects of the task:",
+    ]
+    for node_id in object_ids:
+        node = view.node(node_id)
+        if node is None or node_id == view.character_id or node.category == "Rooms":
+            continue
+        states = ", ".join(state_words(node))
+        lines.append(f"- {node.name}: {object_location(view, node_id)}" + (f"; {states}" if states else ""))
+    return "\n".join(lines)

@@ -1,14 +1,22 @@
 """The privileged reference replanner's plan: a correct script from the TRUE state.
 
-``reference_actions`` looks at the real graph (where the object is, whether it
-is shut in a closed container, whether the goal appliance is open, on or
-unplugged) and writes the remaining steps that reach the episode's goals, e.g.
-SWITCHOFF before OPEN, PLUGIN before SWITCHON, OPEN the cupboard before GRAB.
-It is shown only to the ``reference`` provider, never to a real model.
+``reference_actions`` (ChaOS suite) looks at the real graph (where the object
+is, whether it is shut in a closed container, whether the goal appliance is
+open, on or unplugged) and writes the remaining steps that reach the
+episode's goals, e.g. SWITCHOFF before OPEN, PLUGIN before SWITCHON, OPEN the
+cupboard before GRAB. ``repair_plan`` (any task) runs the remaining plan on a
+copy of the true state and, at each step that fails, inserts what the state
+shows is missing (stand up, walk there, open the container it is shut in,
+switch off, plug in, turn to it) or drops a step whose effect already holds.
+Both are shown only to the ``reference`` provider, never to a real model.
 """
 
 from __future__ import annotations
 
+from typing import Any, Sequence
+
+from lera_flow.envs.virtualhome.executor import CheckedExecutor
+from lera_flow.envs.virtualhome.script import parse_arg
 from lera_flow.envs.virtualhome.state_view import NodeInfo, StateView
 from lera_flow.schemas.plan import Action
 
@@ -77,3 +85,84 @@ def scene_facts(view: StateView, object_id: int, container_id: int) -> list[str]
         for support in view.supports_of(object_id):
             facts.append(f"{obj.name} is on {support.name}")
     return facts
+
+
+_ALREADY = {
+    "open": "OPEN", "close": "CLOSED", "switchon": "ON", "switchoff": "OFF",
+    "plugin": "PLUGGED_IN", "plugout": "PLUGGED_OUT",
+}
+"""A step whose object is already in this state has nothing left to do."""
+_WALKING = {"walk", "run", "find"}
+_NEEDS_ACCESS = {"grab", "touch", "watch", "push", "pull", "move"}
+_NEEDS_FACING = {"lookat", "pointat", "watch"}
+_NEEDS_HOLDING = {"drink", "read", "drop", "release", "puton", "putback", "putin", "pour", "putobjback"}
+_NEEDS_CLOSE_FIRST = {
+    "grab", "open", "close", "switchon", "switchoff", "plugin", "plugout", "touch", "type", "wipe",
+    "wash", "rinse", "scrub", "squeeze", "push", "pull", "move", "sit", "lie", "cut", "eat",
+}
+MAX_FIXES = 12
+
+
+def repair_plan(state: Any, character_id: int, remaining: Sequence[Action], executor: CheckedExecutor) -> list[Action]:
+    """``remaining`` made to run from ``state``: each failing step gets the steps the
+    state shows are missing, or is dropped when its effect already holds. A step
+    nothing can fix is left in place (the plan then fails where it failed)."""
+    plan = list(remaining)
+    sim = state.change_state([], in_place=False)  # a private copy; the true state is untouched
+    index = fixes = 0
+    while index < len(plan) and fixes <= MAX_FIXES:
+        outcome, sim = executor.step(sim, plan[index])
+        if outcome.success:
+            index += 1
+            continue
+        fix = _fix(StateView(sim, character_id), plan[index])
+        fixes += 1
+        if fix is None:
+            break
+        plan[index : index + 1] = fix
+    return plan
+
+
+def _fix(view: StateView, action: Action) -> list[Action] | None:
+    """What to run instead of the failed ``action`` (it included), or None if nothing helps."""
+    nodes = [_node(view, arg) for arg in action.args]
+    if any(n is None for n in nodes):
+        return None
+    name = action.name
+    obj = nodes[0] if nodes else None
+    seated = bool({"SITTING", "LYING"} & view.agent_states())
+    if name in _WALKING:
+        return [Action(name="standup"), action] if seated else None
+    if obj is None:
+        return [] if name in ("standup", "wakeup", "sleep") and not seated else None
+    if _ALREADY.get(name) in obj.states or (name == "grab" and view.is_held(obj.id)):
+        return []
+    stand = [Action(name="standup")] if seated else []
+    if name in _NEEDS_HOLDING and not view.is_held(obj.id):
+        return stand + [_act("walk", obj), _act("grab", obj), action]
+    shut_in = view.closed_container_of(obj.id)
+    if shut_in is not None and (name in _NEEDS_ACCESS or name in _NEEDS_HOLDING):
+        return stand + [_act("walk", shut_in), *_switched_off(shut_in), _act("open", shut_in), action]
+    target = nodes[-1] if name in ("putin", "putback", "pour") else obj
+    if target is not None and not view.reachable(target.id) and (name in _NEEDS_CLOSE_FIRST or target is not obj):
+        return stand + [_act("walk", target), action]
+    if name == "open" and "ON" in obj.states:
+        return [_act("switchoff", obj), action]
+    if name == "switchon" and "PLUGGED_OUT" in obj.states:
+        return [_act("plugin", obj), action]
+    if name == "switchon" and "OPEN" in obj.states and "CAN_OPEN" in obj.properties:
+        return [_act("close", obj), action]
+    if name == "putin" and target is not None and "CLOSED" in target.states:
+        return [*_switched_off(target), _act("open", target), action]
+    if name in _NEEDS_FACING and not view.faced(obj.id):
+        return [_act("turnto", obj), action]
+    return None
+
+
+def _switched_off(node: NodeInfo) -> list[Action]:
+    return [_act("switchoff", node)] if "ON" in node.states else []
+
+
+def _node(view: StateView, arg: str) -> NodeInfo | None:
+    ref = parse_arg(arg)
+    return view.node(ref.node_id) if ref is not None and ref.node_id is not None else None

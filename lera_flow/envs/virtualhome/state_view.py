@@ -97,6 +97,26 @@ class StateView:
     def close_to_agent(self) -> list[NodeInfo]:
         return self.related(self.character_id, "CLOSE")
 
+    def reachable(self, node_id: int) -> bool:
+        """The simulator's "close to": next to the node, or next to something that is
+        close to it or that it stands on."""
+        if self.has_edge(self.character_id, "CLOSE", node_id):
+            return True
+        for near in self.close_to_agent():
+            if self.has_edge(near.id, "CLOSE", node_id) or self.has_edge(node_id, "ON", near.id):
+                return True
+        return False
+
+    def faced(self, node_id: int) -> bool:
+        """The simulator's "facing": the agent faces the node, or something that faces it."""
+        if self.has_edge(self.character_id, "FACING", node_id):
+            return True
+        return any(self.has_edge(n.id, "FACING", node_id) for n in self.related(self.character_id, "FACING"))
+
+    def agent_states(self) -> frozenset[str]:
+        node = self.node(self.character_id)
+        return node.states if node is not None else frozenset()
+
     def goal_holds(self, goal: GoalCondition) -> bool:
         if goal.state is not None:
             node = self.node(goal.subject)

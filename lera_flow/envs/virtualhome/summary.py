@@ -1,14 +1,16 @@
-"""The text ``lera-flow tasks --env virtualhome`` prints: dataset counts and episodes.
+"""The text ``lera-flow tasks --env virtualhome`` prints: counts per kind, then each episode.
 
-Counts per task type x variant/change kind first (what the issue's closing note
-asks for), then one line per episode. Reads the dataset only; no simulator.
+For the ChaOS suite: task type x variant/change kind; for the EAI suite and
+task files: category x change kind. Reads task data only; no simulator.
 """
 
 from __future__ import annotations
 
 import collections
+from typing import Sequence
 
 from lera_flow.envs.virtualhome.dataset import ChaosDataset
+from lera_flow.envs.virtualhome.graph_tasks import GraphTask
 
 
 def count_table(dataset: ChaosDataset) -> list[tuple[str, str, int]]:
@@ -47,5 +49,51 @@ def summary_text(dataset: ChaosDataset) -> str:
         lines.append(
             f"{e.episode_id:>4}  {e.task_type:<10} {e.change_kind or 'original':<24} {fails:<9} "
             f"{start:<24} {e.instruction}"
+        )
+    return "\n".join(lines)
+
+
+def graph_count_table(tasks: Sequence[GraphTask]) -> list[tuple[str, dict[str, int]]]:
+    """Per family (category): episodes per variant kind (``original`` and each change kind)."""
+    table: dict[str, collections.Counter[str]] = {}
+    for task in tasks:
+        kind = task.info.get("change_kind") or "original"
+        table.setdefault(task.family, collections.Counter())[kind] += 1
+    return [(family, dict(counts)) for family, counts in table.items()]
+
+
+def graph_summary_text(label: str, tasks: Sequence[GraphTask], kinds: Sequence[str] = ()) -> str:
+    """Counts per family and change kind, then one line per task (``lera-flow tasks``)."""
+    columns = ["original", *kinds]
+    table = graph_count_table(tasks)
+    for _, counts in table:
+        columns += [k for k in counts if k not in columns]
+    width = max([len("category")] + [len(f) for f, _ in table])
+    changed = sum(1 for t in tasks if t.info.get("change_kind"))
+    lines = [
+        f"{label}: {len(tasks)} episodes ({len(tasks) - changed} unchanged, {changed} ChaOS variants) "
+        f"in {len(table)} categories. One run per episode (run 0).",
+        "",
+        f"{'category':<{width}} " + " ".join(f"{c:>{max(len(c), 4)}}" for c in columns) + f" {'all':>5}",
+    ]
+    totals: collections.Counter[str] = collections.Counter()
+    for family, counts in table:
+        totals.update(counts)
+        cells = " ".join(f"{counts.get(c, 0):>{max(len(c), 4)}}" for c in columns)
+        lines.append(f"{family:<{width}} {cells} {sum(counts.values()):>5}")
+    cells = " ".join(f"{totals.get(c, 0):>{max(len(c), 4)}}" for c in columns)
+    lines.append(f"{'all':<{width}} {cells} {sum(totals.values()):>5}")
+    lines.append("")
+    lines.append(f"{'id':>4}  {'category':<{width}} {'program':<8} {'change':<24} {'fails at':<9} instruction")
+    for task in tasks:
+        step = task.info.get("expected_failure_step")
+        fails = f"step {step + 1}" if step is not None else "-"
+        program = str(task.info.get("program_id", "-"))
+        instruction = " ".join(task.instruction.split())
+        if len(instruction) > 70:
+            instruction = instruction[:69] + "…"
+        lines.append(
+            f"{task.task_id:>4}  {task.family:<{width}} {program:<8} {task.info.get('change_kind') or 'original':<24} "
+            f"{fails:<9} {instruction}"
         )
     return "\n".join(lines)

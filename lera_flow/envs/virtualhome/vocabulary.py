@@ -1,12 +1,16 @@
 """The object names a VirtualHome plan may use, for the plan parser.
 
-Canonical names are ``class (id)`` (``microwave (297)``). ``object_names`` adds
-the everyday alias ``fridge (289)`` and unique bare class names; ``name_table``
-maps every surface name to its canonical names (several = ambiguous), the
-mapping form ``lera_flow.schemas.parser.parse_plan`` accepts.
+Canonical names are ``class (id)`` (``microwave (297)``). ``object_names`` (the
+ChaOS suite's choice of objects) and ``graph_names`` (every node of a graph)
+add the everyday alias ``fridge (289)`` and unique bare class names;
+``name_table`` maps every surface name to its canonical names (several =
+ambiguous), the mapping form ``lera_flow.schemas.parser.parse_plan`` accepts.
 """
 
 from __future__ import annotations
+
+import collections
+from typing import Iterable
 
 from lera_flow.envs.virtualhome.dataset import Episode, SceneGraph
 from lera_flow.envs.virtualhome.script import canonical_name
@@ -28,16 +32,23 @@ def object_names(scene: SceneGraph, episode: Episode) -> tuple[str, ...]:
         or n.id == episode.object_id
         or (n.category not in _SKIPPED_CATEGORIES and _USEFUL_PROPERTIES & set(n.properties))
     ]
-    names = [canonical_name(n.class_name, n.id) for n in chosen]
-    counts: dict[str, int] = {}
-    for n in chosen:
-        counts[n.class_name] = counts.get(n.class_name, 0) + 1
-    for n in chosen:
-        everyday = EVERYDAY_NAMES.get(n.class_name)
+    return _with_short_forms([(n.class_name, n.id) for n in chosen])
+
+
+def graph_names(nodes: Iterable[tuple[str, int]]) -> tuple[str, ...]:
+    """Every node of a graph, given as (class name, id), plus the short forms."""
+    return _with_short_forms(sorted(nodes, key=lambda n: n[1]))
+
+
+def _with_short_forms(nodes: list[tuple[str, int]]) -> tuple[str, ...]:
+    names = [canonical_name(c, i) for c, i in nodes]
+    counts = collections.Counter(c for c, _ in nodes)
+    for class_name, node_id in nodes:
+        everyday = EVERYDAY_NAMES.get(class_name)
         if everyday:
-            names.append(canonical_name(everyday, n.id))
-        if counts[n.class_name] == 1:
-            names.append(n.class_name)
+            names.append(canonical_name(everyday, node_id))
+        if counts[class_name] == 1:
+            names.append(class_name)
             if everyday:
                 names.append(everyday)
     return tuple(dict.fromkeys(names))

@@ -1,0 +1,204 @@
+"""ChaOS changes to a real task's start graph, and the check that a change is a valid variant.
+
+``candidates(kind, graph, plan)`` proposes changes of one kind for a task: a
+container the script uses while it is open becomes closed (``closed``), an
+appliance the script opens is switched on (``switched_on``), one it switches
+on is unplugged (``unplugged``), an object it grabs is shut in a closed
+container (``inside_closed_container``) or put on a surface in another room
+(``moved``). ``check_variant`` runs the agent: the ground-truth plan must fail,
+the Oracle must miss the goals whether it stops or skips, and the reference
+repair (``repair_plan``, as the ``reference`` provider answers) must reach them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Iterator
+
+from lera_flow.envs.virtualhome.dataset import GraphChanges, StateChange
+from lera_flow.envs.virtualhome.eai_suite import ChangeKind, ExpectedFailure
+from lera_flow.envs.virtualhome.graph_env import GraphTasksEnv
+from lera_flow.envs.virtualhome.script import canonical_name, line_from_action, parse_arg
+from lera_flow.schemas.plan import Plan
+
+Edge = tuple[int, str, int]
+_PLACEMENT = ("ON", "INSIDE", "CLOSE", "FACING")
+_NOT_FURNITURE = {"Floors", "Floor", "Walls", "Ceiling", "Doors", "Windows", "Rooms"}
+
+
+@dataclass(frozen=True)
+class Candidate:
+    subject: int
+    description: str
+    changes: GraphChanges
+
+
+class _Graph:
+    """Lookups over a graph dict as VirtualHome writes it."""
+
+    def __init__(self, data: dict[str, Any]) -> None:
+        self.nodes = {n["id"]: n for n in data["nodes"]}
+        self.edges: list[Edge] = [(e["from_id"], e["relation_type"], e["to_id"]) for e in data["edges"]]
+        self.rooms = {i for i, n in self.nodes.items() if n.get("category") == "Rooms"}
+        self.room_of = {a: b for a, rel, b in self.edges if rel == "INSIDE" and b in self.rooms}
+        self.character = min(i for i, n in self.nodes.items() if n["class_name"] == "character")
+
+    def name(self, node_id: int) -> str:
+        return canonical_name(self.nodes[node_id]["class_name"], node_id)
+
+    def has(self, node_id: int, prop: str) -> bool:
+        return prop in self.nodes[node_id].get("properties", ())
+
+    def states(self, node_id: int) -> tuple[str, ...]:
+        return tuple(self.nodes[node_id].get("states", ()))
+
+    def shut_in(self, node_id: int) -> bool:
+        return any(
+            a == node_id and rel == "INSIDE" and b not in self.rooms and "CLOSED" in self.states(b)
+            for a, rel, b in self.edges
+        )
+
+    def placement(self, node_id: int) -> tuple[Edge, ...]:
+        """Edges that say where the node is (its own, and CLOSE edges towards it)."""
+        return tuple(
+            e for e in self.edges if (e[0] == node_id and e[1] in _PLACEMENT) or (e[2] == node_id and e[1] == "CLOSE")
+        )
+
+
+def _swap(states: tuple[str, ...], old: str, new: str) -> tuple[str, ...]:
+    return tuple(sorted({s for s in states if s != old} | {new}))
+
+
+def _plan_ids(plan: Plan, names: tuple[str, ...] | None = None) -> list[int]:
+    ids = []
+    for action in plan:
+        if names is not None and action.name not in names:
+            continue
+        ref = parse_arg(action.args[0]) if action.args else None
+        if ref is not None and ref.node_id is not None:
+            ids.append(ref.node_id)
+    return list(dict.fromkeys(ids))
+
+
+def candidates(kind: ChangeKind, data: dict[str, Any], plan: Plan) -> list[Candidate]:
+    """Changes of ``kind`` that touch what ``plan`` relies on, in a fixed order."""
+    g = _Graph(data)
+    used = [i for a in plan for i in _arg_ids(a.args) if i in g.nodes]
+    grabbed = [i for i in _plan_ids(plan, ("grab",)) if i in g.nodes and g.has(i, "GRABBABLE")]
+    if kind == "closed":
+        holders = [b for a, rel, b in g.edges if rel == "INSIDE" and a in grabbed and b not in g.rooms]
+        return [
+            Candidate(i, f"{g.name(i)} is closed instead of open",
+                      GraphChanges(set_states=(StateChange(node=i, states=_swap(g.states(i), "OPEN", "CLOSED")),)))
+            for i in dict.fromkeys(used + holders)
+            if i in g.nodes and g.has(i, "CAN_OPEN") and "OPEN" in g.states(i)
+        ]
+    if kind == "switched_on":
+        return [
+            Candidate(i, f"{g.name(i)} is switched on (it cannot be opened while on)",
+                      GraphChanges(set_states=(StateChange(node=i, states=_swap(g.states(i), "OFF", "ON")),)))
+            for i in _plan_ids(plan, ("open",))
+            if i in g.nodes and g.has(i, "HAS_SWITCH") and "OFF" in g.states(i)
+        ]
+    if kind == "unplugged":
+        return [
+            Candidate(i, f"{g.name(i)} is unplugged",
+                      GraphChanges(set_states=(StateChange(node=i, states=_swap(g.states(i), "PLUGGED_IN", "PLUGGED_OUT")),)))
+            for i in _plan_ids(plan, ("switchon",))
+            if i in g.nodes and g.has(i, "HAS_PLUG") and "PLUGGED_IN" in g.states(i)
+        ]
+    if kind == "inside_closed_container":
+        return list(_shut_in_candidates(g, grabbed, set(used)))
+    return list(_moved_candidates(g, grabbed, set(used)))
+
+
+def _arg_ids(args: tuple[str, ...]) -> list[int]:
+    refs = (parse_arg(a) for a in args)
+    return [r.node_id for r in refs if r is not None and r.node_id is not None]
+
+
+def _relocated(g: _Graph, obj: int, edges: tuple[Edge, ...], states: tuple[StateChange, ...] = ()) -> GraphChanges:
+    return GraphChanges(remove_edges=g.placement(obj), add_edges=edges, set_states=states)
+
+
+def _shut_in_candidates(g: _Graph, grabbed: list[int], used: set[int]) -> Iterator[Candidate]:
+    """Each grabbed object shut in a closed container, nearest rooms first (same room, then others)."""
+    containers = [
+        i for i, n in g.nodes.items()
+        if {"CAN_OPEN", "CONTAINERS"} <= set(n.get("properties", ())) and "ON" not in g.states(i) and i in g.room_of
+    ]
+    for obj in grabbed:
+        if g.shut_in(obj):
+            continue
+        room = g.room_of.get(obj)
+        for box in sorted(containers, key=lambda c: (g.room_of[c] != room, c)):
+            if box == obj or box in grabbed:
+                continue
+            edges = ((obj, "INSIDE", box), (obj, "INSIDE", g.room_of[box]), (obj, "CLOSE", box), (box, "CLOSE", obj))
+            closed = StateChange(node=box, states=_swap(g.states(box), "OPEN", "CLOSED"))
+            yield Candidate(obj, f"{g.name(obj)} is inside the closed {g.name(box)}", _relocated(g, obj, edges, (closed,)))
+
+
+def _moved_candidates(g: _Graph, grabbed: list[int], used: set[int]) -> Iterator[Candidate]:
+    """Each grabbed object put on a surface in another room."""
+    surfaces = [
+        i for i, n in g.nodes.items()
+        if "SURFACES" in n.get("properties", ()) and i in g.room_of and n.get("category") not in _NOT_FURNITURE
+        and not {"GRABBABLE", "CAN_OPEN"} & set(n.get("properties", ()))
+    ]
+    for obj in grabbed:
+        room = g.room_of.get(obj)
+        for surface in surfaces:
+            if surface == obj or surface in used or g.room_of[surface] == room:
+                continue
+            edges = ((obj, "ON", surface), (obj, "INSIDE", g.room_of[surface]), (obj, "CLOSE", surface),
+                     (surface, "CLOSE", obj))
+            where = g.name(g.room_of[surface])
+            yield Candidate(obj, f"{g.name(obj)} is on {g.name(surface)} in {where}, not where the plan expects it",
+                            _relocated(g, obj, edges))
+
+
+# -- the check -----------------------------------------------------------------------
+
+TRIAL_TASK = 10**9
+"""Task id under which ``check_variant`` tries a candidate."""
+
+
+def check_variant(env: GraphTasksEnv, base_task: int, changes: GraphChanges) -> ExpectedFailure | None:
+    """Where the ground-truth plan first fails under ``changes``, if the variant is valid:
+    the Oracle misses the goals (stopping or skipping) and the reference repair reaches them."""
+    from lera_flow.agent.checker import Checker
+    from lera_flow.agent.loop import Agent
+
+    spec = env.spec(base_task).model_copy(update={"task_id": TRIAL_TASK, "changes": changes})
+    env.put_task(spec)
+    checker = lambda: Checker(0.0, task=TRIAL_TASK, run=0)  # noqa: E731
+    skipped = Agent(env, replanner=None, checker=checker(), oracle_policy="skip").run(TRIAL_TASK, 0)
+    failed = [s for s in skipped.steps if not s.true_success]
+    if not failed or all(g.satisfied for g in skipped.goals):
+        return None
+    stopped = Agent(env, replanner=None, checker=checker(), oracle_policy="stop").run(TRIAL_TASK, 0)
+    if all(g.satisfied for g in stopped.goals):
+        return None
+    repaired = Agent(env, replanner=reference_replanner(env), checker=checker(), wants_hints=True).run(TRIAL_TASK, 0)
+    if not all(g.satisfied for g in repaired.goals):
+        return None
+    first = failed[0]  # the skipping Oracle never replans: step index = index in the script
+    return ExpectedFailure(step=first.index, action=line_from_action(first.action), message=first.message)
+
+
+def reference_replanner(env: GraphTasksEnv):  # type: ignore[no-untyped-def]
+    """What the ``reference`` provider answers a Replan stage with, without a pipeline:
+    the hints' plan, read by the schema's parser."""
+    from lera_flow.pipeline.result import ReplanResult
+    from lera_flow.schemas.action_schema import load_action_schema
+    from lera_flow.schemas.parser import parse_plan
+
+    schema = load_action_schema(env.action_schema)
+
+    def replan(inputs):  # type: ignore[no-untyped-def]
+        assert inputs.hints is not None
+        plan = parse_plan("\n".join(inputs.hints.plan), schema, inputs.objects)
+        return ReplanResult(pipeline="reference", plan=plan)
+
+    return replan
