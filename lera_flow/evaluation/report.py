@@ -36,6 +36,16 @@ class Bar:
 
 
 @dataclass(frozen=True)
+class Tick:
+    """A task label under its group of bars; long labels are shortened and turned."""
+
+    x: float
+    label: str
+    title: str
+    """The full label (shown on hover)."""
+
+
+@dataclass(frozen=True)
 class Chart:
     width: int
     height: int
@@ -43,19 +53,44 @@ class Chart:
     plot_bottom: int
     left: int
     bars: list[Bar]
-    ticks: list[tuple[float, str]]
-    """(x, task label) under each group."""
+    ticks: list[Tick]
+    """One label under each group."""
     gridlines: list[tuple[float, str]]
     """(y, percent label)."""
     legend: list[tuple[str, str]]
     """(color, row label)."""
+    label_angle: int = 0
+    """Degrees the task labels are turned by (0 when they fit side by side)."""
+    caption_y: float = 0.0
+    """Where the axis caption ("task") goes, below the labels."""
+
+
+CHAR_WIDTH = 6.6
+"""Approximate width in px of one character of the 12 px label font."""
+MAX_LABEL_CHARS = 28
+LABEL_ANGLE = 40
+
+
+def _shorten(label: str) -> str:
+    return label if len(label) <= MAX_LABEL_CHARS else label[: MAX_LABEL_CHARS - 1] + "…"
 
 
 def task_chart(summary: RunSummary) -> Chart:
+    """Grouped SR bars per task; labels that would overlap their neighbours are turned by
+    ``LABEL_ANGLE`` degrees and the chart grows to hold them."""
+    import math
+
     rows = [r for r in summary.rows if r.episodes]
     tasks = list(dict.fromkeys(t.task for r in rows for t in r.tasks))  # summary order
     left, top, plot_h = 48, 16, 220
     group_w = max(24.0, 14.0 * max(1, len(rows)) + 10.0)
+    labels = [_shorten(str(t)) for t in tasks]
+    longest = max((len(label) for label in labels), default=0) * CHAR_WIDTH
+    angle = 0 if longest <= group_w - 4 else LABEL_ANGLE
+    rad = math.radians(angle)
+    label_h = 16.0 if not angle else longest * math.sin(rad) + 12.0 * math.cos(rad) + 6.0
+    spill = 0.0 if not angle else max(0.0, longest * math.cos(rad) - left)  # the first label reaches left
+    left = int(left + spill)
     width = int(left + group_w * max(1, len(tasks)) + 16)
     bars: list[Bar] = []
     bar_w = (group_w - 10.0) / max(1, len(rows))
@@ -69,12 +104,15 @@ def task_chart(summary: RunSummary) -> Chart:
                 height=h, color=PALETTE[ri % len(PALETTE)],
                 title=f"task {task}, {row.agent_label} / {row.model_label}: SR {value:.0f}%",
             ))
+    plot_bottom = top + plot_h
     return Chart(
-        width=max(width, 320), height=top + plot_h + 40, plot_top=top, plot_bottom=top + plot_h,
+        width=max(width, 320), height=int(plot_bottom + label_h + 24), plot_top=top, plot_bottom=plot_bottom,
         left=left, bars=bars,
-        ticks=[(left + gi * group_w + group_w / 2, str(t)) for gi, t in enumerate(tasks)],
+        ticks=[Tick(left + gi * group_w + group_w / 2, label, str(t)) for gi, (t, label) in enumerate(zip(tasks, labels))],
         gridlines=[(top + plot_h * (1 - p / 100), f"{p}%") for p in (0, 25, 50, 75, 100)],
         legend=[(PALETTE[i % len(PALETTE)], f"{r.agent_label} / {r.model_label}") for i, r in enumerate(rows)],
+        label_angle=angle,
+        caption_y=plot_bottom + label_h + 14,
     )
 
 

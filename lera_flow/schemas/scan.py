@@ -5,7 +5,10 @@
 script steps ``[PUTIN] <salmon> (1.311) <microwave> (297)`` and ``[STANDUP]``,
 JSON or Python-repr objects ``{"action": "pick", "args": [...]}``, objects that
 carry a plan in a string or list field (``{"action": "[walk] <book> (105)"}``,
-``{"plan": [...]}``), and argument-less action names written bare (``done``).
+``{"plan": [...]}``), objects keyed by action names as eai-eval asks models to
+answer (``{"FIND": ["sink", 231], "PUTBACK": ["cup", 1000, "sink", 231]}``, in
+key order, repeated keys kept), and argument-less action names written bare
+(``done``).
 Which items form the plan is ``lera_flow.schemas.blocks``; nothing here is
 evaluated, and every loop is bounded by the text length.
 """
@@ -227,9 +230,10 @@ def _json_at(text: str, pos: int, known: Mapping[str, str]) -> Item | None:
     opener = text[after : after + 1]
     if opener == '"':
         try:
-            value, end = json.JSONDecoder().raw_decode(text, pos)
+            value, end = _DECODER.raw_decode(text, pos)
         except ValueError:
             return None
+        value = _normalised(value, known)
     elif opener in ("'", "\u2018", "\u2019"):
         found = _python_dict_at(text, pos)
         if found is None:
@@ -240,6 +244,46 @@ def _json_at(text: str, pos: int, known: Mapping[str, str]) -> Item | None:
     if not isinstance(value, dict):
         return None
     return object_item(value, pos, end, known)
+
+
+class _Pairs(list):  # type: ignore[type-arg]
+    """A JSON object as its (key, value) pairs, so that repeated keys survive decoding."""
+
+
+_DECODER = json.JSONDecoder(object_pairs_hook=_Pairs)
+_ACTION_KEYED = "\x00actions"
+"""Key under which ``_normalised`` keeps the steps of an object keyed by action names."""
+
+
+def _normalised(value: object, known: Mapping[str, str]) -> object:
+    """Decoded JSON with objects as dicts; an object whose keys are all action names keeps
+    its steps, in order, under ``_ACTION_KEYED``."""
+    if isinstance(value, _Pairs):
+        keys = [str(k).strip().lower() for k, _ in value]
+        if keys and all(k in known for k in keys) and not set(keys) & set(_NAME_KEYS + PLAN_KEYS):
+            return {_ACTION_KEYED: [(str(k), _normalised(v, known)) for k, v in value]}
+        return {k: _normalised(v, known) for k, v in value}
+    if isinstance(value, list):
+        return [_normalised(v, known) for v in value]
+    return value
+
+
+def _keyed_steps(pairs: list[tuple[str, object]], pos: int, end: int) -> Item:
+    """``{"FIND": ["sink", 231], "PUTBACK": ["cup", 1000, "sink", 231]}`` as steps: each value
+    lists names and ids, ``[name, id, name, id]``."""
+    steps: list[str | Item] = []
+    for name, value in pairs:
+        parts = value if isinstance(value, list) else [value]
+        if not all(isinstance(p, (str, int)) and not isinstance(p, bool) for p in parts):
+            steps.append(Item(pos, end, name, error=f"the objects of {name} must be names and ids, got {str(parts)[:40]}"))
+            continue
+        args = []
+        for i in range(0, len(parts) - 1, 2):
+            args.append(f"{str(parts[i]).strip()} ({str(parts[i + 1]).strip()})")
+        if len(parts) % 2:
+            args.append(str(parts[-1]).strip())
+        steps.append(Item(pos, end, name, args))
+    return Item(pos, end, "actions", pieces=tuple(steps))
 
 
 _PY_TOKEN_RE = re.compile(r"[^\s,:\[\]{}'\"]{1,40}")
@@ -314,6 +358,8 @@ def _py_scalar(text: str, p: int) -> tuple[object, int]:
 def object_item(value: dict[object, object], pos: int, end: int, known: Mapping[str, str]) -> Item | None:
     """The item a decoded mapping describes: ``{"action": "pick", "args": [...]}`` names an
     action; a plan in ``action``/``actions``/``plan``/``steps``/``next_action`` is read as text."""
+    if _ACTION_KEYED in value:
+        return _keyed_steps(value[_ACTION_KEYED], pos, end)  # type: ignore[arg-type]
     fields = {str(k).strip().lower(): v for k, v in value.items()}
     name_key = next((k for k in _NAME_KEYS if k in fields), None)
     if name_key is not None and isinstance(fields[name_key], str) and _IDENT_RE.fullmatch(fields[name_key].strip()):

@@ -20,7 +20,7 @@ fact, and an effect with a ``for`` condition applies once per solution.
 from __future__ import annotations
 
 import re
-from typing import Iterable, Iterator, Literal as TypingLiteral
+from typing import Callable, Iterable, Iterator, Literal as TypingLiteral
 
 from pydantic import BaseModel, ConfigDict
 
@@ -62,12 +62,12 @@ def validate_plan(
     ``holding(x)`` and removes ``hand_empty``; each of ``located`` adds
     ``located(x)``.
     """
-    state = _start_state(schema, holding=holding, located=located, facts=facts)
+    world = _World(schema, _start_state(schema, holding=holding, located=located, facts=facts))
     violations: list[Violation] = []
     if not plan.actions:
         violations.append(Violation(step=0, action=None, rule="empty", message="the plan has no actions"))
     for step, action in enumerate(plan.actions):
-        violations += _step(step, action, schema, state)
+        violations += _step(step, action, schema, world)
     end = schema.ends_with
     if end is not None:
         for step, action in enumerate(plan.actions[:-1]):
@@ -110,6 +110,8 @@ def _start_state(
                     state.add(parse_fact(fact))
                 except ValueError as exc:
                     raise UsageError(f"bad start fact: {exc}") from None
+            elif all(isinstance(part, str) for part in fact):
+                state.add(tuple(fact))
             else:
                 state.add(tuple(str(part) for part in fact))
     if holding is not None:
@@ -120,7 +122,7 @@ def _start_state(
     return state
 
 
-def _step(step: int, action: Action, schema: ActionSchema, state: set[Fact]) -> list[Violation]:
+def _step(step: int, action: Action, schema: ActionSchema, world: "_World") -> list[Violation]:
     shown = render_action(action)
     spec = schema.actions.get(action.name)
     if spec is None:
@@ -155,7 +157,6 @@ def _step(step: int, action: Action, schema: ActionSchema, state: set[Fact]) -> 
                 )
             )
     binding = dict(zip(spec.arg_names, action.args))
-    world = _World(schema, state)
     for literal in spec.requires_literals:
         extended = next(world.solutions((literal,), binding), None)
         if extended is None:
@@ -175,17 +176,57 @@ def _step(step: int, action: Action, schema: ActionSchema, state: set[Fact]) -> 
 
 
 class _World:
-    """Answers conjunctive queries over a fact set and the schema's derived predicates."""
+    """The symbolic state, indexed by predicate (and, once a query needs it, by an argument
+    position), and the queries over it: conjunctions with backtracking, derived predicates."""
 
     def __init__(self, schema: ActionSchema, state: set[Fact]) -> None:
         self.schema = schema
-        self.state = state
-        self._sorted: list[Fact] | None = None
+        self._by_name: dict[str, set[Fact]] = {}
+        self._by_arg: dict[tuple[str, int], dict[str, set[Fact]]] = {}
+        self._sorted: dict[tuple, list[Fact]] = {}
+        for fact in state:
+            self._by_name.setdefault(fact[0], set()).add(fact)
 
-    def facts(self) -> list[Fact]:
-        if self._sorted is None:
-            self._sorted = sorted(self.state)
-        return self._sorted
+    def add(self, facts: Iterable[Fact]) -> None:
+        for fact in facts:
+            self._by_name.setdefault(fact[0], set()).add(fact)
+            self._changed(fact, lambda bucket: bucket.add(fact))
+
+    def remove(self, facts: Iterable[Fact]) -> None:
+        for fact in facts:
+            self._by_name.get(fact[0], set()).discard(fact)
+            self._changed(fact, lambda bucket: bucket.discard(fact))
+
+    def _changed(self, fact: Fact, update: Callable[[set[Fact]], None]) -> None:
+        self._sorted.pop((fact[0],), None)
+        for i, value in enumerate(fact[1:]):
+            positions = self._by_arg.get((fact[0], i))
+            if positions is not None:
+                update(positions.setdefault(value, set()))
+            self._sorted.pop((fact[0], i, value), None)
+
+    def _positions(self, name: str, i: int) -> dict[str, set[Fact]]:
+        positions = self._by_arg.get((name, i))
+        if positions is None:
+            positions = self._by_arg[(name, i)] = {}
+            for fact in self._by_name.get(name, ()):
+                if len(fact) > i + 1:
+                    positions.setdefault(fact[i + 1], set()).add(fact)
+        return positions
+
+    def facts(self, literal: Literal, binding: dict[str, str]) -> list[Fact]:
+        """The facts that may match ``literal``, sorted, narrowed by its first ground term."""
+        key: tuple = (literal.name,)
+        pool: set[Fact] | frozenset[Fact] = self._by_name.get(literal.name, set())
+        for i, term in enumerate(literal.terms):
+            value = term.value if term.kind == "const" else binding.get(term.value) if term.kind != "any" else None
+            if value is not None:
+                key, pool = (literal.name, i, value), self._positions(literal.name, i).get(value, frozenset())
+                break
+        cached = self._sorted.get(key)
+        if cached is None:
+            cached = self._sorted[key] = sorted(pool)
+        return cached
 
     def solutions(self, literals: tuple[Literal, ...], binding: dict[str, str], depth: int = 0) -> Iterator[dict[str, str]]:
         """Every extension of ``binding`` under which all ``literals`` hold, in fact order."""
@@ -198,7 +239,7 @@ class _World:
             if self._derived_holds(first, binding, depth) != first.negated:
                 yield from self.solutions(rest, binding, depth)
             return
-        matches = (first.matches(fact, binding) for fact in self.facts())
+        matches = (first.matches(fact, binding) for fact in self.facts(first, binding))
         if first.negated:
             if all(m is None for m in matches):
                 yield from self.solutions(rest, binding, depth)
@@ -223,15 +264,15 @@ def _apply(spec: ActionSpec, binding: dict[str, str], world: _World) -> None:
     removed: set[Fact] = set()
     for effect in spec.deletes_effects:
         for solution in _effect_bindings(effect, binding, world):
-            removed.update(f for f in world.state if effect.literal.matches(f, solution) is not None)
+            removed.update(f for f in world.facts(effect.literal, solution) if effect.literal.matches(f, solution) is not None)
     added: set[Fact] = set()
     for effect in spec.adds_effects:
         for solution in _effect_bindings(effect, binding, world):
             fact = effect.literal.ground(solution)
             if fact is not None:
                 added.add(fact)
-    world.state.difference_update(removed)
-    world.state.update(added)
+    world.remove(removed)
+    world.add(added)
 
 
 def _effect_bindings(effect: Effect, binding: dict[str, str], world: _World) -> Iterator[dict[str, str]]:

@@ -50,3 +50,51 @@ def test_plan_diff_marks_added_and_removed_actions() -> None:
     diff = plan_diff(old, new)
     assert [k for k, _ in diff] == ["added", "added", "same", "same"]
     assert plan_diff(old, None) == [("removed", "place('red bowl')"), ("removed", "done()")]
+
+
+def _summary(task_names: list[str], rows: int = 2):  # type: ignore[no-untyped-def]
+    from types import SimpleNamespace as NS
+
+    def task(name: str, sr: float):  # type: ignore[no-untyped-def]
+        return NS(task=name, metrics=NS(SR=NS(value=sr)))
+
+    return NS(rows=[NS(episodes=10, agent_label=f"agent {r}", model_label="m",
+                       tasks=[task(n, 50.0) for n in task_names]) for r in range(rows)])
+
+
+def test_chart_labels_that_fit_stay_level() -> None:
+    from lera_flow.evaluation.report import CHAR_WIDTH, task_chart
+
+    chart = task_chart(_summary([str(i) for i in range(1, 11)]))
+    assert chart.label_angle == 0
+    gap = chart.ticks[1].x - chart.ticks[0].x
+    assert all(len(t.label) * CHAR_WIDTH <= gap - 4 for t in chart.ticks)
+
+
+def test_long_chart_labels_are_turned_shortened_and_given_room() -> None:
+    import math
+
+    from lera_flow.evaluation.report import CHAR_WIDTH, MAX_LABEL_CHARS, task_chart
+
+    names = ["Wash dishes with dishwasher", "Put groceries in Fridge", "Go to toilet",
+             "A category whose name is much longer than any real one"]
+    chart = task_chart(_summary(names))
+    level = task_chart(_summary(["1", "2", "3", "4"]))
+    assert chart.label_angle > 0
+    gap = chart.ticks[1].x - chart.ticks[0].x
+    assert gap * math.sin(math.radians(chart.label_angle)) >= 12  # turned labels do not touch (12 px font)
+    assert max(len(t.label) for t in chart.ticks) <= MAX_LABEL_CHARS and chart.ticks[3].label.endswith("…")
+    assert chart.ticks[3].title == names[3]
+    longest = max(len(t.label) for t in chart.ticks) * CHAR_WIDTH
+    assert chart.caption_y >= chart.plot_bottom + longest * math.sin(math.radians(chart.label_angle))
+    assert chart.height > level.height
+    first_reach = chart.ticks[0].x - longest * math.cos(math.radians(chart.label_angle))
+    assert first_reach >= 0  # the first label stays inside the picture
+
+
+def test_report_frames_keep_their_aspect_ratio() -> None:
+    from pathlib import Path
+
+    template = (Path(__file__).resolve().parents[2] / "lera_flow" / "evaluation" / "templates" / "report.html.j2").read_text()
+    rule = re.search(r"\.replan img \{([^}]*)\}", template).group(1)  # type: ignore[union-attr]
+    assert "height: auto" in rule and "width: auto" in rule and "max-width" in rule

@@ -226,3 +226,22 @@ def test_suggestions_only_when_genuinely_close() -> None:
     with pytest.raises(PlanError) as info:
         parse_plan("[SWITCHNO] <chair> (356)", schema, {"chair (356)": "chair (356)"})
     assert "did you mean 'switchon'?" in info.value.reason
+
+
+@pytest.mark.parametrize(
+    "text,plan",
+    [
+        # eai-eval's action-sequencing answer: keys are actions, in order, repeated keys kept
+        ('{\n  "WALK": ["dining_room", 201],\n  "FIND": ["chair", "356"],\n  "WALK": ["book", 105],\n'
+         '  "STANDUP": []\n}',
+         [("walk", "dining_room (201)"), ("find", "chair (356)"), ("walk", "book (105)"), ("standup",)]),
+        ('Output:\n```json\n{"reasoning": "The book lies on the table.", "action": "[walk] <book> (105)"}\n```',
+         [("walk", "book (105)")]),
+        ('{"thought": "sit first", "plan": ["[FIND] <chair> (1.356)", "[SIT] <chair> (1.356)"]}',
+         [("find", "chair (356)"), ("sit", "chair (356)")]),
+        ('{"next_action": {"action": "walk", "args": ["<book> (105)"]}}', [("walk", "book (105)")]),
+    ],
+    ids=["eai action-keyed", "reasoning and action", "thought and plan list", "next_action object"],
+)
+def test_answers_shaped_like_real_agent_outputs_parse(text: str, plan: list[tuple[str, ...]]) -> None:
+    assert parse_plan(text, VH, VH_OBJECTS) == Plan.of([Action.of(*step) for step in plan])

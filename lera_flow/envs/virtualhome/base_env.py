@@ -16,6 +16,7 @@ from lera_flow.envs.virtualhome.executor import CheckedExecutor
 from lera_flow.envs.virtualhome.state_view import StateView
 from lera_flow.errors import SimulationError, UsageError
 from lera_flow.schemas.plan import Action
+from lera_flow.schemas.predicates import Fact
 
 
 class VirtualHomeBase:
@@ -89,6 +90,13 @@ class VirtualHomeBase:
     def close(self) -> None:
         self._state = None
         self._current = None
+
+    def symbolic_facts(self) -> frozenset[Fact]:
+        """The current state as the action schema's facts, for ``validate_plan(..., facts=...)``."""
+        from lera_flow.envs.virtualhome.facts import graph_facts
+
+        self._require_task()
+        return graph_facts(self._state, self._character_id())
 
     # -- helpers ---------------------------------------------------------------------
 

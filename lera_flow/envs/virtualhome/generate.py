@@ -33,6 +33,7 @@ from lera_flow.envs.virtualhome.dataset import (
     StateChange,
     TaskType,
 )
+from lera_flow.envs.virtualhome.generated import write_or_check
 
 SEED = 20240607
 SOURCE_PACKAGE = "eai-eval==1.0.5"
@@ -409,16 +410,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--out", default=str(DATASET_PATH))
     parser.add_argument("--check", action="store_true", help="compare with --out, write nothing")
     args = parser.parse_args(argv)
-    data = dataset_bytes(build_dataset())
-    out = Path(args.out)
-    if args.check:
-        same = out.is_file() and out.read_bytes() == data
-        print(f"{out}: {'identical' if same else 'DIFFERS'}")
-        return 0 if same else 1
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_bytes(data)
-    print(f"wrote {out} ({len(data)} bytes)")
-    return 0
+    return write_or_check(dataset_bytes(build_dataset()), Path(args.out), check=args.check)
 
 
 if __name__ == "__main__":

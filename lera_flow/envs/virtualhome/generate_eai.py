@@ -15,7 +15,7 @@ import json
 import random
 import sys
 from pathlib import Path
-from typing import Sequence
+from typing import Collection, Sequence
 
 from lera_flow.envs.virtualhome.eai_suite import (
     CHANGE_KINDS,
@@ -25,6 +25,7 @@ from lera_flow.envs.virtualhome.eai_suite import (
     Variant,
     VariantFile,
 )
+from lera_flow.envs.virtualhome.generated import write_or_check
 from lera_flow.envs.virtualhome.graph_env import GraphTasksEnv
 from lera_flow.envs.virtualhome.options import VirtualHomeOptions
 from lera_flow.envs.virtualhome.variants import Candidate, candidates, check_variant
@@ -37,11 +38,12 @@ PER_SUBJECT = 2
 SOURCE_PACKAGE = "eai-eval==1.0.5"
 
 
-def build_variants(seed: int = SEED, progress: bool = False) -> VariantFile:
+def build_variants(seed: int = SEED, progress: bool = False, programs: Collection[str] | None = None) -> VariantFile:
+    """Every variant (or only those of ``programs``, for a quick check of part of the file)."""
     source = EaiSource(with_variants=False)
     env = GraphTasksEnv(VirtualHomeOptions(suite="eai"), source=source)
     found: list[Variant] = []
-    tasks = source.tasks()
+    tasks = [t for t in source.tasks() if programs is None or t.graph in programs]
     for number, spec in enumerate(tasks, 1):
         graph = source.graph(spec.graph)
         plan = env.reset(spec.task_id, 0).plan
@@ -97,16 +99,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--out", default=str(VARIANTS_PATH))
     parser.add_argument("--check", action="store_true", help="compare with --out, write nothing")
     args = parser.parse_args(argv)
-    data = variants_bytes(build_variants(progress=True))
-    out = Path(args.out)
-    if args.check:
-        same = out.is_file() and out.read_bytes() == data
-        print(f"{out}: {'identical' if same else 'DIFFERS'}")
-        return 0 if same else 1
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_bytes(data)
-    print(f"wrote {out} ({len(data)} bytes)")
-    return 0
+    return write_or_check(variants_bytes(build_variants(progress=True)), Path(args.out), check=args.check)
 
 
 if __name__ == "__main__":

@@ -65,6 +65,11 @@ class GraphTasksEnv(VirtualHomeBase):
     def spec(self, task_id: int) -> GraphTask:
         return self._specs[task_id]
 
+    def scene_graph(self, task_id: int) -> Any:
+        """The simulator's ``EnvironmentGraph`` a task starts from (before its ChaOS changes).
+        Shared: a state is an overlay on it, so nothing may change it."""
+        return self._graph(self._specs[task_id].graph)[0]
+
     def put_task(self, spec: GraphTask) -> None:
         """Add (or replace) a task; the variant generator tries its candidates this way."""
         self._specs[spec.task_id] = spec

@@ -73,10 +73,13 @@ def draw_schematic(
         boxes[room.id].append(y0 + 22)
 
     def next_row(room_id: int | None, height: int) -> tuple[int, int, int] | None:
+        """The next free row of a room's box; None when the room is unknown or its box is full."""
         if room_id not in boxes:
             return None
         box = boxes[room_id]
         y = box[4]
+        if y + height > box[3] - 4:
+            return None
         box[4] = y + height + 4
         return box[0] + 8, y, box[2] - 8
 
@@ -84,6 +87,10 @@ def draw_schematic(
         for pair_start in range(0, len(lines), 2):
             slot = next_row(room_id, 30)
             if slot is None:
+                if room_id in boxes:  # the box is full: say how many are not drawn
+                    x0, _, _, y1 = boxes[room_id][:4]
+                    draw.text((x0 + 8, y1 - 16), f"+{len(lines) - pair_start} more (see the text)", fill="#555555",
+                              font=small)
                 break
             x0, y, x1 = slot
             half = (x1 - x0 - 6) // 2

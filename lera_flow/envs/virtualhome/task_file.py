@@ -204,7 +204,10 @@ class FileSource:
             try:
                 parse_plan(entry.plan_text, schema, vocabulary)
             except PlanError as exc:
-                self._fail(at + ("plan",), f"the plan does not parse: {exc}")
+                where = at + ("plan",)
+                if isinstance(entry.plan, list) and exc.step is not None and exc.step < len(entry.plan):
+                    where += (exc.step,)  # one line per step: point at the line
+                self._fail(where, f"the plan does not parse: {exc}")
             out.append(GraphTask(task_id=task_id, family=entry.family, instruction=entry.instruction,
                                  plan=entry.plan_text, goals=tuple(entry.goals), graph=str(index),
                                  info={"task_file": self.label, "variant": "original", "change_kind": None,

@@ -87,29 +87,26 @@ def candidates(kind: ChangeKind, data: dict[str, Any], plan: Plan) -> list[Candi
     grabbed = [i for i in _plan_ids(plan, ("grab",)) if i in g.nodes and g.has(i, "GRABBABLE")]
     if kind == "closed":
         holders = [b for a, rel, b in g.edges if rel == "INSIDE" and a in grabbed and b not in g.rooms]
-        return [
-            Candidate(i, f"{g.name(i)} is closed instead of open",
-                      GraphChanges(set_states=(StateChange(node=i, states=_swap(g.states(i), "OPEN", "CLOSED")),)))
-            for i in dict.fromkeys(used + holders)
-            if i in g.nodes and g.has(i, "CAN_OPEN") and "OPEN" in g.states(i)
-        ]
+        return _state_candidates(g, list(dict.fromkeys(used + holders)), "CAN_OPEN", "OPEN", "CLOSED",
+                                 "is closed instead of open")
     if kind == "switched_on":
-        return [
-            Candidate(i, f"{g.name(i)} is switched on (it cannot be opened while on)",
-                      GraphChanges(set_states=(StateChange(node=i, states=_swap(g.states(i), "OFF", "ON")),)))
-            for i in _plan_ids(plan, ("open",))
-            if i in g.nodes and g.has(i, "HAS_SWITCH") and "OFF" in g.states(i)
-        ]
+        return _state_candidates(g, _plan_ids(plan, ("open",)), "HAS_SWITCH", "OFF", "ON",
+                                 "is switched on (it cannot be opened while on)")
     if kind == "unplugged":
-        return [
-            Candidate(i, f"{g.name(i)} is unplugged",
-                      GraphChanges(set_states=(StateChange(node=i, states=_swap(g.states(i), "PLUGGED_IN", "PLUGGED_OUT")),)))
-            for i in _plan_ids(plan, ("switchon",))
-            if i in g.nodes and g.has(i, "HAS_PLUG") and "PLUGGED_IN" in g.states(i)
-        ]
+        return _state_candidates(g, _plan_ids(plan, ("switchon",)), "HAS_PLUG", "PLUGGED_IN", "PLUGGED_OUT",
+                                 "is unplugged")
     if kind == "inside_closed_container":
         return list(_shut_in_candidates(g, grabbed, set(used)))
     return list(_moved_candidates(g, grabbed, set(used)))
+
+
+def _state_candidates(g: _Graph, ids: list[int], prop: str, old: str, new: str, text: str) -> list[Candidate]:
+    """Each of ``ids`` that has ``prop`` and the state ``old``, with ``new`` instead."""
+    return [
+        Candidate(i, f"{g.name(i)} {text}", GraphChanges(set_states=(StateChange(node=i, states=_swap(g.states(i), old, new)),)))
+        for i in ids
+        if i in g.nodes and g.has(i, prop) and old in g.states(i)
+    ]
 
 
 def _arg_ids(args: tuple[str, ...]) -> list[int]:

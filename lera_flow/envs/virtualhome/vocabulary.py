@@ -58,12 +58,15 @@ def name_table(names: tuple[str, ...]) -> dict[str, list[str]]:
     """Surface name -> canonical names: ``microwave`` -> [``microwave (297)``],
     ``fridge (289)`` -> [``freezer (289)``], ``chair`` -> all chairs (ambiguous)."""
     table: dict[str, list[str]] = {}
+    known = set(names)
     for name in names:
         if not name.endswith(")"):
             continue
         class_name, _, rest = name.partition(" (")
         real_class = _CLASS_OF_EVERYDAY.get(class_name, class_name)
         canonical = canonical_name(real_class, int(rest[:-1]))
+        if canonical not in known:  # a node whose class really is the everyday name
+            real_class, canonical = class_name, name
         for surface in dict.fromkeys((name, class_name, real_class)):
             targets = table.setdefault(surface, [])
             if canonical not in targets:

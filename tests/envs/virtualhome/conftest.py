@@ -1,13 +1,20 @@
-"""Shared fixtures: one ``VirtualHomeEnv`` per test session and one Oracle pass over all episodes."""
+"""Shared fixtures: one ``VirtualHomeEnv`` (ChaOS) and one EAI ``GraphTasksEnv`` per test session,
+and one Oracle pass over all episodes of each."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 import pytest
 
-from lera_flow.envs.base import StepOutcome, Task
-from lera_flow.envs.virtualhome import VirtualHomeEnv
+from lera_flow.envs.base import GoalStatus, StepOutcome, Task
+from lera_flow.envs.virtualhome import VirtualHomeEnv, eai
+from lera_flow.envs.virtualhome.graph_env import GraphTasksEnv
+from lera_flow.envs.virtualhome.options import VirtualHomeOptions
+from lera_flow.envs.virtualhome.simulator import name_equivalence, simulator
+from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.validator import Violation, validate_plan
 
 
 @dataclass(frozen=True)
@@ -35,3 +42,50 @@ def oracle_runs(vh_env: VirtualHomeEnv) -> dict[int, OracleRun]:
         success = all(g.satisfied for g in vh_env.goal_status())
         runs[task.task_id] = OracleRun(task, outcomes, success)
     return runs
+
+
+@dataclass(frozen=True)
+class SkipRun:
+    """An EAI task's script executed with failed steps skipped (the environment's default Oracle)."""
+
+    task: Task
+    outcomes: tuple[StepOutcome, ...]
+    goals: tuple[GoalStatus, ...]
+    raw_executes: bool | None
+    """For an unchanged task: whether the shipped simulator alone runs its whole script."""
+    violations: tuple[Violation, ...]
+    """What the schema's symbolic check finds in the script, from the start graph's facts."""
+
+
+def raw_simulator_executes(env: GraphTasksEnv, task: Task) -> bool:
+    """Whether the shipped simulator alone (no wrapper checks) runs the whole script from the
+    shipped graph, one step after the other."""
+    sim = simulator()
+    script = eai.programs()[task.info["program_id"]].script
+    lines = [re.sub(r"\((\d+)\.(\d+)\)", r"(\2)", line) for line in script]
+    graph = env.scene_graph(task.task_id)
+    state = sim.environment.EnvironmentState(graph, name_equivalence(), instance_selection=True)
+    executor = sim.execution.ScriptExecutor(graph, name_equivalence())
+    for line in lines:
+        ok, state = executor.execute_one_step(sim.scripts.read_script_from_list_string([line]), state, in_place=True)
+        if not ok:
+            return False
+    return True
+
+
+@pytest.fixture(scope="session")
+def eai_env() -> GraphTasksEnv:
+    return GraphTasksEnv(VirtualHomeOptions(suite="eai"))
+
+
+@pytest.fixture(scope="session")
+def eai_runs(eai_env: GraphTasksEnv) -> dict[int, SkipRun]:
+    schema = load_action_schema("virtualhome")
+    out = {}
+    for task in eai_env.tasks():
+        eai_env.reset(task.task_id, 0)
+        violations = tuple(validate_plan(task.plan, schema, facts=eai_env.symbolic_facts()))
+        outcomes = tuple(eai_env.execute(a) for a in task.plan)
+        raw = raw_simulator_executes(eai_env, task) if task.info["variant"] == "original" else None
+        out[task.task_id] = SkipRun(task, outcomes, eai_env.goal_status(), raw, violations)
+    return out

@@ -96,3 +96,62 @@ def test_an_already_open_container_is_not_opened_again(vh_env, schema) -> None:
     hints = vh_env.reference_hints(None, task.plan)
     assert hints.plan[1:4] == ("switchoff('microwave (297)')", "open('microwave (297)')",
                                "putin('food_bacon (1001)', 'microwave (297)')")
+
+
+# -- repair_plan: the reference for tasks on their own graph ------------------------------
+
+EXAMPLE = __import__("pathlib").Path(__file__).resolve().parents[3] / "docs" / "examples" / "virtualhome_tasks.yaml"
+
+
+def _changed_env(task_id: int, **changes):  # type: ignore[no-untyped-def]
+    from lera_flow.envs.virtualhome.dataset import GraphChanges
+    from lera_flow.envs.virtualhome.graph_env import GraphTasksEnv
+    from lera_flow.envs.virtualhome.options import VirtualHomeOptions
+
+    env = GraphTasksEnv(VirtualHomeOptions(dataset=str(EXAMPLE)))
+    env.put_task(env.spec(task_id).model_copy(update={"task_id": 9, "changes": GraphChanges(**changes)}))
+    return env
+
+
+def _repair_after_first_failure(env):  # type: ignore[no-untyped-def]
+    from lera_flow.schemas.plan import Plan
+
+    task = env.reset(9, 0)
+    index = _run_until_failure(env, task)
+    assert index is not None
+    hints = env.reference_hints(task.plan[index], Plan(actions=task.plan.actions[index:]))
+    plan = parse_plan("\n".join(hints.plan), load_action_schema("virtualhome"), task.vocabulary)
+    for action in plan:
+        assert env.execute(action).success, action
+    return list(hints.plan), all(g.satisfied for g in env.goal_status())
+
+
+@pytest.mark.parametrize(
+    "task_id,changes,first",
+    [
+        (1, {"set_states": ({"node": 2, "states": ["SITTING"]},)}, ["standup()", "walk('food_apple (12)')"]),
+        (1, {"remove_edges": ((12, "ON", 11), (12, "CLOSE", 11), (11, "CLOSE", 12)),
+             "add_edges": ((12, "INSIDE", 13), (12, "CLOSE", 13), (13, "CLOSE", 12))},
+         ["walk('microwave (13)')", "open('microwave (13)')", "grab('food_apple (12)')"]),
+        (1, {"set_states": ({"node": 10, "states": ["OPEN", "PLUGGED_IN"]},)},
+         ["putin('food_apple (12)', 'fridge (10)')"]),
+        (2, {"set_states": ({"node": 13, "states": ["CLOSED", "OFF", "PLUGGED_OUT"]},)},
+         ["plugin('microwave (13)')", "switchon('microwave (13)')"]),
+    ],
+    ids=["stand up first", "open what it is shut in", "skip an open that is done", "plug in"],
+)
+def test_repair_plan_inserts_what_the_true_state_lacks(task_id: int, changes: dict, first: list[str]) -> None:
+    plan, reached = _repair_after_first_failure(_changed_env(task_id, **changes))
+    assert plan[: len(first)] == first
+    assert reached
+
+
+def test_repair_plan_leaves_what_it_cannot_fix() -> None:
+    from lera_flow.envs.virtualhome.executor import CheckedExecutor
+    from lera_flow.envs.virtualhome.reference import repair_plan
+    from lera_flow.schemas.plan import Action
+
+    env = _changed_env(1)
+    env.reset(9, 0)
+    impossible = [Action.of("greet", "kitchentable (11)")]  # a table is never a person
+    assert repair_plan(env._state, 2, impossible, CheckedExecutor()) == impossible

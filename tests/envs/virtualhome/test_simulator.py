@@ -30,3 +30,14 @@ def test_importing_the_package_does_not_import_the_simulator() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_listing_the_eai_suite_does_not_import_the_simulator() -> None:
+    code = (
+        "import sys, lera_flow.envs.virtualhome as vh; "
+        "from lera_flow.envs.virtualhome.options import VirtualHomeOptions; "
+        "vh.describe_tasks(VirtualHomeOptions(suite='eai')); "
+        "print(any(m.startswith('virtualhome_eval.simulation') for m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
