@@ -1,61 +1,74 @@
-"""Speed of the VirtualHome-ChaOS environment: every episode with ``--pipeline none``.
+"""Speed of the VirtualHome environments: every episode of a suite through the agent.
 
-Runs all episodes of the shipped dataset through ``lera_flow.agent``'s
-``run_episode`` (the Oracle agent: failed steps skipped) on a process pool and
-prints wall time, episodes per second and the Oracle SR. Target (issue 7): all
->= 500 episodes in under 30 s on 2 cores.
+Runs all episodes of ``--suite chaos`` (the generated VirtualHome-ChaOS
+episodes), ``--suite eai`` (eai-eval's real tasks and their ChaOS variants) or
+both (the default) through ``lera_flow.agent``'s ``run_episode`` on a process
+pool, and prints wall time, episodes per second and the Oracle SR beside the
+share of unchanged episodes. Target (issues 7 and 11): each whole suite with
+``--pipeline none`` in under 30 s on 2 cores.
 
-    python benchmarks/virtualhome_speed.py [--jobs 2] [--pipeline none] [--limit N]
+    python benchmarks/virtualhome_speed.py [--suite chaos|eai|both] [--jobs 2] [--pipeline none] [--limit N]
 """
 
 from __future__ import annotations
 
 import argparse
-import resource
 import sys
 import time
 
 from lera_flow.agent.episode import EpisodeSettings
 from lera_flow.agent.records import EpisodeRecord
-from lera_flow.envs.virtualhome.dataset import load_dataset
 from lera_flow.evaluation.pool import run_episodes
 
 TARGET_S = 30.0
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--pipeline", default="none", help="none (Oracle) or e.g. lera")
-    parser.add_argument("--model", default="reference")
-    parser.add_argument("--limit", type=int, default=None, help="only the first N episodes")
-    args = parser.parse_args(argv)
-    episodes = load_dataset().episodes[: args.limit]
-    overrides = () if args.pipeline == "none" else ("action_schema=virtualhome",)
+def suite_tasks(suite: str) -> list[tuple[int, bool]]:
+    """(task id, unchanged?) for every episode of ``suite``, read from the task data alone."""
+    if suite == "chaos":
+        from lera_flow.envs.virtualhome.dataset import load_dataset
+
+        return [(e.episode_id, e.variant == "original") for e in load_dataset().episodes]
+    from lera_flow.envs.virtualhome.eai_suite import EaiSource
+
+    return [(t.task_id, t.info["variant"] == "original") for t in EaiSource().tasks()]
+
+
+def bench(suite: str, *, jobs: int, pipeline: str, model: str, limit: int | None) -> bool:
+    """Run one suite and print its line; True if it meets the target (or no target applies)."""
+    tasks = suite_tasks(suite)[:limit]
     settings = [
-        EpisodeSettings(env="virtualhome", task=e.episode_id, run=0, pipeline=args.pipeline,
-                        model=args.model, overrides=overrides)
-        for e in episodes
+        EpisodeSettings(env="virtualhome", env_options={"suite": suite}, task=task, run=0,
+                        pipeline=pipeline, model=model)
+        for task, _ in tasks
     ]
     records: list[EpisodeRecord] = []
     started = time.perf_counter()
-    run_episodes(settings, jobs=args.jobs, on_record=records.append)
+    run_episodes(settings, jobs=jobs, on_record=records.append)
     wall = time.perf_counter() - started
-    cpu = sum(
-        usage.ru_utime + usage.ru_stime
-        for usage in (resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN))
-    )
     sr = 100.0 * sum(r.success for r in records) / len(records)
-    unchanged = 100.0 * sum(e.variant == "original" for e in episodes) / len(episodes)
-    print(f"virtualhome {args.pipeline}/{args.model}: {len(records)} episodes, jobs={args.jobs}, "
-          f"{wall:.2f} s wall (process start-up included), {len(records) / wall:.1f} episodes/s; "
-          f"{cpu:.2f} s CPU in all processes (less sensitive to other load on the machine)")
-    print(f"SR {sr:.2f} % (share of unchanged episodes: {unchanged:.2f} %)")
-    if args.pipeline == "none" and args.limit is None:
-        verdict = "meets" if wall < TARGET_S else "MISSES"
-        print(f"{verdict} the target: all episodes in under {TARGET_S:.0f} s")
-        return 0 if wall < TARGET_S else 1
-    return 0
+    unchanged = 100.0 * sum(original for _, original in tasks) / len(tasks)
+    print(f"virtualhome suite={suite} {pipeline}/{model}: {len(records)} episodes, jobs={jobs}, "
+          f"{wall:.2f} s wall (process start-up included), {len(records) / wall:.1f} episodes/s "
+          f"(pool workers are forked from a server, so their CPU time is not counted here)")
+    print(f"  SR {sr:.2f} % over episodes (share of unchanged episodes: {unchanged:.2f} %)")
+    if pipeline == "none" and limit is None:
+        print(f"  {'meets' if wall < TARGET_S else 'MISSES'} the target: the whole suite in under {TARGET_S:.0f} s")
+        return wall < TARGET_S
+    return True
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    parser.add_argument("--suite", choices=("chaos", "eai", "both"), default="both")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--pipeline", default="none", help="none (Oracle) or e.g. lera")
+    parser.add_argument("--model", default="reference")
+    parser.add_argument("--limit", type=int, default=None, help="only the first N episodes of each suite")
+    args = parser.parse_args(argv)
+    suites = ("chaos", "eai") if args.suite == "both" else (args.suite,)
+    met = [bench(s, jobs=args.jobs, pipeline=args.pipeline, model=args.model, limit=args.limit) for s in suites]
+    return 0 if all(met) else 1
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ from tests.strategies import (
     ground_truth_plans,
     model_outputs,
     list_text,
+    non_action_entries,
     parseable_plans,
     plans_with_a_non_action_entry,
     script_text,
@@ -196,3 +197,18 @@ def test_the_same_lists_without_the_entry_parse_back(data: st.DataObject) -> Non
     objects, plan = data.draw(parseable_plans())
     fmt = data.draw(st.sampled_from(LIST_FORMATS))
     assert parse_plan(list_text(plan, fmt), TABLETOP, objects) == plan
+
+
+@FAST
+@given(_virtualhome_plans(), st.data())
+def test_a_non_action_line_between_script_lines_is_an_error(case: tuple[tuple[str, ...], Plan], data: st.DataObject) -> None:
+    objects, plan = case
+    lines = script_text(plan).splitlines()
+    if len(lines) < 2:
+        return
+    at = data.draw(st.integers(1, len(lines) - 1))
+    junk = data.draw(non_action_entries())
+    text = "\n".join(lines[:at] + [junk] + lines[at:])
+    with pytest.raises(PlanError) as info:
+        parse_plan(text, VIRTUALHOME, objects)
+    assert info.value.step == at, text

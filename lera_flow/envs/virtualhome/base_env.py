@@ -91,6 +91,11 @@ class VirtualHomeBase:
         self._state = None
         self._current = None
 
+    def graph_dict(self) -> dict[str, Any]:
+        """The current state as VirtualHome writes a graph (``nodes``, ``edges``)."""
+        self._require_task()
+        return self._state.to_dict()
+
     def symbolic_facts(self) -> frozenset[Fact]:
         """The current state as the action schema's facts, for ``validate_plan(..., facts=...)``."""
         from lera_flow.envs.virtualhome.facts import graph_facts

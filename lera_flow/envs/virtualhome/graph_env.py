@@ -98,7 +98,9 @@ class GraphTasksEnv(VirtualHomeBase):
             plan = parse_plan(spec.plan, self._schema, vocabulary)
         except PlanError as exc:
             raise SimulationError(f"{self.suite_label} task {spec.task_id}: its plan does not parse: {exc}") from None
-        name_of = lambda i: f"{classes[i]} ({i})" if i in classes else str(i)  # noqa: E731
+        def name_of(node_id: int) -> str:
+            return f"{classes[node_id]} ({node_id})" if node_id in classes else str(node_id)
+
         return Task(
             task_id=spec.task_id,
             instruction=spec.instruction,
@@ -120,7 +122,10 @@ class GraphTasksEnv(VirtualHomeBase):
         return self._graph(self._spec().graph)[1]
 
     def _goal_checks(self, view: StateView) -> tuple[GoalStatus, ...]:
-        name_of = lambda i: n.name if (n := view.node(i)) is not None else str(i)  # noqa: E731
+        def name_of(node_id: int) -> str:
+            node = view.node(node_id)
+            return node.name if node is not None else str(node_id)
+
         return tuple(
             GoalStatus(goal=g.describe(name_of), satisfied=g.holds(view, self._executed)) for g in self._spec().goals
         )

@@ -139,7 +139,9 @@ class FileSource:
         self.label = display_path(self.path)
         self._document = _Document(self.path)
         self._file: TaskFile = self._document.validate(TaskFile)
-        self._graphs: list[tuple[SceneGraph, _Document, DataPath]] = [self._graph_of(i, t) for i, t in enumerate(self._file.tasks)]
+        self._graphs: list[tuple[SceneGraph, _Document, DataPath]] = [
+            self._graph_of(i, t) for i, t in enumerate(self._file.tasks)
+        ]
         self._tasks = self._checked_tasks()
 
     def tasks(self) -> tuple[GraphTask, ...]:

@@ -13,12 +13,13 @@ repair (``repair_plan``, as the ``reference`` provider answers) must reach them.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 from lera_flow.envs.virtualhome.dataset import GraphChanges, StateChange
 from lera_flow.envs.virtualhome.eai_suite import ChangeKind, ExpectedFailure
 from lera_flow.envs.virtualhome.graph_env import GraphTasksEnv
 from lera_flow.envs.virtualhome.script import canonical_name, line_from_action, parse_arg
+from lera_flow.pipeline.result import ReplanInputs, ReplanResult
 from lera_flow.schemas.plan import Plan
 
 Edge = tuple[int, str, int]
@@ -169,7 +170,10 @@ def check_variant(env: GraphTasksEnv, base_task: int, changes: GraphChanges) -> 
 
     spec = env.spec(base_task).model_copy(update={"task_id": TRIAL_TASK, "changes": changes})
     env.put_task(spec)
-    checker = lambda: Checker(0.0, task=TRIAL_TASK, run=0)  # noqa: E731
+
+    def checker() -> Checker:
+        return Checker(0.0, task=TRIAL_TASK, run=0)
+
     skipped = Agent(env, replanner=None, checker=checker(), oracle_policy="skip").run(TRIAL_TASK, 0)
     failed = [s for s in skipped.steps if not s.true_success]
     if not failed or all(g.satisfied for g in skipped.goals):
@@ -184,16 +188,15 @@ def check_variant(env: GraphTasksEnv, base_task: int, changes: GraphChanges) -> 
     return ExpectedFailure(step=first.index, action=line_from_action(first.action), message=first.message)
 
 
-def reference_replanner(env: GraphTasksEnv):  # type: ignore[no-untyped-def]
+def reference_replanner(env: GraphTasksEnv) -> Callable[[ReplanInputs], ReplanResult]:
     """What the ``reference`` provider answers a Replan stage with, without a pipeline:
     the hints' plan, read by the schema's parser."""
-    from lera_flow.pipeline.result import ReplanResult
     from lera_flow.schemas.action_schema import load_action_schema
     from lera_flow.schemas.parser import parse_plan
 
     schema = load_action_schema(env.action_schema)
 
-    def replan(inputs):  # type: ignore[no-untyped-def]
+    def replan(inputs: ReplanInputs) -> ReplanResult:
         assert inputs.hints is not None
         plan = parse_plan("\n".join(inputs.hints.plan), schema, inputs.objects)
         return ReplanResult(pipeline="reference", plan=plan)

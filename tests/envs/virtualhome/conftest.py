@@ -53,13 +53,15 @@ class SkipRun:
     goals: tuple[GoalStatus, ...]
     raw_executes: bool | None
     """For an unchanged task: whether the shipped simulator alone runs its whole script."""
+    same_end: bool | None
+    """For an unchanged task the raw simulator runs: whether it ends in the same graph as the episode."""
     violations: tuple[Violation, ...]
     """What the schema's symbolic check finds in the script, from the start graph's facts."""
 
 
-def raw_simulator_executes(env: GraphTasksEnv, task: Task) -> bool:
-    """Whether the shipped simulator alone (no wrapper checks) runs the whole script from the
-    shipped graph, one step after the other."""
+def raw_simulator_run(env: GraphTasksEnv, task: Task) -> dict | None:
+    """The graph the shipped simulator alone (no wrapper checks) ends in, running the whole
+    script step by step from the shipped graph; None if a step fails."""
     sim = simulator()
     script = eai.programs()[task.info["program_id"]].script
     lines = [re.sub(r"\((\d+)\.(\d+)\)", r"(\2)", line) for line in script]
@@ -69,8 +71,12 @@ def raw_simulator_executes(env: GraphTasksEnv, task: Task) -> bool:
     for line in lines:
         ok, state = executor.execute_one_step(sim.scripts.read_script_from_list_string([line]), state, in_place=True)
         if not ok:
-            return False
-    return True
+            return None
+    return state.to_dict()
+
+
+def _edges(graph: dict) -> set[tuple[int, str, int]]:
+    return {(e["from_id"], e["relation_type"], e["to_id"]) for e in graph["edges"]}
 
 
 @pytest.fixture(scope="session")
@@ -86,6 +92,8 @@ def eai_runs(eai_env: GraphTasksEnv) -> dict[int, SkipRun]:
         eai_env.reset(task.task_id, 0)
         violations = tuple(validate_plan(task.plan, schema, facts=eai_env.symbolic_facts()))
         outcomes = tuple(eai_env.execute(a) for a in task.plan)
-        raw = raw_simulator_executes(eai_env, task) if task.info["variant"] == "original" else None
-        out[task.task_id] = SkipRun(task, outcomes, eai_env.goal_status(), raw, violations)
+        raw = raw_simulator_run(eai_env, task) if task.info["variant"] == "original" else None
+        same = None if raw is None else _edges(raw) == _edges(eai_env.graph_dict())
+        executes = None if task.info["variant"] != "original" else raw is not None
+        out[task.task_id] = SkipRun(task, outcomes, eai_env.goal_status(), executes, same, violations)
     return out

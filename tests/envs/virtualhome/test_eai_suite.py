@@ -46,6 +46,7 @@ def test_the_oracle_reaches_every_goal_of_each_task_the_raw_simulator_executes(
             continue
         assert all(o.success for o in run.outcomes), (program, [o.message for o in run.outcomes if not o.success])
         assert run.goals and all(g.satisfied for g in run.goals), (program, run.goals)
+        assert run.same_end, program  # find is find, not walk: the episode ends where the simulator does
         checked += 1
     assert checked == 337
 
