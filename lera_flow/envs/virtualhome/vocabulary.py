@@ -1,8 +1,8 @@
 """The object names a VirtualHome plan may use, for the plan parser.
 
-Canonical names are ``class (id)`` (``microwave (297)``). ``object_names`` (the
-ChaOS suite's choice of objects) and ``graph_names`` (every node of a graph)
-add the everyday alias ``fridge (289)`` and unique bare class names;
+Canonical names are ``class (id)`` (``microwave (297)``). ``object_names`` (a
+ChaOS episode) and ``graph_names`` hold every node of the graph and add the
+everyday alias ``fridge (289)`` and unique bare class names;
 ``name_table`` maps every surface name to its canonical names (several =
 ambiguous), the mapping form ``lera_flow.schemas.parser.parse_plan`` accepts.
 """
@@ -18,21 +18,12 @@ from lera_flow.envs.virtualhome.script import canonical_name
 EVERYDAY_NAMES = {"freezer": "fridge"}
 """Class names the instructions call otherwise."""
 _CLASS_OF_EVERYDAY = {v: k for k, v in EVERYDAY_NAMES.items()}
-_USEFUL_PROPERTIES = {"CAN_OPEN", "HAS_SWITCH", "HAS_PLUG", "SURFACES", "CONTAINERS"}
-_SKIPPED_CATEGORIES = {"Floor", "Floors", "Walls", "Ceiling", "Doors", "Windows", "Decor"}
 
 
 def object_names(scene: SceneGraph, episode: Episode) -> tuple[str, ...]:
-    """Rooms, the task object and every container/appliance/surface, plus short forms."""
+    """Every node of a ChaOS episode's scene (the base scene and the episode's own), plus short forms."""
     nodes = list(scene.nodes) + list(episode.changes.add_nodes)
-    chosen = [
-        n
-        for n in nodes
-        if n.category == "Rooms"
-        or n.id == episode.object_id
-        or (n.category not in _SKIPPED_CATEGORIES and _USEFUL_PROPERTIES & set(n.properties))
-    ]
-    return _with_short_forms([(n.class_name, n.id) for n in chosen])
+    return graph_names((n.class_name, n.id) for n in nodes)
 
 
 def graph_names(nodes: Iterable[tuple[str, int]]) -> tuple[str, ...]:

@@ -30,3 +30,11 @@ def test_the_vocabulary_mapping_resolves_names_to_ids_and_rejects_ambiguity(vh_e
     ]
     with pytest.raises(PlanError, match="ambiguous object 'chair'"):
         parse_plan("walk('chair')", schema, vocabulary)
+
+
+def test_a_chaos_episode_vocabulary_holds_every_object_of_its_scene(vh_env) -> None:
+    task = vh_env.reset(5, 0)
+    names = {f"{n.class_name} ({n.id})" for n in vh_env.dataset.scene.nodes}
+    names |= {f"{n.class_name} ({n.id})" for n in vh_env.episode.changes.add_nodes}
+    assert names <= set(task.objects)
+    assert "faucet" in task.vocabulary or any(k.startswith("faucet (") for k in task.vocabulary)
