@@ -3,9 +3,10 @@
 ``load_yaml_source`` returns a ``YamlSource``: the data (dicts, lists, scalars)
 plus the 1-based line/column of each key and value, so later checks can say
 ``file:line:column``. It rejects tabs in indentation, duplicate keys,
-non-scalar keys, anchors and aliases (no "billion laughs"), nesting deeper
-than ``MAX_DEPTH`` and files over ``MAX_BYTES`` with a ``ConfigError``
-(subclass chosen by the caller), before anything recursive runs.
+non-scalar keys, aliases, nesting deeper than ``MAX_DEPTH`` and files over
+``MAX_BYTES`` with a ``ConfigError`` (subclass chosen by the caller), before
+anything recursive runs. Data files (``DATA_LIMITS``) may be larger and use
+aliases, whose expansion is bounded (no "billion laughs").
 Turning the data into pydantic models is ``lera_flow.config_models``.
 """
 
@@ -29,6 +30,23 @@ MAX_BYTES = 2 * 1024 * 1024
 """Largest configuration file read (pipelines and stage specs are a few kB)."""
 MAX_DEPTH = 50
 """Deepest nesting of mappings and lists accepted."""
+
+
+@dataclass(frozen=True)
+class YamlLimits:
+    """What one kind of file may hold: size, nesting, and whether aliases may be expanded
+    (then at most ``max_values`` values in all, so an alias bomb stops early)."""
+
+    max_bytes: int = MAX_BYTES
+    max_depth: int = MAX_DEPTH
+    aliases: bool = False
+    max_values: int = 1_000_000
+
+
+CONFIG_LIMITS = YamlLimits()
+"""Pipelines, stage specs, action schemas, hints: small, hand-written, no aliases."""
+DATA_LIMITS = YamlLimits(max_bytes=256 * 1024 * 1024, max_depth=100, aliases=True, max_values=5_000_000)
+"""Task files with scene graphs: large, and anchors/aliases to reuse a graph are allowed."""
 
 DataPath = tuple[str | int, ...]
 """Where a value sits in the document: keys and list indexes from the root."""
@@ -121,13 +139,14 @@ def describe_file_kind(mode: int) -> str:
     return "not a regular file"
 
 
-def parse_yaml_source(text: str, path: str, *, error: type[ConfigError] = ConfigError) -> YamlSource:
+def parse_yaml_source(text: str, path: str, *, error: type[ConfigError] = ConfigError,
+                      limits: YamlLimits = CONFIG_LIMITS) -> YamlSource:
     """Parse YAML ``text`` that came from ``path`` (used in messages only)."""
     _reject_tab_indentation(text, path, error)
-    if len(text.encode("utf-8", "surrogatepass")) > MAX_BYTES:
-        raise error(f"text is over the limit of {human_bytes(MAX_BYTES)}", location=SourceLocation(path))
+    if len(text.encode("utf-8", "surrogatepass")) > limits.max_bytes:
+        raise error(f"text is over the limit of {human_bytes(limits.max_bytes)}", location=SourceLocation(path))
     try:
-        check_structure(text, path, error)
+        check_structure(text, path, error, limits)
         root = _compose(text)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
@@ -146,7 +165,7 @@ def parse_yaml_source(text: str, path: str, *, error: type[ConfigError] = Config
         raise error("file is empty", location=SourceLocation(path, 1, 1), expected="a YAML mapping")
     source = YamlSource(path=path, data=None, text=text)
     source.spans[()] = Span(None, _loc(path, root.start_mark))
-    source.data = _Builder(source, error).build(root, ())
+    source.data = _Builder(source, error, limits).build(root, ())
     return source
 
 
@@ -164,13 +183,15 @@ def _compose(text: str) -> Node | None:
     return yaml.compose(text, Loader=yaml.SafeLoader)
 
 
-def check_structure(text: str, path: str, error: type[ConfigError]) -> None:
-    """Refuse aliases and deep nesting by reading parser events (no recursion, no
-    expansion), so neither a "billion laughs" file nor a 5000-deep one gets further."""
+def check_structure(text: str, path: str, error: type[ConfigError], limits: YamlLimits = CONFIG_LIMITS) -> None:
+    """Refuse aliases (unless ``limits`` allow them) and deep nesting by reading parser
+    events (no recursion, no expansion), so neither a "billion laughs" file nor a
+    5000-deep one gets further."""
     loader = _FAST_LOADER or yaml.SafeLoader
     depth = 0
+    max_depth = limits.max_depth
     for event in yaml.parse(text, Loader=loader):
-        if isinstance(event, yaml.AliasEvent):
+        if isinstance(event, yaml.AliasEvent) and not limits.aliases:
             raise error(
                 f"alias '*{event.anchor}' is not supported",
                 location=_loc(path, event.start_mark),
@@ -178,11 +199,11 @@ def check_structure(text: str, path: str, error: type[ConfigError]) -> None:
             )
         if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
             depth += 1
-            if depth > MAX_DEPTH:
+            if depth > max_depth:
                 raise error(
-                    f"nesting is deeper than {MAX_DEPTH} levels",
+                    f"nesting is deeper than {max_depth} levels",
                     location=_loc(path, event.start_mark),
-                    expected=f"at most {MAX_DEPTH} nested mappings or lists",
+                    expected=f"at most {max_depth} nested mappings or lists",
                 )
         elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
             depth -= 1
@@ -227,20 +248,38 @@ def _loc(path: str, mark: yaml.Mark) -> SourceLocation:
 class _Builder:
     """Walks composed nodes into plain data, recording spans and checking keys."""
 
-    def __init__(self, source: YamlSource, error: type[ConfigError]) -> None:
+    def __init__(self, source: YamlSource, error: type[ConfigError], limits: YamlLimits = CONFIG_LIMITS) -> None:
         self.source = source
         self.error = error
         self.constructor = SafeConstructor()
+        self.limits = limits
+        self.values = 0
+        self.active: set[int] = set()
+        """Nodes being built: meeting one again is an alias that contains itself."""
 
     def build(self, node: Node, where: DataPath) -> Any:
-        if isinstance(node, MappingNode):
-            return self._mapping(node, where)
-        if isinstance(node, SequenceNode):
-            items = []
-            for index, child in enumerate(node.value):
-                self.source.spans[where + (index,)] = Span(None, self._at(child))
-                items.append(self.build(child, where + (index,)))
-            return items
+        self.values += 1
+        if self.values > self.limits.max_values:
+            raise self.error(f"the file expands to more than {self.limits.max_values:,} values "
+                             "(aliases repeat what they point at)", location=self._at(node))
+        if isinstance(node, (MappingNode, SequenceNode)):
+            if id(node) in self.active:
+                raise self.error("an alias refers to a value that contains it", location=self._at(node))
+            self.active.add(id(node))
+            try:
+                return self._mapping(node, where) if isinstance(node, MappingNode) else self._sequence(node, where)
+            finally:
+                self.active.discard(id(node))
+        return self._scalar(node)
+
+    def _sequence(self, node: SequenceNode, where: DataPath) -> list[Any]:
+        items = []
+        for index, child in enumerate(node.value):
+            self.source.spans[where + (index,)] = Span(None, self._at(child))
+            items.append(self.build(child, where + (index,)))
+        return items
+
+    def _scalar(self, node: Node) -> Any:
         try:
             return self.constructor.construct_object(node, deep=True)
         except yaml.YAMLError as exc:

@@ -151,3 +151,17 @@ def test_a_file_that_is_not_utf8_is_a_located_error(tmp_path: Path) -> None:
     path.write_bytes("name: caf\xe9\n".encode("latin-1"))
     with pytest.raises(ConfigError, match="not UTF-8"):
         load_yaml_source(path)
+
+
+def test_data_files_may_use_aliases_but_their_expansion_is_bounded() -> None:
+    from dataclasses import replace
+
+    from lera_flow.yaml_source import DATA_LIMITS
+
+    reused = parse_yaml_source("a: &g {nodes: [1, 2]}\nb: *g\n", "tasks.yaml", limits=DATA_LIMITS)
+    assert reused.data == {"a": {"nodes": [1, 2]}, "b": {"nodes": [1, 2]}}
+    bomb = (Path(__file__).resolve().parent / "bad_inputs/config/pipelines/billion_laughs.yaml").read_text()
+    with pytest.raises(ConfigError, match="expands to more than 10,000 values"):
+        parse_yaml_source(bomb, "bomb.yaml", limits=replace(DATA_LIMITS, max_values=10_000))
+    with pytest.raises(ConfigError, match="contains it"):
+        parse_yaml_source("a: &x [*x]\n", "self.yaml", limits=DATA_LIMITS)
