@@ -140,6 +140,41 @@ def build_parser() -> argparse.ArgumentParser:
     _add_common(p)
     _add_model_options(p)
 
+    p = sub.add_parser("serve", help="the replanning service for robots over HTTP (needs the [serve] extra)")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (beyond loopback: a token is required)")
+    p.add_argument("--port", type=int, default=8080, help="port to listen on (0: a free one, printed at start)")
+    p.add_argument("--token-file", default=None, metavar="FILE",
+                   help="file holding the bearer token (default: $LERA_FLOW_TOKEN)")
+    p.add_argument("--pipeline", default="lera", help="pipeline of a request that names none")
+    p.add_argument("--model", default="reference", help="model of a request that names none")
+    p.add_argument("--allow-model", dest="allow_models", action="append", default=[], metavar="GLOB",
+                   help="a model pattern a request may choose, e.g. 'openai/gpt-4o*' (repeatable; default: any)")
+    p.add_argument("--max-in-flight", type=int, default=None,
+                   help="replans in flight before answering 429 (default: --max-concurrency)")
+    p.add_argument("--request-timeout", type=float, default=120.0, help="seconds per replan before 504")
+    p.add_argument("--max-request-mb", type=float, default=8.0, help="largest request body before 413")
+    p.add_argument("--max-images", type=int, default=8, help="images per request")
+    p.add_argument("--max-image-pixels", type=int, default=None, help="width x height per image (default 4096x4096)")
+    p.add_argument("--trace", default="lera-flow-serve.trace.jsonl", metavar="FILE",
+                   help="JSONL trace, one line per request ('-': stdout, 'none': off)")
+    p.add_argument("--shutdown-timeout", type=float, default=30.0,
+                   help="longest wait for calls in flight after SIGTERM")
+    _add_common(p)
+    _add_model_options(p)
+
+    p = sub.add_parser("serve-env", help="serve a built-in environment over the remote-env HTTP protocol")
+    p.add_argument("env", help="environment name (tabletop, virtualhome, or any registered one)")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (beyond loopback: a token is required)")
+    p.add_argument("--port", type=int, default=8090, help="port to listen on (0: a free one, printed at start)")
+    p.add_argument("--token-file", default=None, metavar="FILE",
+                   help="file holding the bearer token (default: $LERA_FLOW_TOKEN)")
+    p.add_argument("--max-sessions", type=int, default=8, help="environment instances at once (one per client)")
+    p.add_argument("--session-idle-timeout", type=float, default=600.0,
+                   help="seconds after which an unused session may be dropped for a new one")
+    p.add_argument("--shutdown-timeout", type=float, default=30.0,
+                   help="longest wait for calls in flight after SIGTERM")
+    _add_env_options(p)
+
     p = sub.add_parser("compare", help="side-by-side summary of run directories")
     p.add_argument("runs", nargs="+", metavar="RUN_DIR")
 
@@ -176,7 +211,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not args.command:
         parser.print_help()
         return 2
-    module = importlib.import_module(f"lera_flow.commands.{args.command}")
+    module = importlib.import_module(f"lera_flow.commands.{args.command.replace('-', '_')}")
     from lera_flow.errors import LeraFlowError
 
     try:

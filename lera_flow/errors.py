@@ -31,11 +31,22 @@ Catch ``LeraFlowError`` to catch them all. The tree::
     ├── CacheError                the response store failed
     │   └── CacheMiss             ``replay`` mode found no stored response;
     │                             carries ``stage`` and ``key``
+    ├── ServiceError              the replanning service (``lera-flow serve``) refused
+    │   │                         or failed a request; carries ``status`` (HTTP) and
+    │   │                         ``retry_after_s``
+    │   ├── ServiceAuthError      401: a missing or wrong bearer token
+    │   ├── RequestTooLarge       413: the body is over the service's size limit
+    │   ├── ServiceBusy           429: every slot for calls in flight is taken
+    │   ├── ServiceUnavailable    503: the service is shutting down or cannot be reached
+    │   └── RequestTimeout        504: no answer within the service's request timeout
     └── SimulationError           an environment could not be built or stepped
+        └── RemoteEnvError        a remote environment (``--env remote``) answered
+                                  with an error, timed out or went away; carries ``url``
 
 The CLI prints a ``LeraFlowError`` as one readable message and exits 2 (user
 and config errors) or 1 (a run that had failures); anything else is a bug and
-keeps its traceback.
+keeps its traceback. The replanning service puts the class name of the error
+in its error bodies; ``error_from_name`` turns one back into the exception.
 """
 
 from __future__ import annotations
@@ -258,3 +269,71 @@ class SimulationError(LeraFlowError):
     """An environment could not be built, reset or stepped."""
 
     exit_code = 1
+
+
+class ServiceError(LeraFlowError):
+    """The replanning service refused or failed a request.
+
+    ``status`` is the HTTP status; ``retry_after_s`` is how long the service
+    asked the caller to wait before trying again (None: no advice).
+    """
+
+    exit_code = 1
+    status: int = 500
+
+    def __init__(self, message: str, *, status: int | None = None, retry_after_s: float | None = None) -> None:
+        if status is not None:
+            self.status = status
+        self.retry_after_s = retry_after_s
+        super().__init__(message)
+
+
+class ServiceAuthError(ServiceError):
+    """401: the request has no bearer token, or the wrong one."""
+
+    status = 401
+
+
+class RequestTooLarge(ServiceError):
+    """413: the request body is over the service's size limit."""
+
+    status = 413
+
+
+class ServiceBusy(ServiceError):
+    """429: the service is at its limit of calls in flight; retry after ``retry_after_s``."""
+
+    status = 429
+
+
+class ServiceUnavailable(ServiceError):
+    """503: the service is shutting down (or the client cannot reach it)."""
+
+    status = 503
+
+
+class RequestTimeout(ServiceError):
+    """504: the replan did not finish within the service's request timeout."""
+
+    status = 504
+
+
+class RemoteEnvError(SimulationError):
+    """A remote environment answered with an error, timed out or went away.
+
+    ``url`` is the environment server's address (never a token).
+    """
+
+    def __init__(self, message: str, *, url: str) -> None:
+        self.url = url
+        super().__init__(f"remote environment {url}: {message}")
+
+
+def error_from_name(name: str, message: str, attributes: dict | None = None) -> LeraFlowError:
+    """The ``LeraFlowError`` subclass called ``name`` (``ServiceError`` for a name this
+    tree does not know), carrying ``message`` and ``attributes``, without calling its
+    ``__init__`` (most subclasses take keyword-only arguments)."""
+    cls = globals().get(name)
+    if not (isinstance(cls, type) and issubclass(cls, LeraFlowError)):
+        cls = ServiceError
+    return _rebuild(cls, (message,), dict(attributes or {}))

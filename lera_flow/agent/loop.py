@@ -18,6 +18,7 @@ from typing import Callable
 from lera_flow.agent.checker import Checker
 from lera_flow.agent.records import EndReason, ReplanRecord, StepRecord
 from lera_flow.envs.base import Environment, GoalStatus, Task
+from lera_flow.errors import SimulationError
 from lera_flow.messages import Image
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
 from lera_flow.schemas.plan import Action, Plan
@@ -83,9 +84,23 @@ class Agent:
         return image.sha256
 
     def run(self, task_id: int, run: int) -> LoopResult:
+        """One episode. An environment that fails (``SimulationError``: an error, a
+        timeout, a remote server gone) ends it with ``env_error``, steps so far kept."""
+        started: list[LoopResult] = []
+        try:
+            return self._run(task_id, run, started)
+        except SimulationError as exc:
+            out = started[0] if started else LoopResult(task=Task(
+                task_id=task_id, instruction="", objects=(), plan=Plan(), goals=()))
+            out.end_reason = "env_error"
+            out.failure_message = str(exc)
+            return out
+
+    def _run(self, task_id: int, run: int, started: list[LoopResult]) -> LoopResult:
         env = self.env
         task = env.reset(task_id, run)
         out = LoopResult(task=task)
+        started.append(out)
         if self.save_frames:
             out.initial_frame_sha256 = self._frame(env.observe(image=True).image)
         plan: Plan = task.plan

@@ -19,13 +19,16 @@ RECORD_VERSION = 1
 """Bump when a field changes meaning; readers accept every version they know."""
 
 FailureCategory = Literal[
-    "goal_not_reached", "invalid_plan", "provider_error", "budget_exceeded", "replan_limit"
+    "goal_not_reached", "invalid_plan", "provider_error", "budget_exceeded", "replan_limit",
+    "env_error",
 ]
-"""Why an episode failed. ``None`` in a record means it succeeded."""
+"""Why an episode failed. ``None`` in a record means it succeeded. ``env_error``: the
+environment failed, timed out or went away (``SimulationError``); ``--resume`` runs
+such an episode again."""
 
 EndReason = Literal[
     "done", "plan_exhausted", "invalid_plan", "provider_error", "budget_exceeded", "replan_limit",
-    "oracle_stopped",
+    "oracle_stopped", "env_error",
 ]
 """What stopped the action loop (independent of whether the goals hold)."""
 

@@ -3,8 +3,9 @@
 Writes ``runs/NAME/`` (run.json, episodes.jsonl, summaries, report.html), prints
 the Table-I summary and the report path. Exit codes: 0 when the run completed,
 even if episodes failed (goal not reached, invalid plans, the replan limit are
-results); 1 when episodes ended in ``provider_error`` or ``budget_exceeded``
-(the run had infrastructure failures to report); 2 for usage/config errors;
+results); 1 when episodes ended in ``provider_error``, ``budget_exceeded`` or
+``env_error`` (the run had infrastructure failures to report; ``--resume`` runs
+the ``env_error`` episodes again); 2 for usage/config errors;
 130 after Ctrl-C (the directory stays resumable with ``--resume``).
 """
 
@@ -99,6 +100,7 @@ def main(args: argparse.Namespace) -> int:
     )
     failures = outcome.infrastructure_failures
     if failures:
-        print(f"{failures} episodes ended in provider errors or a spent budget (exit code 1)")
+        print(f"{failures} episodes ended in provider errors, environment errors or a spent budget "
+              "(exit code 1)")
     print(f"report: {outcome.report}")
     return 1 if failures else 0

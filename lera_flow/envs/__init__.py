@@ -21,6 +21,7 @@ ENTRY_POINT_GROUP = "lera_flow.environments"
 BUILTIN_ENVIRONMENTS: dict[str, str] = {
     "tabletop": "lera_flow.envs.tabletop:ENTRY",
     "virtualhome": "lera_flow.envs.virtualhome:ENTRY",
+    "remote": "lera_flow.envs.remote:ENTRY",
 }
 
 

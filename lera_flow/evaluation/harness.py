@@ -41,13 +41,13 @@ from lera_flow.evaluation.config import (
 from lera_flow.evaluation.pool import run_episodes
 from lera_flow.evaluation.progress import RunProgress
 from lera_flow.evaluation.report import FRAMES_DIR, render_report
-from lera_flow.evaluation.store import EPISODES_FILE, EpisodeStore
+from lera_flow.evaluation.store import EPISODES_FILE, RUN_AGAIN, EpisodeStore
 from lera_flow.evaluation.suite import parse_tasks, scenario_keys
 from lera_flow.evaluation.summary import RunSummary, summarize
 from lera_flow.evaluation.writers import write_summaries
 from lera_flow.storage import check_directory, ensure_directory, remove_stale_temporaries
 
-INFRASTRUCTURE_FAILURES = frozenset({"provider_error", "budget_exceeded"})
+INFRASTRUCTURE_FAILURES = frozenset({"provider_error", "budget_exceeded", "env_error"})
 """Failure categories that say the run itself had trouble (exit code 1)."""
 
 
@@ -200,7 +200,7 @@ def execute_run(req: RunRequest) -> RunOutcome:
 
     store = EpisodeStore(run_dir)
     wanted = set(keys)
-    records = [r for r in store.load(repair=True) if r.key in wanted]
+    records = [r for r in store.load(repair=True) if r.key in wanted and r.failure not in RUN_AGAIN]
     finished = {r.key for r in records}
     todo = [k for k in keys if k not in finished]
     settings = [

@@ -17,6 +17,9 @@ from lera_flow.errors import UserError
 from lera_flow.storage import storage_error
 
 EPISODES_FILE = "episodes.jsonl"
+RUN_AGAIN = frozenset({"env_error"})
+"""Failures that say nothing about the agent (the environment failed or went away):
+``--resume`` runs those episodes again."""
 
 
 class EpisodeStore:
@@ -27,7 +30,8 @@ class EpisodeStore:
         self._fd: int | None = None
 
     def load(self, *, repair: bool = False) -> list[EpisodeRecord]:
-        """Every complete record, first occurrence per key.
+        """Every complete record, first occurrence per key (a later record replaces
+        one whose failure is in ``RUN_AGAIN``: ``--resume`` ran that episode again).
 
         Bytes after the last newline are a torn write (each record is written
         with its newline in one call); they are ignored, and with ``repair``
@@ -41,7 +45,7 @@ class EpisodeStore:
             raise storage_error(exc, self.path, doing="read") from None
         complete = data.rfind(b"\n") + 1
         records: list[EpisodeRecord] = []
-        seen: set[EpisodeKey] = set()
+        seen: dict[EpisodeKey, int] = {}
         for number, line in enumerate(data[:complete].split(b"\n")[:-1], start=1):
             if not line.strip():
                 continue
@@ -53,8 +57,10 @@ class EpisodeStore:
                     "fix or delete that line, or start a new run directory"
                 ) from None
             if record.key not in seen:
-                seen.add(record.key)
+                seen[record.key] = len(records)
                 records.append(record)
+            elif records[seen[record.key]].failure in RUN_AGAIN:
+                records[seen[record.key]] = record  # the episode was run again on --resume
         if repair and complete < len(data):
             try:
                 with open(self.path, "r+b") as fh:

@@ -67,6 +67,7 @@ def replan_inputs(
     instruction: str,
     plan: PlanLike,
     image: ImageLike | None = None,
+    images: Sequence[ImageLike] = (),
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
     objects: Sequence[str] | None = None,
@@ -79,6 +80,7 @@ def replan_inputs(
     the action failed). ``failed_action`` defaults to the first action after
     ``executed``; ``executed`` defaults to the actions of ``plan`` before it.
     ``objects`` defaults to the names quoted in the plans and in the hints' plan.
+    ``images`` is a short history of frames (``input.images``), oldest first.
     """
     if objects is None:
         names: list[str] = []
@@ -118,6 +120,7 @@ def replan_inputs(
     return ReplanInputs(
         instruction=instruction,
         image=as_image(image),
+        images=tuple(as_image(i) for i in images),
         executed_actions=done,
         failed_action=failed,
         remaining_plan=Plan.of(whole.actions[index:]),
@@ -146,6 +149,7 @@ def replan_result(
     instruction: str,
     plan: PlanLike,
     image: ImageLike | None = None,
+    images: Sequence[ImageLike] = (),
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
     pipeline: str = "lera",
@@ -175,6 +179,7 @@ def replan_result(
         instruction=instruction,
         plan=plan,
         image=image,
+        images=images,
         executed=executed,
         failed_action=failed_action,
         objects=objects,
@@ -216,6 +221,7 @@ def replan(
     instruction: str,
     plan: PlanLike,
     image: ImageLike | None = None,
+    images: Sequence[ImageLike] = (),
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
     pipeline: str = "lera",
@@ -245,6 +251,7 @@ def replan(
         instruction=instruction,
         plan=plan,
         image=image,
+        images=images,
         executed=executed,
         failed_action=failed_action,
         pipeline=pipeline,

@@ -1,0 +1,90 @@
+"""``lera-flow serve``: the replanning service for robots (``POST /v1/replan`` and friends).
+
+Reads the token (``--token-file`` or ``$LERA_FLOW_TOKEN``), refuses a
+non-loopback ``--host`` without one, validates every flag into
+``ServiceSettings`` (a bad value names its flag), prints where it listens and
+serves until SIGTERM/Ctrl-C drains it (exit 0). Needs the ``[serve]`` extra.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from lera_flow.errors import UsageError
+from lera_flow.router.settings import RouterSettings
+
+FLAGS: dict[str, str] = {
+    "host": "--host",
+    "port": "--port",
+    "default_pipeline": "--pipeline",
+    "default_model": "--model",
+    "allow_models": "--allow-model",
+    "max_in_flight": "--max-in-flight",
+    "request_timeout_s": "--request-timeout",
+    "max_request_bytes": "--max-request-mb",
+    "max_images": "--max-images",
+    "max_image_pixels": "--max-image-pixels",
+    "trace_path": "--trace",
+    "shutdown_timeout_s": "--shutdown-timeout",
+}
+
+
+def settings_from_args(args: argparse.Namespace, token: str | None):  # type: ignore[no-untyped-def]
+    """``ServiceSettings`` from the parsed flags (a ``UsageError`` names a bad one)."""
+    from lera_flow.options import validate_flags
+    from lera_flow.service.settings import ServiceSettings
+
+    router = RouterSettings.from_args(args, model=args.model)
+    values: dict[str, object] = {
+        "host": args.host,
+        "port": args.port,
+        "token": token,
+        "default_pipeline": args.pipeline,
+        "default_model": args.model,
+        "allow_models": tuple(args.allow_models),
+        "max_in_flight": args.max_in_flight if args.max_in_flight is not None else router.max_concurrency,
+        "request_timeout_s": args.request_timeout,
+        "max_request_bytes": _megabytes(args.max_request_mb),
+        "max_images": args.max_images,
+        "trace_path": None if args.trace == "none" else args.trace,
+        "shutdown_timeout_s": args.shutdown_timeout,
+        "search_path": tuple(args.search_path),
+        "overrides": tuple(args.overrides),
+        "router": router,
+    }
+    if args.max_image_pixels is not None:
+        values["max_image_pixels"] = args.max_image_pixels
+    return validate_flags(values, ServiceSettings, FLAGS)
+
+
+def _megabytes(value: float) -> int:
+    if not 0.001 <= value <= 4096:  # NaN fails too
+        raise UsageError(f"--max-request-mb {value}: give a size between 0.001 and 4096 MB")
+    return int(value * 1024 * 1024)
+
+
+def main(args: argparse.Namespace) -> int:
+    from lera_flow.service import require_serve_extra
+    from lera_flow.service.auth import check_exposure, load_token
+
+    require_serve_extra()
+    token = load_token(args.token_file)
+    check_exposure(args.host, token, "serve")
+    settings = settings_from_args(args, token)
+
+    from lera_flow.service.app import create_app
+    from lera_flow.service.shutdown import serve_app
+
+    app = create_app(settings)
+
+    def announce(url: str) -> None:
+        access = "bearer token required" if token else "no token (loopback only)"
+        traces = settings.trace_path or "off"
+        print(f"lera-flow serve: listening on {url} ({access}); API docs at {url}/docs; "
+              f"traces: {traces}; cache: {settings.router.cache_mode}", flush=True)
+
+    code = serve_app(app, host=settings.host, port=settings.port, gate=app.state.gate,
+                     shutdown_timeout_s=settings.shutdown_timeout_s, announce=announce)
+    print("lera-flow serve: stopped", file=sys.stderr, flush=True)
+    return code

@@ -1,0 +1,51 @@
+"""``lera-flow serve-env ENV``: serve a registered environment over the remote-env protocol.
+
+The reference server for ``lera-flow run --env remote --env-opt url=...``:
+``--env-opt`` configures the environment served, each client gets its own
+instance (a session), the token and loopback rules are those of
+``lera-flow serve``, and SIGTERM drains it. Needs the ``[serve]`` extra.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from lera_flow.errors import UsageError
+
+
+def main(args: argparse.Namespace) -> int:
+    from lera_flow.commands.run import env_options_from_args
+    from lera_flow.service import require_serve_extra
+    from lera_flow.service.auth import check_exposure, load_token
+
+    require_serve_extra()
+    if args.env == "remote":
+        raise UsageError("serve-env remote would serve a client of itself; name the environment to serve")
+    if args.max_sessions < 1:
+        raise UsageError(f"--max-sessions must be at least 1 (got {args.max_sessions})")
+    if not 0 < args.session_idle_timeout < float("inf"):
+        raise UsageError(f"--session-idle-timeout must be a positive number of seconds (got {args.session_idle_timeout})")
+    if not 0 < args.shutdown_timeout <= 3600:
+        raise UsageError(f"--shutdown-timeout must be between 0 and 3600 s (got {args.shutdown_timeout})")
+    token = load_token(args.token_file)
+    check_exposure(args.host, token, "serve-env")
+    options = env_options_from_args(args)
+
+    from lera_flow.envs import get_entry
+    from lera_flow.envs.remote.server import create_env_app, info_of
+    from lera_flow.service.shutdown import serve_app
+
+    entry = get_entry(args.env)
+    app = create_env_app(lambda: entry.build(options), info_of(entry), token=token,
+                         max_sessions=args.max_sessions, idle_timeout_s=args.session_idle_timeout)
+
+    def announce(url: str) -> None:
+        access = "bearer token required" if token else "no token (loopback only)"
+        print(f"lera-flow serve-env: {entry.name} listening on {url} ({access}); "
+              f"run against it with: lera-flow run --env remote --env-opt url={url}", flush=True)
+
+    code = serve_app(app, host=args.host, port=args.port, gate=app.state.gate,
+                     shutdown_timeout_s=args.shutdown_timeout, announce=announce)
+    print("lera-flow serve-env: stopped", file=sys.stderr, flush=True)
+    return code

@@ -1,0 +1,155 @@
+"""The remote-environment HTTP protocol: its endpoints and the pydantic models of their bodies.
+
+Both sides use these models: ``RemoteEnv`` (the client, ``--env remote``) and
+the server of ``lera-flow serve-env``. ``ENDPOINTS`` lists every route with
+its request and answer models; ``schema_markdown()`` renders the JSON schemas
+that ``docs/remote-env.md`` shows (a test keeps the two equal). Errors are the
+replanning service's ``ErrorBody``.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import NamedTuple, Union
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from lera_flow.envs.base import GoalStatus, StepOutcome, Task
+from lera_flow.messages import Image, ReferenceHints
+from lera_flow.schemas.plan import Action, Plan
+from lera_flow.service.models import ErrorBody
+
+PROTOCOL_VERSION = 1
+
+
+class EnvInfo(BaseModel):
+    """``GET /v1/env``: what the environment is and what it offers."""
+
+    model_config = ConfigDict(frozen=True)
+
+    protocol: int = Field(PROTOCOL_VERSION, description="protocol version; a client refuses another")
+    name: str = Field(description="the environment's own name, e.g. tabletop or alfred-chaos")
+    action_schema: str = Field(description="name of the action schema its plans are written in")
+    runs_per_task: int = Field(10, ge=1, description="runs of each task a benchmark makes by default")
+    text_observations: bool = Field(False, description="models are shown observe().text (no camera)")
+    hints: bool = Field(False, description="POST .../hints answers (privileged state for model 'reference')")
+    description: str = ""
+
+
+class TaskList(BaseModel):
+    """``GET /v1/tasks``."""
+
+    model_config = ConfigDict(frozen=True)
+
+    tasks: list[Task]
+
+
+class SessionCreated(BaseModel):
+    """``POST /v1/sessions``: one environment instance for one client."""
+
+    model_config = ConfigDict(frozen=True)
+
+    session: str = Field(description="the id to put in every session path")
+
+
+class ResetRequest(BaseModel):
+    """``POST /v1/sessions/{session}/reset``: start scenario (task, run); answered with the ``Task``."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    task_id: int
+    run: int = Field(ge=0, description="all randomness of the scenario is seeded from (task_id, run)")
+
+
+class ExecuteRequest(BaseModel):
+    """``POST /v1/sessions/{session}/execute``: one plan action; answered with the true ``StepOutcome``."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    action: Action
+
+
+class ImageBody(BaseModel):
+    """An image by value: base64 PNG bytes (the client verifies them)."""
+
+    model_config = ConfigDict(frozen=True)
+
+    png_base64: str
+    label: str = "camera frame"
+
+    @classmethod
+    def of(cls, image: Image) -> "ImageBody":
+        import base64
+
+        return cls(png_base64=base64.b64encode(image.png).decode("ascii"), label=image.label)
+
+
+class ObservationBody(BaseModel):
+    """``GET /v1/sessions/{session}/observe?image=true|false``: text and, when asked, a frame."""
+
+    model_config = ConfigDict(frozen=True)
+
+    text: str = ""
+    image: Union[ImageBody, None] = None
+
+
+class GoalList(BaseModel):
+    """``GET /v1/sessions/{session}/goals``: every goal condition and whether it holds now."""
+
+    model_config = ConfigDict(frozen=True)
+
+    goals: list[GoalStatus]
+
+
+class HintsRequest(BaseModel):
+    """``POST /v1/sessions/{session}/hints``: privileged truth for model ``reference`` (optional;
+    a server without it answers 501)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    failed_action: Union[Action, None] = None
+    remaining_plan: Plan = Plan()
+
+
+class Endpoint(NamedTuple):
+    method: str
+    path: str
+    request: type[BaseModel] | None
+    answer: type[BaseModel] | None
+    what: str
+
+
+ENDPOINTS: tuple[Endpoint, ...] = (
+    Endpoint("GET", "/v1/env", None, EnvInfo, "name, action schema, runs per task, what it offers"),
+    Endpoint("GET", "/v1/tasks", None, TaskList, "the task suite"),
+    Endpoint("POST", "/v1/sessions", None, SessionCreated, "a new environment instance for this client"),
+    Endpoint("DELETE", "/v1/sessions/{session}", None, None, "end a session (204)"),
+    Endpoint("POST", "/v1/sessions/{session}/reset", ResetRequest, Task, "start scenario (task, run)"),
+    Endpoint("POST", "/v1/sessions/{session}/execute", ExecuteRequest, StepOutcome, "execute one action"),
+    Endpoint("GET", "/v1/sessions/{session}/observe", None, ObservationBody,
+             "the scene as text, and a frame with ?image=true"),
+    Endpoint("GET", "/v1/sessions/{session}/goals", None, GoalList, "goal conditions now"),
+    Endpoint("POST", "/v1/sessions/{session}/hints", HintsRequest, ReferenceHints,
+             "privileged state for model 'reference' (optional: 501 if not offered)"),
+)
+SCHEMA_MODELS: tuple[type[BaseModel], ...] = (
+    EnvInfo, TaskList, SessionCreated, ResetRequest, Task, ExecuteRequest, StepOutcome, ObservationBody,
+    GoalList, HintsRequest, ReferenceHints, ErrorBody,
+)
+
+
+def schema_markdown() -> str:
+    """The endpoint table and each body's JSON schema, as ``docs/remote-env.md`` shows them."""
+    lines = ["| method | path | request body | answer | what |", "|---|---|---|---|---|"]
+    for e in ENDPOINTS:
+        request = f"`{e.request.__name__}`" if e.request else "-"
+        answer = f"`{e.answer.__name__}`" if e.answer else "-"
+        lines.append(f"| {e.method} | `{e.path}` | {request} | {answer} | {e.what} |")
+    for model in SCHEMA_MODELS:
+        schema = json.dumps(model.model_json_schema(), indent=2, sort_keys=True)
+        lines += ["", f"### `{model.__name__}`", "", "```json", schema, "```"]
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":  # python -m lera_flow.envs.remote.protocol > the block in docs/remote-env.md
+    print(schema_markdown(), end="")

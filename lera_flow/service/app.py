@@ -1,0 +1,184 @@
+"""The FastAPI app of ``lera-flow serve``: routes, auth, error bodies and middleware wired together.
+
+``create_app(settings)`` builds one router (and response cache) for every
+request, a worker pool as large as the limit of calls in flight, and the
+routes ``POST /v1/replan``, ``GET /v1/pipelines``, ``GET /v1/health`` (no
+token needed) and the OpenAPI page at ``/docs``. The work of a replan is
+``lera_flow.service.replanning``; admission, traces and shutdown are their own
+modules. Requires the ``[serve]`` extra.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import asynccontextmanager
+from typing import Any, AsyncIterator
+
+from fastapi import FastAPI, Request
+from fastapi.openapi.utils import get_openapi
+from fastapi.responses import Response
+from starlette.datastructures import UploadFile
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from lera_flow import __version__
+from lera_flow.errors import RequestTimeout, UsageError
+from lera_flow.service.auth import BearerCheck
+from lera_flow.service.catalog import Catalog
+from lera_flow.service.limits import BodyLimit, Gate
+from lera_flow.service.models import (
+    ErrorBody,
+    Health,
+    HintsBody,
+    PipelinesResponse,
+    ReplanForm,
+    ReplanRequest,
+    ReplanResponse,
+)
+from lera_flow.service.replanning import Failure, Payload, Replanner
+from lera_flow.service.responses import error_response, install_error_handlers, token_dependency
+from lera_flow.service.settings import ServiceSettings
+from lera_flow.service.shutdown import DrainMiddleware
+from lera_flow.service.traces import TraceLog, TraceMiddleware
+
+ERROR_STATUSES = (401, 402, 404, 409, 413, 415, 422, 429, 500, 502, 503, 504)
+DESCRIPTION = (
+    "LERa replanning for robots: send the failed action, the plan and the camera frame(s); "
+    "get the new plan, each stage's output, usage, cost and whether the cache answered. "
+    "Errors carry the library's exception class name in `error.type`."
+)
+
+
+async def read_payload(request: Request, max_files: int) -> Payload:
+    """The body as JSON bytes, or as multipart fields and uploaded files."""
+    content_type = request.headers.get("content-type", "").lower()
+    if content_type.startswith("multipart/form-data"):
+        try:
+            form = await request.form(max_files=max_files, max_fields=200)
+        except StarletteHTTPException as exc:
+            raise UsageError(f"the multipart body is malformed: {exc.detail}") from None
+        fields: dict[str, list[str]] = {}
+        files: dict[str, list[bytes]] = {}
+        for key, value in form.multi_items():
+            if isinstance(value, UploadFile):
+                files.setdefault(key, []).append(await value.read())
+            else:
+                fields.setdefault(key, []).append(value)
+        await form.close()
+        return Payload(fields=fields, files=files)
+    if content_type and not content_type.startswith("application/json"):
+        error = UsageError(f"content type {content_type.split(';')[0]!r}: send application/json "
+                           "or multipart/form-data")
+        error.http_status = 415  # type: ignore[attr-defined]
+        raise error
+    return Payload(json=await request.body())
+
+
+def _warm_up(model: str) -> None:
+    """Import litellm in the background when the default model needs it (it takes seconds)."""
+    from lera_flow.router.reference import is_reference
+
+    if is_reference(model) or model.startswith("scripted"):
+        return
+
+    def work() -> None:
+        from lera_flow.router.litellm_provider import import_litellm
+
+        import_litellm()
+
+    threading.Thread(target=work, name="lera-flow-warm-up", daemon=True).start()
+
+
+def create_app(settings: ServiceSettings, *, router: Any = None) -> FastAPI:
+    """The service app; ``router`` defaults to one built from ``settings.router``."""
+    from lera_flow.router.build import build_router
+
+    secret = settings.secret
+    own_router = router is None
+    if router is None:
+        router = build_router(settings.router.model_copy(update={"model": settings.default_model}))
+    gate = Gate(settings.max_in_flight)
+    bearer = BearerCheck(secret)
+    catalog = Catalog(search_path=settings.search_path, overrides=settings.overrides,
+                      default_model=settings.default_model)
+    replanner = Replanner(settings, router, catalog)
+    executor = ThreadPoolExecutor(max_workers=settings.max_in_flight, thread_name_prefix="lera-flow-replan")
+    traces = TraceLog(settings.trace_path, secrets=(secret,))
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        _warm_up(settings.default_model)
+        yield
+        executor.shutdown(wait=True)
+        traces.close()
+        if own_router and router.cache is not None:
+            router.cache.close()
+
+    app = FastAPI(title="lera-flow replanning service", version=__version__, description=DESCRIPTION,
+                  lifespan=lifespan)
+    app.state.gate = gate
+    authorized = token_dependency(bearer)
+    install_error_handlers(app, secret=secret)
+    errors = {status: {"model": ErrorBody} for status in ERROR_STATUSES}
+
+    @app.get("/v1/health", response_model=Health, summary="Is the service up (no token needed)?")
+    def health() -> Health:
+        return Health(status="draining" if gate.draining else "ok", version=__version__,
+                      in_flight=gate.in_flight, max_in_flight=gate.limit)
+
+    @app.get("/v1/pipelines", response_model=PipelinesResponse, responses=errors,
+             dependencies=[authorized], summary="The pipelines a request may name")
+    def pipelines() -> PipelinesResponse:
+        return PipelinesResponse(pipelines=catalog.describe(), default_pipeline=settings.default_pipeline,
+                                 default_model=settings.default_model)
+
+    @app.post(
+        "/v1/replan", response_model=ReplanResponse, responses=errors, dependencies=[authorized],
+        summary="A new plan after a failed action",
+        openapi_extra={"requestBody": {"required": True, "content": {
+            "application/json": {"schema": {"$ref": "#/components/schemas/ReplanRequest"}},
+            "multipart/form-data": {"schema": {"$ref": "#/components/schemas/ReplanForm"}},
+        }}},
+    )
+    async def replan(request: Request) -> Response:
+        gate.admit()
+        started = time.perf_counter()
+        try:
+            payload = await read_payload(request, max_files=settings.max_images + 1)
+        except BaseException:
+            gate.release()
+            raise
+        future = executor.submit(replanner.run, payload, request_id=request.state.request_id,
+                                 trace=request.state.trace)
+        future.add_done_callback(lambda _: gate.release(time.perf_counter() - started))
+        waiting = asyncio.wrap_future(future)
+        try:
+            outcome = await asyncio.wait_for(asyncio.shield(waiting), settings.request_timeout_s)
+        except asyncio.TimeoutError:
+            waiting.add_done_callback(lambda done: done.cancelled() or done.exception())  # retrieve it later
+            raise RequestTimeout(f"no new plan within {settings.request_timeout_s:g} s (the server's "
+                                 "--request-timeout); the call goes on and its slot stays taken until it ends",
+                                 retry_after_s=None) from None
+        if isinstance(outcome, Failure):
+            return error_response(outcome.error, request, secret=secret, stages=outcome.stages)
+        return Response(outcome.model_dump_json(), media_type="application/json")
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            schema = get_openapi(title=app.title, version=app.version, description=app.description,
+                                 routes=app.routes)
+            components = schema.setdefault("components", {}).setdefault("schemas", {})
+            for model in (ReplanRequest, ReplanForm, HintsBody):
+                body = model.model_json_schema(ref_template="#/components/schemas/{model}")
+                components.update(body.pop("$defs", {}))
+                components[model.__name__] = body
+            app.openapi_schema = schema
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
+    app.add_middleware(BodyLimit, max_bytes=settings.max_request_bytes)
+    app.add_middleware(DrainMiddleware, gate=gate)
+    app.add_middleware(TraceMiddleware, log=traces)
+    return app

@@ -1,0 +1,63 @@
+"""The pipelines a request may name: those on the server's search path, by name only.
+
+A request never names a file: ``Catalog.check`` accepts only a name that
+``GET /v1/pipelines`` lists and refuses anything else as a ``PipelineError``
+with status 404 and a did-you-mean. ``Catalog.describe`` loads each pipeline
+once (with the server's ``--set`` overrides) to list its stages.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Sequence
+
+from lera_flow import resources
+from lera_flow.config_models import did_you_mean
+from lera_flow.errors import LeraFlowError, PipelineError
+from lera_flow.service.models import PipelineInfo
+
+
+class Catalog:
+    def __init__(self, *, search_path: Sequence[str], overrides: Sequence[str], default_model: str) -> None:
+        self.search_path = tuple(search_path)
+        self.overrides = tuple(overrides)
+        self.default_model = default_model
+        self._lock = threading.Lock()
+        self._described: list[PipelineInfo] | None = None
+
+    def names(self) -> list[str]:
+        return resources.available("pipelines", self.search_path)
+
+    def check(self, name: str) -> None:
+        names = self.names()
+        if name in names:
+            return
+        error = PipelineError(
+            f"no pipeline named {name!r} on this server",
+            expected="one of " + ", ".join(names),
+            suggestion=did_you_mean(name, names),
+        )
+        error.http_status = 404  # type: ignore[attr-defined]
+        raise error
+
+    def describe(self) -> list[PipelineInfo]:
+        with self._lock:
+            if self._described is None:
+                self._described = [self._info(name) for name in self.names()]
+            return list(self._described)
+
+    def _info(self, name: str) -> PipelineInfo:
+        from lera_flow.pipeline.loader import load_pipeline
+
+        try:
+            pipeline = load_pipeline(name, search_path=self.search_path, overrides=self.overrides,
+                                     default_model=self.default_model)
+        except LeraFlowError as exc:
+            return PipelineInfo(name=name, error=str(exc))
+        return PipelineInfo(
+            name=name,
+            description=pipeline.spec.description or "",
+            stages=[stage.id for stage in pipeline.stages],
+            uses_image=bool(pipeline.uses_image),
+            action_schema=pipeline.spec.action_schema,
+        )

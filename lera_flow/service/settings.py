@@ -1,0 +1,41 @@
+"""``ServiceSettings``: every knob of ``lera-flow serve`` as one validated value.
+
+Where it listens, the token (a ``SecretStr``: never dumped), the defaults a
+request may leave out (pipeline, model), the protections (calls in flight,
+request timeout, body size, images per request and pixels per image, the
+models a request may choose) and the router settings shared by every request.
+"""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field, SecretStr
+
+from lera_flow.images import MAX_PIXELS
+from lera_flow.router.settings import RouterSettings
+
+DEFAULT_PORT = 8080
+
+
+class ServiceSettings(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    host: str = "127.0.0.1"
+    port: int = Field(DEFAULT_PORT, ge=0, le=65535)
+    token: SecretStr | None = Field(None, exclude=True)
+    default_pipeline: str = "lera"
+    default_model: str = "reference"
+    allow_models: tuple[str, ...] = Field((), description="glob patterns a request's model must match (empty: any)")
+    max_in_flight: int = Field(4, ge=1, le=1024, description="replans in flight before 429")
+    request_timeout_s: float = Field(120.0, gt=0.0, le=3600.0, description="seconds per replan before 504")
+    max_request_bytes: int = Field(8 * 1024 * 1024, ge=1024, description="largest request body before 413")
+    max_images: int = Field(8, ge=1, le=64, description="images per request")
+    max_image_pixels: int = Field(MAX_PIXELS, ge=1, le=MAX_PIXELS, description="width x height per image")
+    trace_path: str | None = Field("lera-flow-serve.trace.jsonl", description="JSONL trace file; '-': stdout")
+    shutdown_timeout_s: float = Field(30.0, gt=0.0, le=3600.0, description="longest drain after SIGTERM")
+    search_path: tuple[str, ...] = ()
+    overrides: tuple[str, ...] = ()
+    router: RouterSettings = RouterSettings(cache_mode="off")
+
+    @property
+    def secret(self) -> str | None:
+        return self.token.get_secret_value() if self.token is not None else None

@@ -1,0 +1,117 @@
+"""Graceful shutdown of a lera-flow server: on SIGTERM, finish what is in flight, refuse the rest.
+
+The first SIGTERM (or Ctrl-C) sets the ``Gate`` draining: ``DrainMiddleware``
+answers every new request 503 with ``Retry-After`` and ``Connection: close``,
+calls in flight run to the end, and once nothing is in flight and no request
+came for a moment, ``DrainingServer`` stops uvicorn (exit code 0). A second
+signal stops at once. ``serve_app`` binds the socket, says where it listens
+and runs the server until then.
+"""
+
+from __future__ import annotations
+
+import signal
+import socket
+import sys
+import threading
+from types import FrameType
+from typing import Any, Callable
+
+import uvicorn
+
+from lera_flow.errors import ServiceUnavailable, UsageError
+from lera_flow.service.errors import send_error
+from lera_flow.service.limits import DRAIN_RETRY_AFTER_S, Gate, Receive, Scope, Send, request_id_of
+
+QUIET_S = 0.5
+"""How long no request may arrive before a draining server closes its socket."""
+
+
+class DrainMiddleware:
+    """ASGI middleware: 503 for every request once the gate drains; ``Connection: close`` on
+    answers given while draining, so no idle keep-alive connection outlives the server."""
+
+    def __init__(self, app: Any, gate: Gate) -> None:
+        self.app = app
+        self.gate = gate
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        self.gate.touch()
+        if self.gate.draining:
+            refusal = ServiceUnavailable("the service is shutting down", retry_after_s=DRAIN_RETRY_AFTER_S)
+            await send_error(send, refusal, request_id=request_id_of(scope), extra_headers=[("connection", "close")])
+            return
+
+        async def closing_send(message: dict[str, Any]) -> None:
+            if message["type"] == "http.response.start" and self.gate.draining:
+                message = {**message, "headers": list(message.get("headers") or ()) + [(b"connection", b"close")]}
+            await send(message)
+
+        await self.app(scope, receive, closing_send)
+
+
+def bind(host: str, port: int) -> socket.socket:
+    """A listening-ready socket on (host, port); port 0 picks a free one."""
+    try:
+        family, kind, proto, _, address = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)[0]
+        sock = socket.socket(family, kind, proto)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        sock.bind(address)
+    except OSError as exc:
+        raise UsageError(f"cannot listen on {host}:{port}: {exc.strerror or exc}") from None
+    return sock
+
+
+def serve_app(
+    app: Any,
+    *,
+    host: str,
+    port: int,
+    gate: Gate,
+    shutdown_timeout_s: float,
+    announce: Callable[[str], None],
+) -> int:
+    """Run ``app`` on (host, port) until a signal drains and stops it; 0 after a clean stop."""
+    sock = bind(host, port)
+    bound_host, bound_port = sock.getsockname()[:2]
+    shown = f"[{bound_host}]" if ":" in bound_host else bound_host
+    config = uvicorn.Config(
+        app, log_level="warning", access_log=False, lifespan="on",
+        timeout_graceful_shutdown=max(1, int(shutdown_timeout_s)),
+    )
+    server = DrainingServer(config, gate=gate, shutdown_timeout_s=shutdown_timeout_s)
+    announce(f"http://{shown}:{bound_port}")
+    try:
+        server.run(sockets=[sock])
+    finally:
+        sock.close()
+    return 0
+
+
+class DrainingServer(uvicorn.Server):
+    """uvicorn's server, with a drain before the stop."""
+
+    def __init__(self, config: Any, *, gate: Gate, shutdown_timeout_s: float) -> None:
+        super().__init__(config)
+        self.gate = gate
+        self.shutdown_timeout_s = shutdown_timeout_s
+
+    def handle_exit(self, sig: int, frame: FrameType | None) -> None:
+        if self.gate.draining:  # a second signal: stop now
+            self.should_exit = True
+            self.force_exit = True
+            return
+        name = signal.Signals(sig).name
+        print(f"lera-flow: {name}: finishing the calls in flight, refusing new ones (503)", file=sys.stderr,
+              flush=True)
+        self.gate.start_draining()
+        threading.Thread(target=self._exit_when_quiet, name="lera-flow-drain", daemon=True).start()
+
+    def _exit_when_quiet(self) -> None:
+        if not self.gate.wait_quiet(quiet_s=QUIET_S, timeout_s=self.shutdown_timeout_s):
+            print(f"lera-flow: calls still in flight after {self.shutdown_timeout_s:g} s; stopping anyway",
+                  file=sys.stderr, flush=True)
+        self.should_exit = True
