@@ -25,3 +25,33 @@ def test_main_job_is_offline_and_uses_the_reference_replanner() -> None:
     assert "lera-flow run" in main_job
     assert "--model reference" in main_job
     assert "--pipeline none lera" in main_job
+
+
+def test_the_serve_curl_example_works_as_written(tmp_path: Path) -> None:
+    """Runs the README's ``lera-flow serve`` block: its token line, its serve command (on a free
+    port instead of 8080, which a parallel run may hold) and its curl command, unchanged otherwise."""
+    import json
+    import os
+    import shlex
+    import subprocess
+
+    from tests.servers import ServerProcess
+
+    block = next(b for b in _bash_blocks((ROOT / "README.md").read_text(encoding="utf-8")) if "curl" in b)
+    lines = block.replace("\\\n", " ").splitlines()
+    export = next(line for line in lines if line.startswith("export LERA_FLOW_TOKEN="))
+    serve = shlex.split(next(line for line in lines if " serve " in line).split("&")[0])
+    curl = next(line for line in lines if line.startswith("curl "))
+    token = subprocess.run(["bash", "-c", f"{export} && echo $LERA_FLOW_TOKEN"], capture_output=True,
+                           text=True, check=True).stdout.strip()
+    assert serve[:2] == [".venv/bin/lera-flow", "serve"] and "127.0.0.1:8080" in curl
+    env = {"LERA_FLOW_TOKEN": token}
+    with ServerProcess("serve", *serve[2:], env=env, cwd=tmp_path) as server:
+        done = subprocess.run(["bash", "-c", curl.replace("http://127.0.0.1:8080", server.url)], cwd=ROOT,
+                              env={**os.environ, **env}, capture_output=True, text=True, timeout=120)
+        assert server.stop() == 0
+    answer = json.loads(done.stdout)
+    assert answer["plan"] == ("[locate('cyan block'), pick('cyan block'), locate('red bowl'), "
+                              "place('red bowl'), done()]")
+    assert [s["stage"] for s in answer["stages"]] == ["look", "explain", "replan"]
+    assert {"actions", "usage", "cost", "cache_hit"} <= set(answer)

@@ -9,7 +9,6 @@ serves until SIGTERM/Ctrl-C drains it (exit 0). Needs the ``[serve]`` extra.
 from __future__ import annotations
 
 import argparse
-import sys
 
 from lera_flow.errors import UsageError
 from lera_flow.router.settings import RouterSettings
@@ -78,13 +77,9 @@ def main(args: argparse.Namespace) -> int:
 
     app = create_app(settings)
 
-    def announce(url: str) -> None:
-        access = "bearer token required" if token else "no token (loopback only)"
-        traces = settings.trace_path or "off"
-        print(f"lera-flow serve: listening on {url} ({access}); API docs at {url}/docs; "
-              f"traces: {traces}; cache: {settings.router.cache_mode}", flush=True)
-
-    code = serve_app(app, host=settings.host, port=settings.port, gate=app.state.gate,
-                     shutdown_timeout_s=settings.shutdown_timeout_s, announce=announce)
-    print("lera-flow serve: stopped", file=sys.stderr, flush=True)
-    return code
+    return serve_app(
+        app, command="serve", host=settings.host, port=settings.port, gate=app.state.gate,
+        shutdown_timeout_s=settings.shutdown_timeout_s, token_required=token is not None,
+        details=lambda url: f"API docs at {url}/docs; traces: {settings.trace_path or 'off'}; "
+                            f"cache: {settings.router.cache_mode}",
+    )

@@ -9,7 +9,6 @@ instance (a session), the token and loopback rules are those of
 from __future__ import annotations
 
 import argparse
-import sys
 
 from lera_flow.errors import UsageError
 
@@ -40,12 +39,9 @@ def main(args: argparse.Namespace) -> int:
     app = create_env_app(lambda: entry.build(options), info_of(entry), token=token,
                          max_sessions=args.max_sessions, idle_timeout_s=args.session_idle_timeout)
 
-    def announce(url: str) -> None:
-        access = "bearer token required" if token else "no token (loopback only)"
-        print(f"lera-flow serve-env: {entry.name} listening on {url} ({access}); "
-              f"run against it with: lera-flow run --env remote --env-opt url={url}", flush=True)
-
-    code = serve_app(app, host=args.host, port=args.port, gate=app.state.gate,
-                     shutdown_timeout_s=args.shutdown_timeout, announce=announce)
-    print("lera-flow serve-env: stopped", file=sys.stderr, flush=True)
-    return code
+    return serve_app(
+        app, command="serve-env", host=args.host, port=args.port, gate=app.state.gate,
+        shutdown_timeout_s=args.shutdown_timeout, token_required=token is not None,
+        details=lambda url: f"serving {entry.name}; run against it with: "
+                            f"lera-flow run --env remote --env-opt url={url}",
+    )

@@ -77,18 +77,13 @@ async def read_payload(request: Request, max_files: int) -> Payload:
 
 
 def _warm_up(model: str) -> None:
-    """Import litellm in the background when the default model needs it (it takes seconds)."""
+    """Import and warm litellm in the background when the default model needs it (it takes
+    seconds), as the evaluation pool's workers do, so the first robot does not wait for it."""
+    from lera_flow.evaluation.pool import _warm_litellm
     from lera_flow.router.reference import is_reference
 
-    if is_reference(model) or model.startswith("scripted"):
-        return
-
-    def work() -> None:
-        from lera_flow.router.litellm_provider import import_litellm
-
-        import_litellm()
-
-    threading.Thread(target=work, name="lera-flow-warm-up", daemon=True).start()
+    if not (is_reference(model) or model.startswith("scripted")):
+        threading.Thread(target=_warm_litellm, name="lera-flow-warm-up", daemon=True).start()
 
 
 def create_app(settings: ServiceSettings, *, router: Any = None) -> FastAPI:

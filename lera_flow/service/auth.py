@@ -30,7 +30,7 @@ def load_token(token_file: str | None, environ: Mapping[str, str] | None = None)
             token = path.read_text(encoding="utf-8").strip()
         except (OSError, UnicodeDecodeError) as exc:
             reason = getattr(exc, "strerror", None) or str(exc)
-            raise UsageError(f"--token-file {path}: cannot read it ({reason})") from None
+            raise UsageError(f"cannot read the token file {path} ({reason}); check --token-file") from None
         where = f"--token-file {path}"
     else:
         token = env.get(TOKEN_VARIABLE, "").strip()

@@ -3,7 +3,8 @@
 A request never names a file: ``Catalog.check`` accepts only a name that
 ``GET /v1/pipelines`` lists and refuses anything else as a ``PipelineError``
 with status 404 and a did-you-mean. ``Catalog.describe`` loads each pipeline
-once (with the server's ``--set`` overrides) to list its stages.
+once (with the server's ``--set`` overrides) to list its stages; both are read once
+per server (restart it to offer a new pipeline file).
 """
 
 from __future__ import annotations
@@ -22,11 +23,16 @@ class Catalog:
         self.search_path = tuple(search_path)
         self.overrides = tuple(overrides)
         self.default_model = default_model
-        self._lock = threading.Lock()
+        self._lock = threading.RLock()
+        self._names: list[str] | None = None
         self._described: list[PipelineInfo] | None = None
 
     def names(self) -> list[str]:
-        return resources.available("pipelines", self.search_path)
+        """The pipeline names on the search path, as found at the first request."""
+        with self._lock:
+            if self._names is None:
+                self._names = resources.available("pipelines", self.search_path)
+            return list(self._names)
 
     def check(self, name: str) -> None:
         names = self.names()

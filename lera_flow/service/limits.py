@@ -1,7 +1,7 @@
 """What a lera-flow server admits: calls in flight (429 past the limit) and body size (413).
 
 ``Gate`` counts replans in flight against the limit and refuses the next one
-with ``ServiceBusy`` and a ``Retry-After`` from recent latencies, or with
+with ``ServiceBusy`` and a ``Retry-After`` from recent latencies (their median), or with
 ``ServiceUnavailable`` once the server drains for shutdown. ``BodyLimit`` is
 ASGI middleware that refuses a body over the limit, by its ``Content-Length``
 or while it streams in.
@@ -11,11 +11,14 @@ from __future__ import annotations
 
 import threading
 import time
+from collections import deque
 from typing import Any, Awaitable, Callable
 
 from lera_flow.errors import RequestTooLarge, ServiceBusy, ServiceUnavailable
 from lera_flow.service.errors import send_error
 
+LATENCY_WINDOW = 51
+"""How many recent latencies the Retry-After estimate looks at."""
 DRAIN_RETRY_AFTER_S = 2.0
 """What a draining server tells callers to wait (longer than its quiet period, so that
 callers that honour it are asleep when the socket closes)."""
@@ -30,7 +33,7 @@ class Gate:
         self.limit = limit
         self._lock = threading.Lock()
         self._in_flight = 0
-        self._mean_latency_s = 1.0
+        self._latencies: deque[float] = deque(maxlen=LATENCY_WINDOW)
         self._draining = False
         self._last_seen = time.monotonic()
 
@@ -50,16 +53,23 @@ class Gate:
             if self._in_flight >= self.limit:
                 raise ServiceBusy(
                     f"all {self.limit} slots for calls in flight are taken; retry later",
-                    retry_after_s=self._mean_latency_s,
+                    retry_after_s=self._typical_latency_s(),
                 )
             self._in_flight += 1
 
     def release(self, latency_s: float | None = None) -> None:
-        """Give a slot back; ``latency_s`` updates the Retry-After estimate."""
+        """Give a slot back; ``latency_s`` joins the recent latencies behind Retry-After."""
         with self._lock:
             self._in_flight -= 1
             if latency_s is not None:
-                self._mean_latency_s = 0.8 * self._mean_latency_s + 0.2 * latency_s
+                self._latencies.append(latency_s)
+
+    def _typical_latency_s(self) -> float:
+        """The median of recent latencies (one slow outlier does not move it); 1 s before any."""
+        if not self._latencies:
+            return 1.0
+        ordered = sorted(self._latencies)
+        return ordered[len(ordered) // 2]
 
     def touch(self) -> None:
         """Note that a request arrived (the drain waits for a quiet moment)."""

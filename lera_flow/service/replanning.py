@@ -75,7 +75,8 @@ class _RequestRouter:
 
 def invalid_request(exc: ValidationError) -> UsageError:
     """The first problem of a request body, in one line that says what to change."""
-    error = exc.errors(include_url=False)[0]
+    errors = exc.errors(include_url=False)
+    error = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])  # a misspelt name first
     where = ".".join(str(p) for p in error["loc"]) or "the body"
     if error["type"] == "json_invalid":
         return UsageError(f"the request body is not valid JSON: {error['msg']}")

@@ -68,26 +68,33 @@ def bind(host: str, port: int) -> socket.socket:
 def serve_app(
     app: Any,
     *,
+    command: str,
     host: str,
     port: int,
     gate: Gate,
     shutdown_timeout_s: float,
-    announce: Callable[[str], None],
+    token_required: bool,
+    details: Callable[[str], str],
 ) -> int:
-    """Run ``app`` on (host, port) until a signal drains and stops it; 0 after a clean stop."""
+    """Run ``app`` on (host, port) until a signal drains and stops it; 0 after a clean stop.
+
+    Prints ``lera-flow COMMAND: listening on URL (access); details(URL)`` first (a caller
+    that asked for port 0 reads the port there), and ``stopped`` on stderr at the end."""
     sock = bind(host, port)
     bound_host, bound_port = sock.getsockname()[:2]
-    shown = f"[{bound_host}]" if ":" in bound_host else bound_host
+    url = f"http://{f'[{bound_host}]' if ':' in bound_host else bound_host}:{bound_port}"
     config = uvicorn.Config(
         app, log_level="warning", access_log=False, lifespan="on",
         timeout_graceful_shutdown=max(1, int(shutdown_timeout_s)),
     )
     server = DrainingServer(config, gate=gate, shutdown_timeout_s=shutdown_timeout_s)
-    announce(f"http://{shown}:{bound_port}")
+    access = "bearer token required" if token_required else "no token (loopback only)"
+    print(f"lera-flow {command}: listening on {url} ({access}); {details(url)}", flush=True)
     try:
         server.run(sockets=[sock])
     finally:
         sock.close()
+    print(f"lera-flow {command}: stopped", file=sys.stderr, flush=True)
     return 0
 
 

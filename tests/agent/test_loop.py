@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from lera_flow.agent.checker import Checker
 from lera_flow.agent.loop import Agent
+from lera_flow.errors import SimulationError
 from lera_flow.pipeline.result import ReplanFailure, ReplanInputs, ReplanResult
 from lera_flow.schemas.plan import Action, Plan
 
@@ -131,3 +132,40 @@ def test_checker_flip_is_seeded_and_changes_verdicts() -> None:
     assert v1 == v2 and a[0] == v1[0]
     assert 20 < v1.count(False) < 100
     assert all(Checker(0.0, task=4, run=2).verdict(True) for _ in range(50))
+
+
+class FailingEnv(FakeEnv):
+    """Raises ``SimulationError`` from ``execute`` after ``ok`` actions, or from ``reset``."""
+
+    def __init__(self, ok: int | None = None, fail_reset: bool = False) -> None:
+        super().__init__(drops={})
+        self.ok, self.fail_reset, self.executed = ok, fail_reset, 0
+
+    def reset(self, task_id: int, run: int):  # type: ignore[no-untyped-def]
+        if getattr(self, "fail_reset", False):  # FakeEnv.__init__ resets once before it is set
+            raise SimulationError("the server went away")
+        return super().reset(task_id, run)
+
+    def execute(self, action):  # type: ignore[no-untyped-def]
+        self.executed += 1
+        if self.ok is not None and self.executed > self.ok:
+            raise SimulationError("the server went away")
+        return super().execute(action)
+
+
+def test_an_environment_failure_ends_the_episode_with_env_error_and_keeps_the_steps() -> None:
+    out = agent(FailingEnv(ok=3)).run(2, 0)
+    assert out.end_reason == "env_error" and "went away" in out.failure_message
+    assert [str(s.action) for s in out.steps] == [str(a) for a in FakeEnv()._task(2).plan[:3]]
+    assert out.goals == ()  # the environment could not say
+    early = agent(FailingEnv(fail_reset=True)).run(2, 0)
+    assert early.end_reason == "env_error" and early.steps == [] and early.task.task_id == 2
+
+
+def test_an_env_error_episode_record_is_a_failure_of_its_own_kind() -> None:
+    from lera_flow.agent.episode import EpisodeSettings, register_env, run_episode
+
+    register_env("fake", {"failing": True}, FailingEnv(ok=2))
+    record = run_episode(EpisodeSettings(env="fake", env_options={"failing": True}, task=1, run=0, pipeline="none"))
+    assert record.failure == "env_error" and record.end_reason == "env_error" and not record.success
+    assert len(record.steps) == 2 and record.failure_message == "the server went away"

@@ -54,3 +54,11 @@ def test_a_corrupt_middle_line_is_an_error_naming_the_line(tmp_path, records) ->
     path.write_text(records[0].model_dump_json() + "\n{not json\n" + records[1].model_dump_json() + "\n")
     with pytest.raises(UserError, match=r"episodes.jsonl:2"):
         EpisodeStore(tmp_path).load()
+
+
+def test_a_record_run_again_replaces_its_env_error_line(tmp_path, records) -> None:
+    failed = records[1].model_copy(update={"failure": "env_error", "end_reason": "env_error", "success": False})
+    with EpisodeStore(tmp_path) as store:
+        for rec in (records[0], failed, records[2], records[1]):
+            store.append(rec)
+    assert EpisodeStore(tmp_path).load() == records[:3]  # the second try of episode 1 wins, in place
