@@ -70,7 +70,7 @@ async def read_payload(request: Request, max_files: int) -> Payload:
         return Payload(fields=fields, files=files)
     if content_type and not content_type.startswith("application/json"):
         error = UsageError(f"content type {content_type.split(';')[0]!r}: send application/json "
-                           "or multipart/form-data")
+                           "(curl: -H 'Content-Type: application/json') or multipart/form-data (curl -F)")
         error.http_status = 415  # type: ignore[attr-defined]
         raise error
     return Payload(json=await request.body())
@@ -106,7 +106,7 @@ def create_app(settings: ServiceSettings, *, router: Any = None) -> FastAPI:
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         _warm_up(settings.default_model)
         yield
-        executor.shutdown(wait=True)
+        executor.shutdown(wait=False, cancel_futures=True)  # the drain already waited for calls in flight
         traces.close()
         if own_router and router.cache is not None:
             router.cache.close()

@@ -9,7 +9,7 @@ generated from them. This module imports neither FastAPI nor httpx.
 
 from __future__ import annotations
 
-from typing import Any, Literal, Union
+from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -18,6 +18,9 @@ from lera_flow.pipeline.result import StageRecord
 from lera_flow.schemas.plan import Action, Plan
 
 API_VERSION = "v1"
+MAX_PLAN_CHARS = 100_000
+MAX_ACTIONS = 1_000
+MAX_OBJECTS = 5_000
 Scalar = Union[str, int, float, bool, None]
 
 
@@ -26,10 +29,10 @@ class HintsBody(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    plan: Union[str, list[str]] = Field(
+    plan: Union[Annotated[str, Field(max_length=MAX_PLAN_CHARS)], Annotated[list[str], Field(max_length=MAX_ACTIONS)]] = Field(
         description="a correct plan for the rest of the task: text or a list of action texts"
     )
-    facts: list[str] = Field(default_factory=list, description="true statements about the scene")
+    facts: list[str] = Field(default_factory=list, max_length=MAX_ACTIONS, description="true statements about the scene")
     failure: str = Field("", description="what really went wrong, in one sentence")
 
     def to_hints(self) -> ReferenceHints:
@@ -49,7 +52,7 @@ class ReplanRequest(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     instruction: str = Field(min_length=1, max_length=20_000, description="the task in words")
-    plan: Union[str, list[str]] = Field(
+    plan: Union[Annotated[str, Field(max_length=MAX_PLAN_CHARS)], Annotated[list[str], Field(max_length=MAX_ACTIONS)]] = Field(
         description="the current plan: text like \"locate('a'), pick('a')\" or a list of action texts"
     )
     failed_action: Union[int, str, None] = Field(
@@ -57,10 +60,10 @@ class ReplanRequest(BaseModel):
         description="the action that failed: its text, or its 1-based position in plan "
         "(default: the first action after executed)",
     )
-    executed: Union[str, list[str], None] = Field(
+    executed: Union[Annotated[str, Field(max_length=MAX_PLAN_CHARS)], Annotated[list[str], Field(max_length=MAX_ACTIONS)], None] = Field(
         None, description="actions already executed (default: the actions of plan before the failed one)"
     )
-    objects: Union[list[str], None] = Field(
+    objects: Union[Annotated[list[str], Field(max_length=MAX_OBJECTS)], None] = Field(
         None, description="the object vocabulary of the plan parser (default: the names quoted in plan)"
     )
     pipeline: Union[str, None] = Field(

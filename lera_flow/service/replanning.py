@@ -77,7 +77,8 @@ def invalid_request(exc: ValidationError) -> UsageError:
     """The first problem of a request body, in one line that says what to change."""
     errors = exc.errors(include_url=False)
     error = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])  # a misspelt name first
-    where = ".".join(str(p) for p in error["loc"]) or "the body"
+    # union members show up in the location as 'constrained-str', 'list[str]': leave them out
+    where = ".".join(str(p) for p in error["loc"] if isinstance(p, int) or str(p).isidentifier()) or "the body"
     if error["type"] == "json_invalid":
         return UsageError(f"the request body is not valid JSON: {error['msg']}")
     if error["type"] == "extra_forbidden":

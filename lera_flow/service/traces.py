@@ -25,6 +25,7 @@ from lera_flow.service.limits import Receive, Scope, Send
 from lera_flow.storage import storage_error
 
 TRACE_VERSION = 1
+MAX_FIELD_CHARS = 500
 _REQUEST_ID = re.compile(r"^[A-Za-z0-9._-]{1,64}$")
 
 
@@ -46,7 +47,10 @@ class TraceLog:
                 raise storage_error(exc, target, doing="open the trace file") from None
 
     def write(self, record: dict[str, Any]) -> None:
-        line = redact(json.dumps(record, sort_keys=True, default=str), self._secrets) + "\n"
+        """Append ``record`` as one line; long texts are cut to ``MAX_FIELD_CHARS`` first
+        (a trace line is for finding a request, and redaction of a huge text costs time)."""
+        short = {key: _cut(value) for key, value in record.items()}
+        line = redact(json.dumps(short, sort_keys=True, default=str), self._secrets) + "\n"
         data = line.encode("utf-8")
         with self._lock:
             try:
@@ -65,6 +69,12 @@ class TraceLog:
             if self._fd is not None:
                 os.close(self._fd)
                 self._fd = None
+
+
+def _cut(value: Any) -> Any:
+    if isinstance(value, str) and len(value) > MAX_FIELD_CHARS:
+        return f"{value[:MAX_FIELD_CHARS]}... ({len(value):,} chars)"
+    return value
 
 
 def new_request_id(given: bytes | None) -> str:

@@ -16,7 +16,7 @@ TOKEN = "trace-test-token-0123456789"
 
 def test_lines_stay_whole_when_threads_write_at_once(tmp_path: Path) -> None:
     log = TraceLog(str(tmp_path / "t" / "trace.jsonl"))
-    payload = "a plan of words " * 40
+    payload = "a plan of words " * 25
 
     def write(n: int) -> None:
         for i in range(50):
@@ -39,6 +39,14 @@ def test_secrets_never_reach_the_file(tmp_path: Path, monkeypatch: pytest.Monkey
     log.close()
     text = (tmp_path / "trace.jsonl").read_text()
     assert TOKEN not in text and "sk-provider-key" not in text and "***" in text
+
+
+def test_long_texts_are_cut_before_they_are_written(tmp_path: Path) -> None:
+    log = TraceLog(str(tmp_path / "trace.jsonl"))
+    log.write({"instruction": "w" * 50_000, "status": 200})
+    log.close()
+    line = json.loads((tmp_path / "trace.jsonl").read_text())
+    assert line["instruction"] == "w" * 500 + "... (50,000 chars)" and line["status"] == 200
 
 
 def test_an_unwritable_trace_file_is_a_storage_error(tmp_path: Path) -> None:
