@@ -1,6 +1,6 @@
 """The FastAPI app of ``lera-flow serve``: routes, auth, error bodies and middleware wired together.
 
-``create_app(settings)`` builds one router (and response cache) for every
+``create_app(settings)`` builds one router (and response cache) shared by every
 request, a worker pool as large as the limit of calls in flight, and the
 routes ``POST /v1/replan``, ``GET /v1/pipelines``, ``GET /v1/health`` (no
 token needed) and the OpenAPI page at ``/docs``. The work of a replan is

@@ -50,14 +50,18 @@ def start_service(vlm: FakeOpenAIServer, tmp: Path, limit: int, *extra: str) -> 
         "--max-concurrency", str(limit), "--trace", str(tmp / "trace.jsonl"), *extra,
         env={"LERA_FLOW_TOKEN": TOKEN, "OPENAI_API_KEY": "sk-load-test-key"},
     ).start()
-    with ReplanClient(server.url, token=TOKEN, retries=30) as warm:  # the first call waits for litellm
-        for attempt in range(10):
-            try:
-                warm.replan(**replan_body(FRAME))
-                break
-            except RequestTimeout:
-                if attempt == 9:
-                    raise
+    try:
+        with ReplanClient(server.url, token=TOKEN, retries=30) as warm:  # the first call waits for litellm
+            for attempt in range(10):
+                try:
+                    warm.replan(**replan_body(FRAME))
+                    break
+                except RequestTimeout:
+                    if attempt == 9:
+                        raise
+    except BaseException:
+        server.kill()  # no server outlives a failed start
+        raise
     return server
 
 
