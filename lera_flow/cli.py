@@ -71,8 +71,9 @@ def _add_json(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--json", action="store_true", help=f"print {what} as JSON instead of text")
 
 
-def _add_env_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--env", default="tabletop", help="environment name (`lera-flow envs` lists them)")
+def _add_env_options(p: argparse.ArgumentParser, *, with_env: bool = True) -> None:
+    if with_env:
+        p.add_argument("--env", default="tabletop", help="environment name (`lera-flow envs` lists them)")
     p.add_argument(
         "--env-opt",
         dest="env_options",
@@ -236,6 +237,46 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="compare runs of different environments anyway")
     _add_json(p, "the comparison")
 
+    p = command("serve", "the replanning service for robots over HTTP (needs the [serve] extra)",
+                "LERA_FLOW_TOKEN=... lera-flow serve --model openai/gpt-4o --port 8080",
+                "lera-flow serve --model reference --cache-mode replay --cache-dir tests/cache   (offline robot tests)")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (beyond loopback: a token is required)")
+    p.add_argument("--port", type=int, default=8080, help="port to listen on (0: a free one, printed at start)")
+    p.add_argument("--token-file", default=None, metavar="FILE",
+                   help="file holding the bearer token (default: $LERA_FLOW_TOKEN)")
+    p.add_argument("--pipeline", default="lera", help="pipeline of a request that names none")
+    p.add_argument("--model", default="reference", help="model of a request that names none")
+    p.add_argument("--allow-model", dest="allow_models", action="append", default=[], metavar="GLOB",
+                   help="a model pattern a request may choose, e.g. 'openai/gpt-4o*' (repeatable; default: any)")
+    p.add_argument("--max-in-flight", type=int, default=None,
+                   help="replans in flight before answering 429 (default: --max-concurrency)")
+    p.add_argument("--request-timeout", type=float, default=120.0, help="seconds per replan before 504")
+    p.add_argument("--max-request-mb", type=float, default=8.0, help="largest request body before 413")
+    p.add_argument("--max-images", type=int, default=8, help="images per request")
+    p.add_argument("--max-image-pixels", type=int, default=None, help="width x height per image (default 4096x4096)")
+    p.add_argument("--trace", default="lera-flow-serve.trace.jsonl", metavar="FILE",
+                   help="JSONL trace, one line per request ('-': stdout, 'none': off)")
+    p.add_argument("--shutdown-timeout", type=float, default=30.0,
+                   help="longest wait for calls in flight after SIGTERM")
+    _add_common(p)
+    _add_model_options(p)
+
+    p = command("serve-env", "serve a built-in environment over the remote-env HTTP protocol",
+                "lera-flow serve-env tabletop --port 8090",
+                "lera-flow run --env remote --env-opt url=http://127.0.0.1:8090 --pipeline lera   (in another shell)")
+    p.add_argument("env", help="environment name (tabletop, virtualhome, or any registered one)")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (beyond loopback: a token is required)")
+    p.add_argument("--port", type=int, default=8090, help="port to listen on (0: a free one, printed at start)")
+    p.add_argument("--token-file", default=None, metavar="FILE",
+                   help="file holding the bearer token (default: $LERA_FLOW_TOKEN)")
+    p.add_argument("--max-sessions", type=int, default=8, help="environment instances at once (one per client)")
+    p.add_argument("--session-idle-timeout", type=float, default=600.0,
+                   help="seconds after which an unused session may be dropped for a new one")
+    p.add_argument("--shutdown-timeout", type=float, default=30.0,
+                   help="longest wait for calls in flight after SIGTERM")
+    _add_env_options(p, with_env=False)
+
+
     p = command("trace", "print one episode of a run: its steps, replans and stage outputs",
                 "lera-flow trace runs/20261214-101500 --task 3 --run 0",
                 "lera-flow trace runs/gpt4o --task 3 --run 0 --pipeline lera --json")
@@ -285,7 +326,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not args.command:
         parser.print_help()
         return 2
-    module = importlib.import_module(f"lera_flow.commands.{args.command}")
+    module = importlib.import_module(f"lera_flow.commands.{args.command.replace('-', '_')}")
     from lera_flow.errors import LeraFlowError
 
     try:

@@ -16,6 +16,7 @@ from typing import Any
 
 from lera_flow.errors import UsageError
 from lera_flow.messages import ReferenceHints
+from lera_flow.pipeline.api import split_actions
 
 NO_HINTS_FAILURE = "unknown: no privileged state was given (--hints FILE)"
 
@@ -30,35 +31,11 @@ def load_hints(path: str) -> ReferenceHints:
     if not isinstance(data, dict) or "plan" not in data:
         raise UsageError(f"{source}: expected a mapping with 'plan' (and optional 'facts', 'failure')")
     if isinstance(data["plan"], str):
-        data["plan"] = _split_actions(data["plan"])
+        data["plan"] = split_actions(data["plan"])
     try:
         return ReferenceHints.model_validate(data)
     except Exception as exc:  # noqa: BLE001 - pydantic's ValidationError, shown as a usage error
         raise UsageError(f"{source}: {exc}") from None
-
-
-def _split_actions(text: str) -> list[str]:
-    """Split ``a('x'), b('y, z')`` at top-level commas (outside quotes and brackets)."""
-    text = text.strip()
-    if text.startswith("[") and text.endswith("]"):
-        text = text[1:-1]
-    out, depth, quote, current = [], 0, "", []
-    for ch in text:
-        if quote:
-            quote = "" if ch == quote else quote
-        elif ch in "'\"":
-            quote = ch
-        elif ch in "([":
-            depth += 1
-        elif ch in ")]":
-            depth -= 1
-        elif ch in ",\n" and depth == 0:
-            out.append("".join(current))
-            current = []
-            continue
-        current.append(ch)
-    out.append("".join(current))
-    return [a for a in (x.strip() for x in out) if a]
 
 
 def main(args: argparse.Namespace) -> int:
@@ -76,7 +53,7 @@ def main(args: argparse.Namespace) -> int:
         raise UsageError("--failed is 1-based: the first action is 1")
     hints: Any = load_hints(args.hints) if args.hints else None
     objects = [o.strip() for o in args.objects.split(",") if o.strip()] if args.objects else None
-    plan_actions = _split_actions(args.plan)
+    plan_actions = split_actions(args.plan)
     if args.failed > len(plan_actions):
         raise UsageError(f"--failed {args.failed}: the plan has only {len(plan_actions)} actions")
     failed_text = plan_actions[args.failed - 1]

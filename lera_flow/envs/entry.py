@@ -32,6 +32,10 @@ class EnvironmentEntry:
     oracle_policy: OraclePolicy = "skip"
     """What the Oracle (no replanner) does after a reported failure by default."""
     oracle_policy_reason: str = ""
+    text_observations: bool = False
+    """Models are shown ``observe().text`` (an environment without a camera)."""
+    privileged: bool = True
+    """It can give the ``reference`` provider its true state (``reference_hints``)."""
     describe_tasks: Callable[[Any], str] | None = None
     """``describe_tasks(options) -> str`` for ``lera-flow tasks`` (light: no simulator)."""
     task_ids: Callable[[Any], list[int]] | None = None
@@ -54,14 +58,3 @@ class EnvironmentEntry:
 
     def build(self, options: EnvOptions | Mapping[str, Any] | None = None) -> Environment:
         return self.adapter()(self.parse_options(options))
-
-    def list_task_ids(self, options: EnvOptions | Mapping[str, Any] | None = None) -> list[int]:
-        """The environment's task ids, without building it when the entry can say."""
-        parsed = self.parse_options(options)
-        if self.task_ids is not None:
-            return list(self.task_ids(parsed))
-        environment = self.build(parsed)
-        try:
-            return [task.task_id for task in environment.tasks()]
-        finally:
-            environment.close()

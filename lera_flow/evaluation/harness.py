@@ -22,6 +22,7 @@ from typing import Any, Iterator
 
 from lera_flow.agent.episode import ORACLE
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
+from lera_flow.agent.options import AgentOptions
 from lera_flow.envs.base import Environment
 from lera_flow.errors import UsageError
 from lera_flow.evaluation.config import RunConfig, check_same_experiment, load_run_config, provenance, write_run_config
@@ -30,7 +31,7 @@ from lera_flow.evaluation.report import FRAMES_DIR, render_report
 from lera_flow.evaluation.run_lock import RunLock
 from lera_flow.evaluation.runtime import RunPlan, action_schema_of, load_run_pipeline, resolved_agent
 from lera_flow.evaluation.spec import RunSpec
-from lera_flow.evaluation.store import EPISODES_FILE, EpisodeStore
+from lera_flow.evaluation.store import EPISODES_FILE, RUN_AGAIN, EpisodeStore
 from lera_flow.evaluation.suite import parse_tasks, scenario_keys
 from lera_flow.evaluation.summary import RunSummary, summarize
 from lera_flow.evaluation.writers import write_summaries
@@ -151,18 +152,14 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
         from lera_flow.envs import get_entry
 
         environment = get_entry(spec.env).build(spec.env_options)  # the episodes run here: build it once
-    if environment is not None:
-        task_ids = [t.task_id for t in environment.tasks()]
-    else:
-        from lera_flow.envs import get_entry
-
-        task_ids = get_entry(spec.env).list_task_ids(spec.env_options)  # the workers build their own
+    task_ids, schema, agent = _environment_facts(spec, environment)
+    spec = spec.model_copy(update={"agent": agent})  # resolved once, here: workers take it as it is
     tasks = parse_tasks(spec.tasks, task_ids)
     runs = spec.runs or _runs_per_task(spec)
     keys = scenario_keys(spec.pipelines, spec.models, tasks, runs)
-    resolved, models = resolve_pipelines(spec, action_schema_of(spec, environment))
+    resolved, models = resolve_pipelines(spec, schema)
     remote = any(model.partition("/")[0] not in LOCAL_PROVIDERS and model != "reference" for model in models)
-    config = RunConfig(spec=spec.model_copy(update={"agent": resolved_agent(spec)}), tasks=tasks, runs=runs,
+    config = RunConfig(spec=spec, tasks=tasks, runs=runs,
                        resolved_pipelines=resolved, provenance=provenance())
 
     ensure_directory(run_dir)
@@ -180,6 +177,26 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
         return _run(spec, run_dir, keys, environment if in_process else None, remote)
 
 
+def _environment_facts(spec: RunSpec, environment: Environment | None) -> tuple[list[int], str, AgentOptions]:
+    """The environment's task ids, action schema and the resolved agent options, building it
+    here only when it must be: the episodes run here, or its entry cannot say without it
+    (a remote server)."""
+    if environment is not None:
+        return ([t.task_id for t in environment.tasks()], action_schema_of(spec, environment),
+                resolved_agent(spec, environment))
+    from lera_flow.envs import get_entry
+
+    entry = get_entry(spec.env)
+    if entry.task_ids is not None:
+        return list(entry.task_ids(spec.env_options)), entry.action_schema, resolved_agent(spec)
+    probe = entry.build(spec.env_options)  # the workers build their own
+    try:
+        return ([t.task_id for t in probe.tasks()], action_schema_of(spec, probe),
+                resolved_agent(spec, probe))
+    finally:
+        probe.close()
+
+
 def _runs_per_task(spec: RunSpec) -> int:
     from lera_flow.envs import get_entry
 
@@ -190,7 +207,7 @@ def _run(spec: RunSpec, run_dir: Path, keys: list[EpisodeKey], environment: Envi
          remote: bool) -> RunOutcome:
     store = EpisodeStore(run_dir)
     wanted = set(keys)
-    records = [r for r in store.load(repair=True) if r.key in wanted]
+    records = [r for r in store.load(repair=True) if r.key in wanted and r.failure not in RUN_AGAIN]
     finished = {r.key for r in records}
     todo = [k for k in keys if k not in finished]
     progress = RunProgress(len(keys), len(finished), enabled=spec.progress)

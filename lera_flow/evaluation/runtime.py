@@ -25,13 +25,14 @@ from lera_flow.pipeline.spec import Pipeline
 from lera_flow.router.shared_limits import RunLimits
 
 
-def resolved_agent(spec: RunSpec) -> AgentOptions:
-    """The spec's agent options with the Oracle policy filled in from the environment's default."""
+def resolved_agent(spec: RunSpec, environment: Environment | None = None) -> AgentOptions:
+    """The spec's agent options with the Oracle policy filled in from the environment's
+    default (an instance may say its own, e.g. a remote server's)."""
     if spec.agent.oracle_policy is not None:
         return spec.agent
-    from lera_flow.envs import environment_names, get_entry
+    from lera_flow.envs import get_entry
 
-    policy = get_entry(spec.env).oracle_policy if spec.env in environment_names() else "skip"
+    policy = getattr(environment, "oracle_policy", None) or get_entry(spec.env).oracle_policy
     return spec.agent.model_copy(update={"oracle_policy": policy})
 
 

@@ -35,6 +35,31 @@ def as_image(value: ImageLike | None) -> Image | None:
     return read_image_file(os.fspath(value))
 
 
+def split_actions(text: str) -> list[str]:
+    """Split plan text like ``a('x'), b('y, z')`` into action texts at top-level commas and
+    line breaks (outside quotes and brackets), e.g. to pick the failed action by index."""
+    text = text.strip()
+    if text.startswith("[") and text.endswith("]"):
+        text = text[1:-1]
+    out, depth, quote, current = [], 0, "", []
+    for ch in text:
+        if quote:
+            quote = "" if ch == quote else quote
+        elif ch in "'\"":
+            quote = ch
+        elif ch in "([":
+            depth += 1
+        elif ch in ")]":
+            depth -= 1
+        elif ch in ",\n" and depth == 0:
+            out.append("".join(current))
+            current = []
+            continue
+        current.append(ch)
+    out.append("".join(current))
+    return [a for a in (x.strip() for x in out) if a]
+
+
 def objects_in(text: str) -> tuple[str, ...]:
     """Quoted names in a plan text, in order of appearance, without duplicates."""
     seen: dict[str, None] = {}
@@ -66,6 +91,7 @@ def replan_inputs(
     instruction: str,
     plan: PlanLike,
     image: ImageLike | None = None,
+    images: Sequence[ImageLike] = (),
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
     objects: Sequence[str] | None = None,
@@ -78,6 +104,7 @@ def replan_inputs(
     the action failed). ``failed_action`` defaults to the first action after
     ``executed``; ``executed`` defaults to the actions of ``plan`` before it.
     ``objects`` defaults to the names quoted in the plans and in the hints' plan.
+    ``images`` is a short history of frames (``input.images``), oldest first.
     """
     if objects is None:
         names: list[str] = []
@@ -114,11 +141,14 @@ def replan_inputs(
         done = Plan.of(whole.actions[:index])
     if hints is not None and not isinstance(hints, ReferenceHints):
         hints = ReferenceHints.model_validate(dict(hints))
+    if hints is not None:  # the reference provider answers with it: refuse it here, not as its answer
+        as_plan("\n".join(hints.plan), schema, objects, "hints' plan")
     from lera_flow.messages import PrivilegedContext
 
     return ReplanInputs(
         instruction=instruction,
         image=as_image(image),
+        images=tuple(as_image(i) for i in images),
         executed_actions=done,
         failed_action=failed,
         remaining_plan=Plan.of(whole.actions[index:]),
@@ -133,6 +163,7 @@ def replan_result(
     instruction: str,
     plan: PlanLike,
     image: ImageLike | None = None,
+    images: Sequence[ImageLike] = (),
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
     pipeline: str = "lera",
@@ -163,6 +194,7 @@ def replan_result(
         instruction=instruction,
         plan=plan,
         image=image,
+        images=images,
         executed=executed,
         failed_action=failed_action,
         objects=objects,
@@ -196,6 +228,7 @@ def replan(
     instruction: str,
     plan: PlanLike,
     image: ImageLike | None = None,
+    images: Sequence[ImageLike] = (),
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
     pipeline: str = "lera",
@@ -225,6 +258,7 @@ def replan(
         instruction=instruction,
         plan=plan,
         image=image,
+        images=images,
         executed=executed,
         failed_action=failed_action,
         pipeline=pipeline,

@@ -62,4 +62,5 @@ ENTRY = EnvironmentEntry(
         "survives the change, where stopping would also drop the goals later steps reach"
     ),
     describe_tasks=describe_tasks,
+    text_observations=True,
 )
