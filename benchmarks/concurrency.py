@@ -6,8 +6,10 @@ runs 8 x N tabletop episodes that each make exactly one call (pipeline ``ra``;
 the first place always drops). Prints the wall time end to end (the command
 from start to exit), the latency-bound sequential time (calls x L), their
 ratio (goal: at least 0.8 N for L = 2 s up to N = 64, at least 5x for N = 8
-at L = 0.5 s), the most calls the server held at once, and the peak resident
-memory of the run's whole process tree (goal: at most 1.5 GiB at N = 64).
+at L = 0.5 s), the most calls the server held at once, and the peak memory of
+the run's whole process tree: summed RSS, and proportional (PSS: a page shared
+by several processes, such as the fork server's imports, is split between
+them; goal: at most 1.5 GiB at N = 64).
 
     python benchmarks/concurrency.py [--n 8 32 64] [--latency 0.5 2] [--jobs 2]
 """
@@ -67,7 +69,7 @@ def main() -> int:
     env = {**os.environ, "OPENAI_API_KEY": "sk-fake-key-for-the-loopback-server"}
     print(f"{os.cpu_count()} CPUs, --jobs {args.jobs}; each episode makes exactly one call")
     print(f"{'N':>3} {'L (s)':>5} {'calls':>5} {'wall (s)':>8} {'calls x L (s)':>13} {'speed-up':>8} "
-          f"{'goal':>6} {'in flight':>9} {'peak RSS':>9}")
+          f"{'goal':>6} {'in flight':>9} {'peak RSS':>9} {'peak PSS':>9}")
     failed = False
     with tempfile.TemporaryDirectory() as tmp:
         for latency in args.latency:
@@ -82,7 +84,7 @@ def main() -> int:
                         "--timeout", "60", "--retries", "0", "--cache-mode", "off", "--no-progress",
                         "--out", str(Path(tmp) / f"n{n}-l{latency}"),
                     ]
-                    code, wall, peak, err = run_sampled(command, env=env)
+                    code, wall, peak, pss, err = run_sampled(command, env=env)
                     arrivals = [r.at for r in server.chat_requests]
                 finally:
                     server.stop()
@@ -94,9 +96,11 @@ def main() -> int:
                 speedup = ideal / wall
                 print(f"{n:>3} {latency:>5g} {len(arrivals):>5} {wall:>8.2f} {ideal:>13.1f} {speedup:>7.2f}x "
                       f"{goal(n, latency):>5.1f}x {in_flight(arrivals, latency):>9} "
-                      f"{peak / 2**20:>6.0f} MiB", flush=True)
-                if n == 64 and peak > MEMORY_GOAL:
-                    print(f"    peak memory {peak / 2**30:.2f} GiB is over the 1.5 GiB goal")
+                      f"{peak / 2**20:>6.0f} MiB {pss / 2**20:>6.0f} MiB", flush=True)
+                if n == 64:
+                    verdict = "meets" if pss <= MEMORY_GOAL else "is over"
+                    print(f"    peak memory (proportional) {pss / 2**30:.2f} GiB {verdict} the 1.5 GiB goal "
+                          f"(summed RSS, which counts shared pages once per process: {peak / 2**30:.2f} GiB)")
     return 1 if failed else 0
 
 

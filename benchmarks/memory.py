@@ -32,14 +32,15 @@ def main() -> int:
             "--model", "reference", "--tasks", "all", "--runs", "10", "--jobs", str(args.jobs),
             "--out", str(Path(tmp) / "run"), "--cache-mode", "off", "--no-progress",
         ]
-        code, elapsed, peak, err = run_sampled(command)
+        code, elapsed, peak, pss, err = run_sampled(command)
     if code != 0:
         print(f"run failed with exit code {code}:\n{err}", file=sys.stderr)
         return 1
     print(
         f"{args.pipeline} + reference, 100 scenarios, --jobs {args.jobs}: peak resident memory of the "
-        f"process tree {peak / 2**20:.0f} MiB = {peak / GOAL_BYTES:.2f} x the 1 GiB goal "
-        f"({'OK' if peak < GOAL_BYTES else 'over'}); {elapsed:.1f} s"
+        f"process tree {peak / 2**20:.0f} MiB RSS = {peak / GOAL_BYTES:.2f} x the 1 GiB goal "
+        f"({'OK' if peak < GOAL_BYTES else 'over'}); proportional (shared pages split) {pss / 2**20:.0f} MiB; "
+        f"{elapsed:.1f} s"
     )
     return 0
 

@@ -23,6 +23,7 @@ from lera_flow.evaluation.executors.base import OnRecord, WorkerPlan
 from lera_flow.router.shared_limits import RunLimits, budget_error
 
 INSTALL_HINT = "pip install 'lera-flow[ray]'"
+SHUTDOWN_THREAD = "lera-flow-ray-shutdown"
 
 
 def import_ray() -> Any:
@@ -140,6 +141,9 @@ def run_on_ray(
     if not keys:
         return
     ray = import_ray()
+    for thread in threading.enumerate():  # an earlier run of this process still shutting Ray down
+        if thread.name == SHUTDOWN_THREAD:
+            thread.join()
     started_here = not ray.is_initialized()
     ours = signal.getsignal(signal.SIGTERM) if threading.current_thread() is threading.main_thread() else None
     if started_here:
@@ -165,7 +169,7 @@ def run_on_ray(
         pending: dict[Any, int] = {}  # episode future -> index of the actor running it
         busy = [0] * len(actors)
         queue = list(reversed(keys))
-        per_actor = max(1, threads)
+        per_actor = max(1, threads) + 1  # one queued behind the running ones: no idle round trip
         while queue or pending:
             while queue and min(busy) < per_actor:
                 index = busy.index(min(busy))
@@ -183,5 +187,5 @@ def run_on_ray(
     finally:
         for actor in actors:
             ray.kill(actor, no_restart=True)
-        if started_here:
-            ray.shutdown()
+        if started_here:  # about 1.5 s: let it run while the driver writes the summaries and the report
+            threading.Thread(target=ray.shutdown, name=SHUTDOWN_THREAD).start()
