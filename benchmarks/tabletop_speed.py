@@ -88,15 +88,24 @@ def hints_episode(scenario: tuple[int, int]) -> Result:
     return (*scenario, all(status), sum(status) / len(status), time.perf_counter() - started, _drops(env))
 
 
+_RUNTIMES: dict[int, object] = {}
+"""This benchmark's own per-process cache (the library itself keeps none)."""
+
+
 def agent_episode(scenario: tuple[int, int]) -> Result:
     """The real agent loop: ``lera`` pipeline, ``reference`` model, no cache."""
-    from lera_flow.agent.episode import EpisodeSettings, get_env, run_episode
+    from lera_flow.evaluation.runtime import Runtime
+    from lera_flow.evaluation.spec import RunSpec
 
+    runtime = _RUNTIMES.get(os.getpid())
+    if runtime is None:
+        spec = RunSpec(env="tabletop", pipelines=["lera"], models=["reference"], jobs=1, progress=False,
+                       router={"cache_mode": "off"})
+        runtime = _RUNTIMES[os.getpid()] = Runtime(spec)
     started = time.perf_counter()
-    settings = EpisodeSettings(task=scenario[0], run=scenario[1], pipeline="lera", model="reference")
-    record = run_episode(settings)
+    record = runtime.run(("lera", "reference", *scenario))  # type: ignore[attr-defined]
     gcr = record.goals_satisfied / max(record.goals_total, 1)
-    env = get_env(settings.env, settings.env_options)  # the episode's environment, in this process
+    env = runtime.environment.env  # type: ignore[attr-defined]  # the episode's environment, this process
     return (*scenario, record.success, gcr, time.perf_counter() - started, _drops(env))  # type: ignore[arg-type]
 
 
