@@ -11,6 +11,7 @@ import sys
 from typing import TextIO
 
 from lera_flow.agent.records import EpisodeRecord
+from lera_flow.evaluation.summary import agent_label
 
 
 class RunProgress:
@@ -20,6 +21,8 @@ class RunProgress:
         self.done = done
         self.successes = 0
         self.finished = 0
+        self.per_agent: dict[str, list[int]] = {}
+        """Agent label -> [successes, finished] of this session."""
         self.cost = 0.0
         self.cost_unknown = False
         self._bar = None
@@ -35,13 +38,17 @@ class RunProgress:
         self.done += 1
         self.finished += 1
         self.successes += record.success
+        tally = self.per_agent.setdefault(agent_label(record.pipeline), [0, 0])
+        tally[0] += record.success
+        tally[1] += 1
         for rep in record.replans:
             for stage in rep.result.stages:
                 if stage.cost_usd is None:
                     self.cost_unknown = self.cost_unknown or not stage.cache_hit
                 else:
                     self.cost += stage.cost_usd
-        postfix = f"SR {100.0 * self.successes / self.finished:.0f}% cost {self.cost_text()}"
+        rates = ", ".join(f"{name} {100.0 * won / seen:.0f}%" for name, (won, seen) in self.per_agent.items())
+        postfix = f"SR {rates}; cost {self.cost_text()}"
         if self._bar is not None:
             self._bar.set_postfix_str(postfix, refresh=False)
             self._bar.update(1)

@@ -7,6 +7,7 @@ and JSON is ``lera_flow.evaluation.writers``.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from typing import Sequence
 
@@ -54,6 +55,9 @@ class Usage(BaseModel):
     """Calls whose cost is unknown; the cost shown is then a lower bound."""
     wall_time_s: float = 0.0
     """Sum of the episodes' wall times (a run's elapsed time is in RunSummary)."""
+    episode_time_mean_s: float | None = None
+    episode_time_p95_s: float | None = None
+    """One episode's wall time: mean and 95th percentile (None without episodes)."""
 
     @property
     def cache_hit_rate(self) -> float | None:
@@ -94,7 +98,30 @@ def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
         cost_usd=cost if any_cost else None,
         cost_unknown_calls=cost_unknown,
         wall_time_s=sum(r.wall_time_s for r in records),
+        episode_time_mean_s=sum(r.wall_time_s for r in records) / len(records) if records else None,
+        episode_time_p95_s=percentile([r.wall_time_s for r in records], 95) if records else None,
     )
+
+
+def percentile(values: Sequence[float], q: float) -> float:
+    """The ``q``-th percentile by the nearest-rank method (a value that occurred)."""
+    ordered = sorted(values)
+    rank = max(1, math.ceil(q / 100.0 * len(ordered)))
+    return ordered[rank - 1]
+
+
+def row_model_label(model: str, records: Sequence[EpisodeRecord]) -> str:
+    """The row's model, and each stage that used another one (a stage pinned in the pipeline)."""
+    pinned: dict[str, str] = {}
+    for record in records:
+        for rep in record.replans:
+            for stage in rep.result.stages:
+                if stage.model != model:
+                    pinned.setdefault(stage.stage, stage.model)
+    label = model_label(model)
+    if pinned:
+        label += " (" + ", ".join(f"{stage}: {model_label(m)}" for stage, m in pinned.items()) + ")"
+    return label
 
 
 class TaskRow(BaseModel):
@@ -155,7 +182,7 @@ def summarize(
                     pipeline=pipeline,
                     model=model,
                     agent_label=agent_label(pipeline),
-                    model_label="-" if pipeline == "none" else model_label(model),
+                    model_label="-" if pipeline == "none" else row_model_label(model, group),
                     episodes=len(group),
                     successes=sum(r.success for r in group),
                     metrics=macro_metrics(group, resamples=BOOTSTRAP_RESAMPLES, seed=BOOTSTRAP_SEED),

@@ -74,7 +74,8 @@ SREP_NOTE = (
 
 def _usage_table(summary: RunSummary) -> str:
     lines = [
-        "| Agent | Model | Replans | Model calls | Tokens | Cost | Cache hits | Failures | Episode time (s) |",
+        "| Agent | Model | Replans | Model calls | Tokens | Cost | Cache hits | Failures "
+        "| Episode time, mean / p95 (s) |",
         "|---|---|---:|---:|---:|---:|---:|---|---:|",
     ]
     for row in summary.rows:
@@ -83,9 +84,13 @@ def _usage_table(summary: RunSummary) -> str:
         lines.append(
             f"| {row.agent_label} | {row.model_label} | {u.replans} | {u.model_calls} | "
             f"{fmt_tokens(u)} | {fmt_cost(u)} | {fmt_rate(u.cache_hit_rate)} | {failures} | "
-            f"{u.wall_time_s:.1f} |"
+            f"{_seconds(u.episode_time_mean_s)} / {_seconds(u.episode_time_p95_s)} |"
         )
     return "\n".join(lines)
+
+
+def _seconds(value: float | None) -> str:
+    return "-" if value is None else f"{value:.2f}"
 
 
 def _task_table(row: RowSummary) -> str:

@@ -76,7 +76,8 @@ def assert_close(a: dict, b: dict) -> None:
                 assert abs(x - y) < 1e-9, (key, metric, x, y)
 
 
-WALL_FIELDS = {"wall_time_s", "latency_s", "elapsed_s", "recorded_latency_s"}
+WALL_FIELDS = {"wall_time_s", "latency_s", "elapsed_s", "recorded_latency_s", "episode_time_mean_s",
+               "episode_time_p95_s"}
 
 
 def strip_timing(value):  # type: ignore[no-untyped-def]

@@ -28,3 +28,15 @@ def test_log_lines_at_each_quarter_and_silence_when_disabled() -> None:
     for rec in recs:
         off.update(rec)
     assert quiet.getvalue() == ""
+
+
+def test_progress_shows_sr_per_agent() -> None:
+    recs = records(4)
+    good = [r.model_copy(update={"pipeline": "lera", "success": True}) for r in recs]
+    stream = io.StringIO()
+    progress = RunProgress(8, 0, enabled=True, stream=stream)
+    for rec in recs + good:
+        progress.update(rec)
+    last = stream.getvalue().splitlines()[-1]
+    oracle = 100 * sum(r.success for r in recs) / len(recs)
+    assert f"Oracle (no replanning) {oracle:.0f}%" in last and "lera 100%" in last

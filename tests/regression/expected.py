@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Any
 
 VOLATILE_KEYS = frozenset({
-    "latency_s", "recorded_latency_s", "wall_time_s", "elapsed_s", "created_at",
+    "latency_s", "recorded_latency_s", "wall_time_s", "elapsed_s", "created_at", "episode_time_mean_s",
+    "episode_time_p95_s",
 })
 """Clock readings: they differ on every run and are never compared."""
 

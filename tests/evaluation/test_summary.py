@@ -1,0 +1,37 @@
+"""Summary labels: pinned stage models are shown, episode time is per episode (mean and p95)."""
+
+from __future__ import annotations
+
+from lera_flow.evaluation.summary import percentile, summarize
+from lera_flow.evaluation.writers import render_markdown
+from tests.evaluation import fake_world
+
+
+def test_a_pinned_stage_model_is_named_in_the_model_column(tmp_path, monkeypatch) -> None:
+    from lera_flow.evaluation.harness import execute_run
+
+    fake_world.install(monkeypatch)
+    outcome = execute_run(fake_world.spec(tmp_path / "r", pipelines=["good"], runs=2))
+    records = [r.model_copy(update={"replans": tuple(
+        rep.model_copy(update={"result": rep.result.model_copy(update={"stages": tuple(
+            s.model_copy(update={"model": "openai/gpt-4o-mini"}) if s.stage == "look" else s
+            for s in rep.result.stages)})}) for rep in r.replans)}) for r in outcome.records]
+    summary = summarize(records, pipelines=["good"], models=["reference"], expected_episodes=len(records))
+    assert summary.rows[0].model_label == "reference (privileged, not a VLM) (look: openai/gpt-4o-mini)"
+    plain = summarize(outcome.records, pipelines=["good"], models=["reference"],
+                      expected_episodes=len(records))
+    assert "(" not in plain.rows[0].model_label.replace("(privileged, not a VLM)", "")
+
+
+def test_episode_time_is_per_episode(tmp_path, monkeypatch) -> None:
+    from lera_flow.evaluation.harness import execute_run
+
+    fake_world.install(monkeypatch)
+    outcome = execute_run(fake_world.spec(tmp_path / "r", pipelines=["none"], runs=5))
+    times = [1.0, 2.0, 3.0, 4.0, 100.0] * 3
+    records = [r.model_copy(update={"wall_time_s": t}) for r, t in zip(outcome.records, times)]
+    usage = summarize(records, pipelines=["none"], models=["reference"], expected_episodes=15).rows[0].usage
+    assert usage.episode_time_mean_s == sum(times) / len(times)
+    assert usage.episode_time_p95_s == 100.0 and percentile([1.0, 2.0, 3.0, 4.0], 50) == 2.0
+    assert "Episode time, mean / p95 (s)" in render_markdown(
+        summarize(records, pipelines=["none"], models=["reference"], expected_episodes=15))
