@@ -1,7 +1,8 @@
 """lera-flow: replanning with visual feedback (LERa) as YAML pipelines of prompt stages.
 
-The public Python API is small: ``replan`` for robot integrators, plus the
-typed values ``Action`` and ``Plan``. Heavy parts (litellm, pybullet) are
+The public Python API is small: ``replan`` (a new plan) and ``replan_result``
+(the whole record) for robot integrators, plus the typed values ``Action`` and
+``Plan``. Heavy parts (litellm, pybullet) are
 imported only when used.
 """
 
@@ -14,7 +15,7 @@ __version__ = "0.1.0"
 if TYPE_CHECKING:
     from lera_flow.schemas.plan import Action, Plan
 
-__all__ = ["Action", "Plan", "replan", "__version__"]
+__all__ = ["Action", "Plan", "replan", "replan_result", "__version__"]
 
 
 def __getattr__(name: str) -> Any:
@@ -22,8 +23,8 @@ def __getattr__(name: str) -> Any:
         from lera_flow.schemas import plan
 
         return getattr(plan, name)
-    if name == "replan":
-        from lera_flow.pipeline.api import replan
+    if name in ("replan", "replan_result"):
+        from lera_flow.pipeline import api
 
-        return replan
+        return getattr(api, name)
     raise AttributeError(name)

@@ -111,12 +111,32 @@ def unknown_key(
     source: YamlSource, model: type[BaseModel], where: DataPath, error: type[ConfigError]
 ) -> ConfigError:
     allowed = fields_at(model, where[:-1]) or []
+    location = source.location(where, at="key")
     return error(
         f"unknown key {str(where[-1])!r}" + (f" in {dotted(where[:-1])}" if where[:-1] else ""),
-        location=source.location(where, at="key"),
+        location=location,
+        got=_split_text_hint(source, where, location),
         expected="one of " + ", ".join(allowed),
         suggestion=did_you_mean(str(where[-1]), allowed),
     )
+
+
+def _split_text_hint(source: YamlSource, where: DataPath, location: SourceLocation) -> str | None:
+    """A note for the commonest cause of a key with spaces and no value: an unquoted comma
+    inside ``{...}`` (``{description: what it does, from the schema}``) starts a new key."""
+    key = str(where[-1])
+    parent: Any = source.data
+    for part in where[:-1]:
+        try:
+            parent = parent[part]
+        except (KeyError, IndexError, TypeError):
+            return None
+    lines = source.text.splitlines()
+    number = location.line or 0
+    line = lines[number - 1] if 0 < number <= len(lines) else ""
+    if " " in key and isinstance(parent, dict) and parent.get(key) is None and "{" in line:
+        return "text cut at a comma: inside { } a comma ends the value, so quote text that has commas"
+    return None
 
 
 def located_error(

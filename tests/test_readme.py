@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import re
+
+import pytest
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -55,3 +57,34 @@ def test_the_serve_curl_example_works_as_written(tmp_path: Path) -> None:
                               "place('red bowl'), done()]")
     assert [s["stage"] for s in answer["stages"]] == ["look", "explain", "replan"]
     assert {"actions", "usage", "cost", "cache_hit"} <= set(answer)
+
+
+def test_the_python_example_runs_as_written() -> None:
+    """Runs the README's Python block unchanged, from the checkout, in a fresh interpreter
+    (nothing cached: the example writes no file), and checks what it prints."""
+    import subprocess
+    import sys
+
+    block = re.search(r"```python\n(.*?)```", (ROOT / "README.md").read_text(encoding="utf-8"), flags=re.S)
+    assert block is not None
+    before = sorted(p.name for p in ROOT.iterdir())
+    done = subprocess.run([sys.executable, "-c", block.group(1)], cwd=ROOT, capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    printed = done.stdout.strip()
+    assert printed == "locate('cyan block'), pick('cyan block'), locate('red bowl'), place('red bowl'), done()"
+    assert printed in block.group(1)  # the comment in the README shows what it prints
+    assert sorted(p.name for p in ROOT.iterdir()) == before
+
+
+def test_the_python_api_says_what_the_reference_model_needs() -> None:
+    import lera_flow
+    from lera_flow.errors import UsageError
+
+    with pytest.raises(UsageError, match="hints="):
+        lera_flow.replan(instruction="put the cyan block in the red bowl", image=ROOT / "docs/frames/tabletop_after_drop.png",
+                         plan="locate('cyan block'), pick('cyan block'), place('red bowl'), done()",
+                         failed_action="place('red bowl')", model="reference")
+    with pytest.raises(UsageError, match="plan"):
+        lera_flow.replan(instruction="x", image=ROOT / "docs/frames/tabletop_after_drop.png",
+                         plan="pick('cyan block'), done()", model="reference", hints={"facts": []})

@@ -59,7 +59,8 @@ class Agent:
     ``uses_image``: the replanner is shown a frame at each replan (render it).
     Every replan carries the environment's privileged context, opaque and lazy:
     only the ``reference`` provider reads it (see ``PrivilegedContext``).
-    ``save_frames``: also render and keep a frame after every step.
+    ``save_frames``: also render and keep a frame after every step. Without it the
+    Oracle still keeps the frame of its first reported failure (when frames are kept).
     ``oracle_policy``: without a replanner, ``stop`` at the first reported failure
     or ``skip`` the failed action and go on.
     ``frame_history``: the replanner reads ``input.images``; keep a frame of the
@@ -137,7 +138,10 @@ class Agent:
                 failed and self.replanner is not None and len(out.replans) < self.max_replans
             )
             observation = None
-            if self.save_frames or keep_history or (replanning and self.uses_image):
+            oracle_first_failure = failed and self.replanner is None and not any(
+                not s.checker_success for s in out.steps)  # what the report shows of an Oracle failure
+            if self.save_frames or keep_history or (replanning and self.uses_image) or (
+                    oracle_first_failure and self.frame_sink is not None):
                 observation = env.observe(image=True)
             elif replanning:
                 observation = env.observe(image=False)

@@ -24,18 +24,11 @@ NO_HINTS_FAILURE = "unknown: no privileged state was given (--hints FILE)"
 def load_hints(path: str) -> ReferenceHints:
     """``ReferenceHints`` from a YAML or JSON file with ``plan`` (list or text), ``facts``, ``failure``."""
     from lera_flow.errors import ConfigError
+    from lera_flow.pipeline.api import as_hints
     from lera_flow.yaml_source import load_yaml_source
 
     source = Path(path)
-    data = load_yaml_source(source, error=ConfigError).data
-    if not isinstance(data, dict) or "plan" not in data:
-        raise UsageError(f"{source}: expected a mapping with 'plan' (and optional 'facts', 'failure')")
-    if isinstance(data["plan"], str):
-        data["plan"] = split_actions(data["plan"])
-    try:
-        return ReferenceHints.model_validate(data)
-    except Exception as exc:  # noqa: BLE001 - pydantic's ValidationError, shown as a usage error
-        raise UsageError(f"{source}: {exc}") from None
+    return as_hints(load_yaml_source(source, error=ConfigError).data, where=str(source))
 
 
 def main(args: argparse.Namespace) -> int:

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Sequence
 
 from lera_flow.agent.records import EpisodeRecord
-from lera_flow.evaluation.summary import RunSummary
+from lera_flow.evaluation.summary import RunSummary, agent_label, model_label
 from lera_flow.evaluation.writers import SREP_NOTE, fmt_cost, fmt_estimate, fmt_rate, fmt_tokens, fmt_value
 from lera_flow.schemas.plan import Plan
 from lera_flow.storage import write_atomic
@@ -133,29 +133,53 @@ def plan_diff(old: Plan, new: Plan | None) -> list[tuple[str, str]]:
     return lines
 
 
+@dataclass(frozen=True)
+class FrameRef:
+    """A frame as the page shows it: a CSS class holding the image, and its size."""
+
+    css_class: str
+    width: int
+    height: int
+
+
 class FrameLoader:
-    """Frames by sha256 as data URLs, read once from the run's frames/ folder."""
+    """Frames by sha256, each read once from the run's frames/ folder and stored once in the
+    page (as a CSS class that every element showing it uses), however often it is shown."""
 
     def __init__(self, run_dir: Path) -> None:
         self.directory = run_dir / FRAMES_DIR
-        self._cache: dict[str, str | None] = {}
+        self._refs: dict[str, FrameRef | None] = {}
+        self._urls: dict[str, str] = {}
 
-    def __call__(self, sha: str | None) -> str | None:
+    def __call__(self, sha: str | None) -> FrameRef | None:
         if not sha:
             return None
-        if sha not in self._cache:
+        if sha not in self._refs:
             path = self.directory / f"{sha}.png"
-            self._cache[sha] = (
-                "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
-                if path.is_file()
-                else None
-            )
-        return self._cache[sha]
+            data = path.read_bytes() if path.is_file() else b""
+            if data[:8] != b"\x89PNG\r\n\x1a\n" or len(data) < 24:
+                self._refs[sha] = None
+            else:
+                width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+                ref = FrameRef(css_class=f"frame-{sha[:16]}", width=width, height=height)
+                self._refs[sha] = ref
+                self._urls[ref.css_class] = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+        return self._refs[sha]
+
+    def stylesheet(self) -> str:
+        """One rule per frame shown: ``.frame-<sha> { background-image: url(data:...) }``."""
+        return "\n".join(f".{name} {{ background-image: url({url}); }}" for name, url in self._urls.items())
 
 
 def episode_anchor(record: EpisodeRecord) -> str:
     safe = "".join(c if c.isalnum() else "-" for c in f"{record.pipeline}-{record.model}")
     return f"ep-{safe}-t{record.task}-r{record.run}"
+
+
+def episode_title(record: EpisodeRecord) -> str:
+    """``lera / openai/gpt-4o`` for a replanner; the Oracle has no model."""
+    agent = agent_label(record.pipeline)
+    return agent if record.pipeline == "none" else f"{agent} / {model_label(record.model)}"
 
 
 def render_report(
@@ -179,14 +203,16 @@ def render_report(
     )
     env.filters.update(estimate=fmt_estimate, value=fmt_value, cost=fmt_cost,
                        tokens=fmt_tokens, rate=fmt_rate)
+    frames = FrameLoader(root)
     html = env.get_template("report.html.j2").render(
         summary=summary,
         chart=task_chart(summary),
         episodes=shown[:max_episodes],
         hidden=max(0, len(shown) - max_episodes),
-        frame=FrameLoader(root),
+        frame=frames,
         plan_diff=plan_diff,
         anchor=episode_anchor,
+        episode_title=episode_title,
         srep_note=SREP_NOTE,
     )
     path = root / REPORT_FILE

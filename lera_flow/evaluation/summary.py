@@ -35,7 +35,13 @@ def model_label(model: str) -> str:
 
 
 def agent_label(pipeline: str) -> str:
-    return "Oracle (no replanning)" if pipeline == "none" else pipeline
+    """How tables name an agent: the Oracle, a pipeline's name, or a pipeline file's name
+    without its folders (``my/lab/pipelines/critic.yaml`` -> ``critic.yaml``)."""
+    if pipeline == "none":
+        return "Oracle (no replanning)"
+    if pipeline.endswith((".yaml", ".yml")):
+        return pipeline.replace("\\", "/").rsplit("/", 1)[-1]
+    return pipeline
 
 
 class Usage(BaseModel):

@@ -86,6 +86,22 @@ def as_plan(value: PlanLike | None, schema: Any, objects: Sequence[str], what: s
     return Plan.of(list(value))
 
 
+def as_hints(value: ReferenceHints | Mapping[str, Any], where: str = "hints") -> ReferenceHints:
+    """``ReferenceHints`` from hints or a mapping with ``plan`` (a list of action texts, or plan
+    text as a hints file writes it), optional ``facts`` and ``failure``; a bad one is a ``UsageError``."""
+    if isinstance(value, ReferenceHints):
+        return value
+    if not isinstance(value, Mapping) or "plan" not in value:
+        raise UsageError(f"{where}: expected a mapping with 'plan' (and optional 'facts', 'failure')")
+    data = dict(value)
+    if isinstance(data["plan"], str):
+        data["plan"] = split_actions(data["plan"])
+    try:
+        return ReferenceHints.model_validate(data)
+    except ValueError as exc:  # pydantic's ValidationError, told as a usage error
+        raise UsageError(f"{where}: {exc}") from None
+
+
 def replan_inputs(
     *,
     instruction: str,
@@ -139,9 +155,8 @@ def replan_inputs(
         index = found[0]
     if done is None:
         done = Plan.of(whole.actions[:index])
-    if hints is not None and not isinstance(hints, ReferenceHints):
-        hints = ReferenceHints.model_validate(dict(hints))
-    if hints is not None:  # the reference provider answers with it: refuse it here, not as its answer
+    if hints is not None:
+        hints = as_hints(hints)  # the reference provider answers with it: refuse it here, not as its answer
         as_plan("\n".join(hints.plan), schema, objects, "hints' plan")
     from lera_flow.messages import PrivilegedContext
 

@@ -100,7 +100,13 @@ def test_save_frames_keeps_a_frame_after_every_step(tmp_path, monkeypatch) -> No
         assert record.initial_frame_sha256 in frames
         assert all(s.frame_sha256 in frames for s in record.steps)
     assert env.observed_images == sum(len(r.steps) + 1 for r in outcome.records)
-    # without --save-frames the Oracle never renders
+    # without --save-frames the Oracle renders once per failed episode: at its first reported
+    # failure, the frame the report shows
     env.observed_images = 0
-    execute_run(request(tmp_path / "g", pipelines=["none"], runs=1))
-    assert env.observed_images == 0
+    plain = execute_run(request(tmp_path / "g", pipelines=["none"], runs=1))
+    failed = [r for r in plain.records if any(not s.checker_success for s in r.steps)]
+    assert failed and env.observed_images == len(failed)
+    kept = {p.stem for p in (plain.run_dir / "frames").glob("*.png")}
+    for record in failed:
+        first = next(s for s in record.steps if not s.checker_success)
+        assert first.frame_sha256 in kept

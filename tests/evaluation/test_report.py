@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import hashlib
 import io
 import json
 import re
@@ -29,13 +30,22 @@ def test_report_sections_images_and_escaping(tmp_path, monkeypatch) -> None:
     assert html.count('<section class="episode succeeded"') == len(replanned_ok)
     for e in failed:
         assert f'id="ep-{e["pipeline"]}-{e["model"]}-t{e["task"]}-r{e["run"]}"' in html
-    # every frame shown to a model is inline and decodes as the PNG that was hashed
-    urls = re.findall(r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', html)
+    # every frame shown to a model is in the page once, decodes as the PNG that was hashed,
+    # and each replan that showed it points at it
+    stored = dict(re.findall(r"\.(frame-[0-9a-f]{16}) \{ background-image: url\(data:image/png;base64,"
+                             r"([A-Za-z0-9+/=]+)\); \}", html))
     replan_frames = [r["frame_sha256"] for e in episodes for r in e["replans"] if r["frame_sha256"]]
-    assert len(urls) == len(replan_frames) > 0
-    for data in urls:
-        img = PILImage.open(io.BytesIO(base64.b64decode(data)))
-        img.verify()
+    assert replan_frames and {f"frame-{sha[:16]}" for sha in replan_frames} <= set(stored)
+    assert html.count("background-image: url(data:") == len(stored)  # each frame stored once
+    for name, data in stored.items():
+        png = base64.b64decode(data)
+        PILImage.open(io.BytesIO(png)).verify()
+        assert hashlib.sha256(png).hexdigest().startswith(name.removeprefix("frame-"))
+    shown = re.findall(r'<div class="frame (frame-[0-9a-f]{16})" role="img" aria-label="frame at replan', html)
+    assert sorted(shown) == sorted(f"frame-{sha[:16]}" for sha in replan_frames)
+    # an Oracle failure shows the frame of the step reported failed
+    oracle_failed = [e for e in episodes if e["pipeline"] == "none" and not e["success"]]
+    assert oracle_failed and html.count('aria-label="frame when') == len(oracle_failed)
     # self-contained: no external fetches; model text is escaped, never markup
     assert not re.search(r'(src|href)="(https?:)?//', html)
     assert "<b>the scene</b>" not in html and "&lt;b&gt;the scene&lt;/b&gt;" in html
@@ -91,9 +101,31 @@ def test_long_chart_labels_are_turned_shortened_and_given_room() -> None:
     assert first_reach >= 0  # the first label stays inside the picture
 
 
-def test_report_frames_keep_their_aspect_ratio() -> None:
+def test_report_frames_keep_their_aspect_ratio(tmp_path) -> None:
     from pathlib import Path
 
+    from lera_flow.evaluation.report import FrameLoader
+
+    wide = io.BytesIO()
+    PILImage.new("RGB", (300, 120), (10, 20, 30)).save(wide, "PNG")
+    sha = hashlib.sha256(wide.getvalue()).hexdigest()
+    (tmp_path / "frames").mkdir()
+    (tmp_path / "frames" / f"{sha}.png").write_bytes(wide.getvalue())
+    loader = FrameLoader(tmp_path)
+    ref = loader(sha)
+    assert ref is not None and (ref.width, ref.height) == (300, 120) and loader(sha) is ref
+    assert loader("0" * 64) is None  # a frame that was never written is simply not shown
+    assert loader.stylesheet().count("background-image") == 1
     template = (Path(__file__).resolve().parents[2] / "lera_flow" / "evaluation" / "templates" / "report.html.j2").read_text()
-    rule = re.search(r"\.replan img \{([^}]*)\}", template).group(1)  # type: ignore[union-attr]
-    assert "height: auto" in rule and "width: auto" in rule and "max-width" in rule
+    assert "aspect-ratio: {{ shown.width }} / {{ shown.height }}" in template
+    assert re.search(r"\.frame \{[^}]*center / contain", template)  # scaled whole, never cropped
+
+
+def test_episode_titles_name_the_oracle_without_a_model_and_the_reference_as_not_a_vlm() -> None:
+    from types import SimpleNamespace as NS
+
+    from lera_flow.evaluation.report import episode_title
+
+    assert episode_title(NS(pipeline="none", model="reference")) == "Oracle (no replanning)"
+    assert episode_title(NS(pipeline="lera", model="reference")) == "lera / reference (privileged, not a VLM)"
+    assert episode_title(NS(pipeline="my/pipelines/x.yaml", model="openai/gpt-4o")) == "x.yaml / openai/gpt-4o"

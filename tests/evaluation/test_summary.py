@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from lera_flow.evaluation.summary import percentile, summarize
+from lera_flow.evaluation.summary import agent_label, percentile, summarize
 from lera_flow.evaluation.writers import render_markdown
 from tests.evaluation import fake_world
 
@@ -35,3 +35,10 @@ def test_episode_time_is_per_episode(tmp_path, monkeypatch) -> None:
     assert usage.episode_time_p95_s == 100.0 and percentile([1.0, 2.0, 3.0, 4.0], 50) == 2.0
     assert "Episode time, mean / p95 (s)" in render_markdown(
         summarize(records, pipelines=["none"], models=["reference"], expected_episodes=15))
+
+
+def test_agent_labels_name_the_oracle_and_pipeline_files_without_their_folders() -> None:
+    assert agent_label("none") == "Oracle (no replanning)"
+    assert agent_label("lera") == "lera"
+    assert agent_label("docs/examples/my-lab/pipelines/look-check-replan.yaml") == "look-check-replan.yaml"
+    assert agent_label("C:\\lab\\critic.yml") == "critic.yml"

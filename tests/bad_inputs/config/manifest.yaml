@@ -35,6 +35,7 @@
 - {file: pipelines/uses_broken_template.yaml, error: TemplateError, at: "template_missing_variable.j2:7", message: ["stage 'template_missing_variable'", "variable 'failed_action'", "not an input"]}
 - {file: stages/bad_output_kind.yaml, error: StageSpecError, at: "bad_output_kind.yaml:4:9", message: ["output:", "'text' or 'plan'", "Did you mean 'plan'?"]}
 - {file: stages/bad_input_kind.yaml, error: StageSpecError, at: "bad_input_kind.yaml:4:19", message: ["inputs.picture.kind", "Did you mean 'image'?"]}
+- {file: stages/comma_in_flow_description.yaml, error: StageSpecError, at: "comma_in_flow_description.yaml:3:52", message: ["unknown key 'as the user wrote it' in inputs.instruction", "quote text that has commas"]}
 - {file: stages/unknown_spec_key.yaml, error: StageSpecError, at: "unknown_spec_key.yaml:6:1", message: ["unknown key 'reask'", "Did you mean 'reasks'?"]}
 - {file: stages/reasks_out_of_range.yaml, error: StageSpecError, at: "reasks_out_of_range.yaml:6:9", message: ["reasks:", "less than or equal to 10"]}
 - {file: stages/missing_template_file.yaml, error: StageSpecError, at: "missing_template_file.yaml:5:11", message: ["template file 'no_such_file.j2' not found"]}
