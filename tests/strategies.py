@@ -40,7 +40,7 @@ from dataclasses import dataclass
 
 from hypothesis import strategies as st
 
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.plan import Action, Plan
 from lera_flow.schemas.render import render_action, render_plan
 from lera_flow.schemas.vocabulary import object_name_problem

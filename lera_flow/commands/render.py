@@ -57,7 +57,14 @@ def main(args: argparse.Namespace) -> int:
     if not args.example:
         raise UsageError("render needs --example: the built-in example is the only input source for now")
     stage = next(s for s in pipeline.stages if s.id == args.stage)
-    variables = example_variables(pipeline, stage.id, env=args.env, search_path=args.search_path)
+    inputs, action_schema = None, None
+    if args.env != "tabletop":  # a request from that simulator, in its action language
+        from lera_flow.envs import get_entry
+        from lera_flow.envs.examples import failure_inputs
+
+        inputs, action_schema = failure_inputs(args.env), get_entry(args.env).action_schema
+    variables = example_variables(pipeline, stage.id, inputs=inputs, action_schema=action_schema,
+                                  search_path=args.search_path)
     messages = render_stage(stage.spec, variables, stage_id=stage.id)
     print(f"# pipeline {pipeline.name}, stage {stage.id} (spec {stage.spec.name}), "
           f"model {stage.model or '(the run model)'}, {len(messages)} message(s)")

@@ -6,6 +6,9 @@ detector reports something else, that verdict too), evaluates goal conditions, r
 observations on demand and produces privileged ``ReferenceHints`` for the
 ``reference`` provider. The agent loop (``lera_flow.agent``) only talks to this
 protocol; checker noise (verdict flips) is the agent's job, not the env's.
+``EnvironmentBase`` holds the rules every adapter shares (the reset guard, and
+``done()`` as "every goal holds"); adapters inherit it, the protocol does not
+require it.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from typing import Any, Protocol, Sequence, runtime_checkable
 
 from pydantic import BaseModel, ConfigDict
 
+from lera_flow.errors import SimulationError
 from lera_flow.messages import Image, ReferenceHints
 from lera_flow.schemas.plan import Action, Plan
 
@@ -123,3 +127,63 @@ class Environment(Protocol):
         ...
 
     def close(self) -> None: ...
+
+
+class EnvironmentBase:
+    """The rules every environment shares, for adapters to inherit (the protocol does not require it).
+
+    - ``reset`` starts a scenario through the subclass's ``_reset`` and remembers its task;
+      every other call before it is a ``SimulationError`` (``current_task``).
+    - ``done()`` succeeds exactly when every goal holds (``done_outcome``), whatever the
+      simulator: ``execute`` answers it and hands every other action to ``_execute``.
+
+    A subclass whose ``execute`` must do more (the tabletop's failure detector) overrides
+    it and calls ``current_task`` and ``done_outcome`` itself.
+    """
+
+    name: str = "environment"
+    action_schema: str = ""
+    done_action: str = "done"
+
+    _current_task: Task | None = None
+
+    def reset(self, task_id: int, run: int) -> Task:
+        self._current_task = None
+        task = self._reset(task_id, run)
+        self._current_task = task
+        return task
+
+    def execute(self, action: Action) -> StepOutcome:
+        self.current_task()
+        if action.name.lower() == self.done_action:
+            return self.done_outcome(action)
+        return self._execute(action)
+
+    def current_task(self) -> Task:
+        """The task of the scenario in progress; a ``SimulationError`` before ``reset``."""
+        if self._current_task is None:
+            raise SimulationError(f"call reset(task_id, run) before using the {self.name} environment")
+        return self._current_task
+
+    def done_outcome(self, action: Action) -> StepOutcome:
+        """``done()``: a success exactly when every goal holds, the unmet goals named otherwise."""
+        if action.args:
+            return StepOutcome(success=False, message=f"{self.done_action}() takes no argument (got {action})")
+        unmet = [status.goal for status in self.goal_status() if not status.satisfied]
+        if unmet:
+            return StepOutcome(success=False, message="goal not reached: " + "; ".join(f"not ({g})" for g in unmet))
+        return StepOutcome(success=True, message="all goal conditions hold")
+
+    def forget_task(self) -> None:
+        """After ``close``: the next call needs a ``reset`` again."""
+        self._current_task = None
+
+    # -- what a subclass provides ------------------------------------------------
+    def _reset(self, task_id: int, run: int) -> Task:
+        raise NotImplementedError
+
+    def _execute(self, action: Action) -> StepOutcome:
+        raise NotImplementedError
+
+    def goal_status(self) -> tuple[GoalStatus, ...]:
+        raise NotImplementedError

@@ -151,6 +151,8 @@ class Runtime:
         for pipeline, model in pairs:
             self.replanner(pipeline, model)
         if remote:
+            from lera_flow.router.litellm_provider import warm_litellm
+
             warm_litellm()
 
     def close(self) -> None:
@@ -159,20 +161,6 @@ class Runtime:
                 self._router.cache.close()
             if self._environment is not None:
                 self._environment.close()
-
-
-def warm_litellm() -> None:
-    """Run one offline mock completion: litellm's first call builds much more (about
-    0.5-2 s of CPU), which would otherwise land inside the first episode."""
-    from lera_flow.router.litellm_provider import import_litellm
-
-    try:
-        import_litellm().completion(
-            model="openai/warm-up", messages=[{"role": "user", "content": "warm-up"}],
-            mock_response="ok", api_key="none",
-        )
-    except Exception:  # noqa: BLE001 - best effort: a failed warm-up only costs time later
-        pass
 
 
 @dataclass(frozen=True)

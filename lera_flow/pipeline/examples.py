@@ -1,10 +1,11 @@
 """Built-in example inputs for previewing prompts (``lera-flow render --example``).
 
-Tabletop: the cyan block was dropped on the way to the red bowl; the camera
-frame is a small schematic PNG drawn with Pillow. Any other environment: its
-first task whose ground-truth plan fails, run in the simulator up to the failure. ``example_variables``
-wires these inputs (and canned outputs of earlier stages) into one stage's
-template variables, the way the runner would, without calling any model.
+The built-in example is the tabletop's: the cyan block was dropped on the way
+to the red bowl; the camera frame is a small schematic PNG drawn with Pillow.
+(Another environment's example comes from its simulator:
+``lera_flow.envs.examples.failure_inputs``.) ``example_variables`` wires inputs
+(and canned outputs of earlier stages) into one stage's template variables, the
+way the runner would, without calling any model.
 """
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ import io
 from functools import lru_cache
 from typing import Any, Iterable
 
-from lera_flow.errors import UsageError
 from lera_flow.messages import Image
 from lera_flow.pipeline.result import ReplanInputs
 from lera_flow.pipeline.spec import Pipeline
@@ -65,37 +65,8 @@ def example_image() -> Image:
     return Image(png=buf.getvalue(), label="camera frame (example)")
 
 
-def simulated_inputs(env_name: str) -> ReplanInputs:
-    """Run ``env_name``'s tasks until a ground-truth action fails; the replan request at that point."""
-    from lera_flow.envs import make_env
-
-    env = make_env(env_name)
-    try:
-        for task in env.tasks():
-            env.reset(task.task_id, 0)
-            for index, action in enumerate(task.plan):
-                if env.execute(action).success:
-                    continue
-                observation = env.observe(image=True)
-                return ReplanInputs(
-                    instruction=task.instruction,
-                    image=observation.image,
-                    observation=observation.text if getattr(env, "text_observations", False) else "",
-                    executed_actions=Plan.of(task.plan.actions[:index]),
-                    failed_action=action,
-                    remaining_plan=Plan.of(task.plan.actions[index:]),
-                    plan=task.plan,
-                    objects=task.vocabulary,
-                )
-    finally:
-        env.close()
-    raise UsageError(f"no task of environment {env_name!r} fails without replanning; nothing to show")
-
-
-def example_inputs(env: str = "tabletop") -> ReplanInputs:
-    """The agent's side of the example replan request for ``env``."""
-    if env != "tabletop":
-        return simulated_inputs(env)
+def example_inputs() -> ReplanInputs:
+    """The agent's side of the tabletop example replan request (the dropped cyan block)."""
     return ReplanInputs(
         instruction="put the cyan block in the red bowl",
         image=example_image(),
@@ -109,21 +80,23 @@ def example_inputs(env: str = "tabletop") -> ReplanInputs:
 
 
 def example_variables(
-    pipeline: Pipeline, stage_id: str, *, env: str = "tabletop", search_path: Iterable[str] = ()
+    pipeline: Pipeline,
+    stage_id: str,
+    *,
+    inputs: ReplanInputs | None = None,
+    action_schema: str | None = None,
+    search_path: Iterable[str] = (),
 ) -> dict[str, Any]:
-    """Template variables for ``stage_id`` with the example inputs and canned earlier outputs."""
-    stage = next(s for s in pipeline.stages if s.id == stage_id)
-    schema = pipeline.spec.action_schema
-    if env != "tabletop":
-        from lera_flow.envs import get_entry
-
-        schema = get_entry(env).action_schema  # plans must be in the environment's language
-    from lera_flow.schemas.action_schema import load_action_schema
+    """Template variables for ``stage_id`` with ``inputs`` (default: the tabletop example) and
+    canned earlier outputs; ``action_schema`` (default: the pipeline's) renders the schema texts."""
     from lera_flow.schemas.calls import render_calls
+    from lera_flow.schemas.prompting import prompt_texts
+    from lera_flow.schemas.schema_file import load_action_schema
 
-    inputs = example_inputs(env)
-    loaded = load_action_schema(schema, tuple(search_path))
-    agent = agent_values(inputs, **loaded.prompt_texts(), action_calls=render_calls(loaded, inputs.objects))
+    stage = next(s for s in pipeline.stages if s.id == stage_id)
+    inputs = inputs if inputs is not None else example_inputs()
+    loaded = load_action_schema(action_schema or pipeline.spec.action_schema, tuple(search_path))
+    agent = agent_values(inputs, **prompt_texts(loaded), action_calls=render_calls(loaded, inputs.objects))
     outputs: dict[str, Any] = {}
     for other in pipeline.stages:
         if other.spec.output == "plan":

@@ -102,12 +102,13 @@ class _Validator:
         order = self._order(edges)
         self._check_unused(edges, output_stage)
         stages = tuple(self._resolve(sid) for sid in order)
-        from lera_flow.schemas.action_schema import load_action_schema
+        from lera_flow.schemas.prompting import prompt_texts
+        from lera_flow.schemas.schema_file import load_action_schema
 
         schema = load_action_schema(self.spec.action_schema, self.search)
         return Pipeline(spec=self.spec, stages=stages, output_stage=output_stage, source=path.resolve(),
                         action_schema=schema, schema_hash=schema.content_hash(),
-                        schema_texts=schema.prompt_texts())
+                        schema_texts=prompt_texts(schema))
 
     def _check_action_schema(self) -> None:
         name = self.spec.action_schema

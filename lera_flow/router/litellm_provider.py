@@ -40,6 +40,18 @@ def import_litellm() -> Any:
     return _LITELLM
 
 
+def warm_litellm() -> None:
+    """Run one offline mock completion: litellm's first call builds much more (about
+    0.5-2 s of CPU), which would otherwise land inside the first episode."""
+    try:
+        import_litellm().completion(
+            model="openai/warm-up", messages=[{"role": "user", "content": "warm-up"}],
+            mock_response="ok", api_key="none",
+        )
+    except Exception:  # noqa: BLE001 - best effort: a failed warm-up only costs time later
+        pass
+
+
 def to_openai_messages(messages: tuple[ChatMessage, ...]) -> list[dict[str, Any]]:
     """OpenAI chat format; text-only messages as plain strings (widest server support)."""
     out: list[dict[str, Any]] = []

@@ -3,9 +3,12 @@
 An ``ActionSchema`` lists each action's typed positional arguments, aliases,
 prompt description and STRIPS-like ``requires``/``adds``/``deletes``
 (syntax: ``lera_flow.schemas.predicates``), plus key facts and few-shot
-examples for prompts. ``load_action_schema`` finds and reads a schema file
-with ``file:line:column`` errors. Parsing and checking plans live in
-``parser`` and ``validator``.
+examples for prompts. The model checks itself (types, predicates, effects,
+aliases); ``schema_file.load_action_schema`` finds and reads a schema file with
+``file:line:column`` errors and also checks its examples with the parser and
+the validator; ``prompting`` renders the texts prompts read. Parsing and
+checking plans live in ``parser`` and ``validator``, which import this module
+and nothing of theirs is imported here.
 
 A predicate with ``holds_if`` is *derived*: it holds when one of its
 alternatives (a conjunction over its ``params``) holds, so ``requires`` can say
@@ -24,7 +27,6 @@ from __future__ import annotations
 import fnmatch
 import hashlib
 import json
-import os
 import re
 from functools import cached_property
 from pathlib import Path
@@ -32,9 +34,7 @@ from typing import Any, Iterable
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from lera_flow import resources
-from lera_flow.config_models import did_you_mean, parse_model
-from lera_flow.errors import ActionSchemaError, PlanError, SourceLocation, UsageError
+from lera_flow.config_models import did_you_mean
 from lera_flow.schemas.predicates import (
     Effect,
     Fact,
@@ -44,7 +44,7 @@ from lera_flow.schemas.predicates import (
     parse_fact,
     parse_literal,
 )
-from lera_flow.yaml_source import DataPath, display_path, load_yaml_source
+from lera_flow.yaml_source import DataPath
 
 ANY_OBJECT = "object"
 """The implicit argument type that matches every object of the episode."""
@@ -217,58 +217,6 @@ class ActionSchema(ActionSchemaFields):
             return head
         return f"{head} (a name matching {' or '.join(repr(p) for p in patterns)})"
 
-    # -- prompt text ---------------------------------------------------------
-
-    def prompt_texts(self) -> dict[str, str]:
-        """The pipeline inputs rendered from this schema: ``available_actions``, ``key_facts``,
-        ``examples``, ``failure_hints``, ``rules`` and ``format_examples``."""
-        return {
-            "available_actions": self.render_available_actions(),
-            "key_facts": self.render_key_facts(),
-            "examples": self.render_examples(),
-            "failure_hints": _bullets(self.failure_hints),
-            "rules": _bullets(self.rules),
-            "format_examples": self.render_format_examples(),
-        }
-
-    def render_available_actions(self) -> str:
-        """One line per action: ``- pick(obj: block): description``."""
-        lines = []
-        for name, spec in self.actions.items():
-            lines.append(f"- {spec.signature(name)}: {' '.join(spec.description.split())}")
-        return "\n".join(lines)
-
-    def render_key_facts(self) -> str:
-        return _bullets(self.key_facts)
-
-    def render_format_examples(self) -> str:
-        """The examples' new plans alone, one per line: what an answer looks like."""
-        from lera_flow.schemas.parser import parse_plan
-        from lera_flow.schemas.render import render_plan
-
-        return "\n".join(render_plan(parse_plan(ex.new_plan, self, ex.objects)) for ex in self.examples)
-
-    def render_examples(self) -> str:
-        """The few-shot examples, plans in the canonical ``render_plan`` format."""
-        from lera_flow.schemas.parser import parse_plan
-        from lera_flow.schemas.render import render_plan
-
-        blocks = []
-        for number, ex in enumerate(self.examples, start=1):
-            old = render_plan(parse_plan(ex.old_plan, self, ex.objects, require_end=False))
-            new = render_plan(parse_plan(ex.new_plan, self, ex.objects))
-            lines = [
-                f"Example {number}:",
-                f"Instruction: {ex.instruction}",
-                f"Old plan: {old}",
-                f"Failure: {ex.failure}",
-            ]
-            if ex.explanation:
-                lines.append(f"Explanation: {' '.join(ex.explanation.split())}")
-            lines.append(f"New plan: {new}")
-            blocks.append("\n".join(lines))
-        return "\n\n".join(blocks)
-
     def content_hash(self) -> str:
         """sha256 of the canonical JSON of the schema (action order included).
 
@@ -286,10 +234,6 @@ class ActionSchema(ActionSchemaFields):
         payload = {"schema": data, "action_order": list(self.actions)}
         text = json.dumps(payload, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
         return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
-def _bullets(lines: Iterable[str]) -> str:
-    return "\n".join(f"- {' '.join(line.split())}" for line in lines)
 
 
 def _matches(types: dict[str, TypeSpec], type_name: str, folded: str, depth: int) -> bool:
@@ -354,8 +298,6 @@ def schema_problems(schema: ActionSchemaFields) -> list[tuple[DataPath, str]]:
         problems.append((("ends_with",), f"unknown action {schema.ends_with!r}{_hint(schema.ends_with, schema.actions)}"))
     for i, text in enumerate(schema.initial_facts):
         problems += _fact_problems(schema, text, ("initial_facts", i))
-    if not problems:
-        problems += _example_problems(schema)
     return problems
 
 
@@ -486,61 +428,3 @@ def _fact_problems(schema: ActionSchemaFields, text: str, where: DataPath) -> li
     if pred.derived:
         return [(where, f"{fact[0]!r} is derived (holds_if); it is never a fact of its own")]
     return []
-
-
-def _example_problems(schema: ActionSchemaFields) -> list[tuple[DataPath, str]]:
-    from lera_flow.schemas.parser import parse_plan
-    from lera_flow.schemas.validator import validate_plan
-
-    # A temporary, unchecked ActionSchema so parser and validator can run.
-    checked = ActionSchema.model_construct(**{k: getattr(schema, k) for k in ActionSchemaFields.model_fields})
-    problems: list[tuple[DataPath, str]] = []
-    for i, ex in enumerate(schema.examples):
-        at: DataPath = ("examples", i)
-        try:
-            parse_plan(ex.old_plan, checked, ex.objects, require_end=False)
-        except PlanError as exc:
-            problems.append((at + ("old_plan",), str(exc)))
-            continue
-        except UsageError as exc:  # bad object names in the example's vocabulary
-            problems.append((at + ("objects",), str(exc)))
-            continue
-        try:
-            plan = parse_plan(ex.new_plan, checked, ex.objects)
-        except PlanError as exc:
-            problems.append((at + ("new_plan",), str(exc)))
-            continue
-        try:
-            violations = validate_plan(plan, checked, holding=ex.holding, located=ex.located, facts=ex.facts)
-        except UsageError as exc:  # a bad start fact
-            problems.append((at + ("facts",), str(exc)))
-            continue
-        if violations:
-            problems.append((at + ("new_plan",), f"the validator rejects this plan: {violations[0].message}"))
-    return problems
-
-
-def load_action_schema(
-    name_or_path: str | os.PathLike[str], search_path: Iterable[str | os.PathLike[str]] = ()
-) -> ActionSchema:
-    """Find (by name or path) and read an action schema; errors carry ``file:line:column``."""
-    extra = list(search_path)
-    name = os.fspath(name_or_path)
-    path = resources.find("action_schemas", name, extra)
-    if path is None:
-        if Path(name).suffix in (".yaml", ".yml") or os.sep in name:
-            raise ActionSchemaError("file not found", location=SourceLocation(display_path(name)))
-        known = resources.available("action_schemas", extra)
-        raise ActionSchemaError(
-            f"unknown action schema {name!r}",
-            expected="one of " + (", ".join(known) or "(none found)"),
-            suggestion=did_you_mean(name, known),
-        )
-    source = load_yaml_source(path, error=ActionSchemaError)
-    fields = parse_model(source, ActionSchemaFields, error=ActionSchemaError)
-    problems = schema_problems(fields)
-    if problems:
-        where, message = problems[0]
-        raise ActionSchemaError(message, location=source.location(where))
-    schema = ActionSchema.model_validate(source.data)
-    return schema.model_copy(update={"source": Path(path)})

@@ -79,7 +79,7 @@ async def read_payload(request: Request, max_files: int) -> Payload:
 def _warm_up(model: str) -> None:
     """Import and warm litellm in the background when the default model needs it (it takes
     seconds), as the run engine's workers do, so the first robot does not wait for it."""
-    from lera_flow.evaluation.runtime import warm_litellm
+    from lera_flow.router.litellm_provider import warm_litellm
     from lera_flow.router.reference import is_reference
 
     if not (is_reference(model) or model.startswith("scripted")):

@@ -38,3 +38,26 @@ def test_provider_errors_give_exit_code_1_and_config_errors_2(tmp_path, monkeypa
     assert main(argv(tmp_path / "c", "good", extra=("--tasks", "99"))) == 2
     assert main(argv(tmp_path / "b", "flaky", extra=("--resume", "--runs", "4"))) == 2
     assert "experiment.runs" in capsys.readouterr().err
+
+
+def test_each_failure_cause_is_printed_once_with_a_count(tmp_path, monkeypatch, capsys) -> None:
+    fake_world.install(monkeypatch)
+    assert main(argv(tmp_path / "f", "flaky")) == 1
+    out = capsys.readouterr().out
+    records = [json.loads(line) for line in (tmp_path / "f" / "episodes.jsonl").read_text().splitlines()]
+    failed = sum(1 for r in records if r["failure"] == "provider_error")
+    assert failed >= 2
+    assert f"{failed} episodes ended in provider errors" in out
+    causes = [line.strip() for line in out.splitlines() if "×" in line]
+    assert causes == [f"{failed} × ProviderUnavailable: openai (x): 500 [a retry may help] (stage look, reference)"]
+
+
+def test_one_failed_episode_is_singular(tmp_path, monkeypatch, capsys) -> None:
+    from tests.agent.fake_env import FakeEnv
+
+    fake_world.install(monkeypatch, FakeEnv(drops={(1, 0): {0}}))  # only task 1, run 0 drops
+    args = argv(tmp_path / "g", "flaky")
+    args[args.index("--runs") + 1] = "1"
+    assert main(args) == 1
+    out = capsys.readouterr().out
+    assert "1 episode ended in provider errors" in out and "  1 × ProviderUnavailable" in out

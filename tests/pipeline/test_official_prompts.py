@@ -22,12 +22,13 @@ from lera_flow.pipeline.runner import run_pipeline
 from lera_flow.pipeline.examples import example_image
 from lera_flow.router import Router, ScriptedProvider
 from lera_flow.router.request import CompletionRequest
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.prompting import prompt_texts
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.calls import render_calls
 from lera_flow.schemas.plan import Action, Plan
 
 SCHEMA = load_action_schema("tabletop")
-TEXTS = SCHEMA.prompt_texts()
+TEXTS = prompt_texts(SCHEMA)
 OBJECTS = ("cyan block", "gray block", "red bowl")
 INSTRUCTION = "Put the cyan block in the red bowl."
 EARLIER = Plan.of([Action.of("locate", "gray block")])  # executed before the last replan

@@ -7,7 +7,8 @@ import pytest
 from lera_flow.errors import PlanError
 from lera_flow.messages import Image
 from lera_flow.router.litellm_provider import to_openai_messages
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.prompting import prompt_texts
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.calls import render_calls
 from lera_flow.schemas.parser import parse_plan
 from lera_flow.schemas.plan import Action, Plan
@@ -37,7 +38,7 @@ RECOVERY = [
 ]
 
 
-TEXTS = SCHEMA.prompt_texts()
+TEXTS = prompt_texts(SCHEMA)
 SCHEMA_INPUTS = {
     "available_actions": TEXTS["available_actions"], "rules": TEXTS["rules"],
     "failure_hints": TEXTS["failure_hints"], "action_calls": render_calls(SCHEMA, OBJECTS),

@@ -8,7 +8,9 @@ from pathlib import Path
 import pytest
 
 from lera_flow.errors import ActionSchemaError
-from lera_flow.schemas.action_schema import ActionSchema, load_action_schema
+from lera_flow.schemas.action_schema import ActionSchema
+from lera_flow.schemas.prompting import prompt_texts, render_available_actions, render_examples
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.parser import parse_plan
 from lera_flow.schemas.validator import validate_plan
 
@@ -38,18 +40,18 @@ def test_argument_types_are_name_rules(tabletop: ActionSchema) -> None:
 
 
 def test_available_actions_are_one_line_each_with_signature(tabletop: ActionSchema) -> None:
-    lines = tabletop.render_available_actions().splitlines()
+    lines = render_available_actions(tabletop).splitlines()
     assert len(lines) == 4
     assert lines[1].startswith("- pick(obj: block): ")
     assert lines[3].startswith("- done(): ")
-    assert "place_on_top_of" not in tabletop.render_available_actions()  # aliases are input-only
+    assert "place_on_top_of" not in render_available_actions(tabletop)  # aliases are input-only
 
 
 def test_key_facts_and_examples_render_for_prompts(tabletop: ActionSchema) -> None:
-    facts = tabletop.render_key_facts().splitlines()
+    facts = prompt_texts(tabletop)["key_facts"].splitlines()
     assert len(facts) >= 3 and all(f.startswith("- ") for f in facts)
     assert any("drop" in f for f in facts)
-    examples = tabletop.render_examples()
+    examples = render_examples(tabletop)
     assert examples.count("New plan: [locate(") == len(tabletop.examples) >= 2
     assert "Example 1:\nInstruction: " in examples
 

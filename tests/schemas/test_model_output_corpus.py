@@ -19,7 +19,7 @@ import pytest
 import yaml
 
 from lera_flow.errors import PlanError
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.parser import parse_plan
 from lera_flow.schemas.render import render_plan
 from lera_flow.schemas.validator import validate_plan

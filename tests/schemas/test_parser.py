@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from lera_flow.errors import PlanError, UsageError
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.parser import parse_plan
 from lera_flow.schemas.plan import Action, Plan
 

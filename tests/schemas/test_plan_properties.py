@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from lera_flow.errors import PlanError
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.parser import MAX_TEXT_CHARS, parse_plan
 from lera_flow.schemas.plan import Action, Plan
 from lera_flow.schemas.render import render_plan

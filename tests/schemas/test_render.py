@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.parser import parse_plan
 from lera_flow.schemas.plan import Action, Plan
 from lera_flow.schemas.render import render_action, render_plan

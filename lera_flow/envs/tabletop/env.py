@@ -21,7 +21,7 @@ from typing import Sequence
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
-from lera_flow.envs.base import GoalStatus, Observation, StepOutcome, Task
+from lera_flow.envs.base import EnvironmentBase, GoalStatus, Observation, StepOutcome, Task
 from lera_flow.envs.tabletop import checker, grasp
 from lera_flow.envs.tabletop.bullet import pb
 from lera_flow.envs.tabletop.camera import CameraSpec, add_noise, encode_png, render_rgb
@@ -108,7 +108,7 @@ class DropRecord(BaseModel):
     """Why a located pick could not grasp it where it landed (empty: it can be picked)."""
 
 
-class TabletopEnv:
+class TabletopEnv(EnvironmentBase):
     """The tabletop environment; one instance per process (scenes are cached inside)."""
 
     name = "tabletop"
@@ -153,7 +153,7 @@ class TabletopEnv:
     def tasks(self) -> Sequence[Task]:
         return TASKS
 
-    def reset(self, task_id: int, run: int) -> Task:
+    def _reset(self, task_id: int, run: int) -> Task:
         if task_id not in TASK_SPECS:
             raise UsageError(f"unknown tabletop task {task_id} (tasks are 1..{len(TASK_SPECS)})")
         if run < 0:
@@ -181,9 +181,9 @@ class TabletopEnv:
         spec = self._require()
         handlers = {"locate": self._locate, "pick": self._pick, "place": self._place}
         known = False
-        if action.name == "done":
+        if action.name == self.done_action:
             known = not action.args
-            outcome = self._done() if known else self._fail(f"done() takes no argument (got {action})")
+            outcome = self.done_outcome(action)
         elif action.name not in handlers:
             outcome = self._fail(f"unknown action {action.name!r} (tabletop actions: locate, pick, place, done)")
         elif len(action.args) != 1:
@@ -515,12 +515,6 @@ class TabletopEnv:
         if where == TABLE:
             return "lies on the table"
         return f"landed {'in' if kind_of(where) == 'bowl' else 'on'} the {where}"
-
-    def _done(self) -> StepOutcome:
-        failed = [s.goal for s in self.goal_status() if not s.satisfied]
-        if failed:
-            return self._fail("goal not reached: " + "; ".join(f"not ({g})" for g in failed))
-        return StepOutcome(success=True, message="all goal conditions hold")
 
     # -- physics and checks ------------------------------------------------
     def _settle(self) -> None:

@@ -2,7 +2,7 @@
 
 ``VirtualHomeBase`` implements the protocol steps that do not depend on where
 tasks come from: one run per task, stepping through ``CheckedExecutor``,
-``done()`` as a goal check, and the names of the steps that succeeded (for
+``done()`` as a goal check (``EnvironmentBase``), and the names of the steps that succeeded (for
 required-action goals). Subclasses say which tasks exist, how a task's start
 state is built and how its goals, observations and hints are computed.
 """
@@ -11,15 +11,15 @@ from __future__ import annotations
 
 from typing import Any
 
-from lera_flow.envs.base import GoalStatus, StepOutcome, Task
+from lera_flow.envs.base import EnvironmentBase, GoalStatus, StepOutcome, Task
 from lera_flow.envs.virtualhome.executor import CheckedExecutor
 from lera_flow.envs.virtualhome.state_view import StateView
-from lera_flow.errors import SimulationError, UsageError
+from lera_flow.errors import UsageError
 from lera_flow.schemas.plan import Action
 from lera_flow.schemas.predicates import Fact
 
 
-class VirtualHomeBase:
+class VirtualHomeBase(EnvironmentBase):
     """The shared part of the VirtualHome environments (see the module docstring)."""
 
     name = "virtualhome"
@@ -33,7 +33,6 @@ class VirtualHomeBase:
     def __init__(self) -> None:
         self._executor = CheckedExecutor()
         self._state: Any = None
-        self._current: Task | None = None
         self._executed: list[str] = []
         self._last_message = ""
 
@@ -56,62 +55,53 @@ class VirtualHomeBase:
 
     # -- protocol ------------------------------------------------------------------
 
-    def reset(self, task_id: int, run: int) -> Task:
+    def _reset(self, task_id: int, run: int) -> Task:
         if run != 0:
             raise UsageError(f"{self.suite_label} has one run per episode (run 0), got run {run}; use --runs 1")
         task = self._task(task_id)
         if task is None:
             raise UsageError(f"unknown {self.suite_label} episode {task_id} (episodes 1..{self._task_count()})")
         self._state = self._start_state(task_id)
-        self._current = task
         self._executed = []
         self._last_message = ""
         return task
 
     def execute(self, action: Action) -> StepOutcome:
-        self._require_task()
-        if action.name.lower() == "done":
-            unmet = [g.goal for g in self.goal_status() if not g.satisfied]
-            outcome = StepOutcome(
-                success=not unmet, message="all goals hold" if not unmet else f"unmet: {'; '.join(unmet)}"
-            )
-        else:
-            outcome, self._state = self._executor.step(self._state, action)
+        outcome = super().execute(action)  # done() and the reset guard: the shared rules
         if outcome.success:
             self._executed.append(action.name)
         else:
             self._last_message = outcome.message
         return outcome
 
+    def _execute(self, action: Action) -> StepOutcome:
+        outcome, self._state = self._executor.step(self._state, action)
+        return outcome
+
     def goal_status(self) -> tuple[GoalStatus, ...]:
-        self._require_task()
+        self.current_task()
         return self._goal_checks(self._view())
 
     def close(self) -> None:
         self._state = None
-        self._current = None
+        self.forget_task()
 
     def graph_dict(self) -> dict[str, Any]:
         """The current state as VirtualHome writes a graph (``nodes``, ``edges``)."""
-        self._require_task()
+        self.current_task()
         return self._state.to_dict()
 
     def symbolic_facts(self) -> frozenset[Fact]:
         """The current state as the action schema's facts, for ``validate_plan(..., facts=...)``."""
         from lera_flow.envs.virtualhome.facts import graph_facts
 
-        self._require_task()
+        self.current_task()
         return graph_facts(self._state, self._character_id())
 
     # -- helpers ---------------------------------------------------------------------
 
     def _view(self) -> StateView:
         return StateView(self._state, self._character_id())
-
-    def _require_task(self) -> Task:
-        if self._current is None:
-            raise SimulationError("call reset(task_id, run) before using the VirtualHome environment")
-        return self._current
 
     def _failure_text(self, failed_action: Action | None) -> str:
         if failed_action is None:

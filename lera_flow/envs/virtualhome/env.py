@@ -167,7 +167,7 @@ class VirtualHomeEnv(VirtualHomeBase):
         return self._require_episode()
 
     def _require_episode(self) -> Episode:
-        return self._episodes[self._require_task().task_id]
+        return self._episodes[self.current_task().task_id]
 
     def _relevant_containers(self, episode: Episode) -> list[int]:
         ids = [episode.container_id] + self._kitchen

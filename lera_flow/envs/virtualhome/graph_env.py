@@ -53,7 +53,7 @@ class GraphTasksEnv(VirtualHomeBase):
         self._specs = {t.task_id: t for t in self.source.tasks()}
         self._built: dict[int, Task] = {}
         self._graphs: OrderedDict[str, tuple[Any, int]] = OrderedDict()
-        from lera_flow.schemas.action_schema import load_action_schema
+        from lera_flow.schemas.schema_file import load_action_schema
 
         self._schema = load_action_schema(self.action_schema)
 
@@ -152,7 +152,7 @@ class GraphTasksEnv(VirtualHomeBase):
     # -- helpers ------------------------------------------------------------------------
 
     def _spec(self) -> GraphTask:
-        return self._specs[self._require_task().task_id]
+        return self._specs[self.current_task().task_id]
 
     def _graph(self, key: str) -> tuple[Any, int]:
         """The simulator graph for ``key`` and its character's id, built once per process."""
@@ -172,7 +172,7 @@ class GraphTasksEnv(VirtualHomeBase):
 
     def _task_object_ids(self) -> list[int]:
         """The objects the task's plan and goals name, in order (rooms and the agent left out)."""
-        task = self._require_task()
+        task = self.current_task()
         ids: list[int] = []
         for action in task.plan:
             for arg in action.args:

@@ -187,7 +187,7 @@ class FileSource:
         return graph, document, prefix
 
     def _checked_tasks(self) -> tuple[GraphTask, ...]:
-        from lera_flow.schemas.action_schema import load_action_schema
+        from lera_flow.schemas.schema_file import load_action_schema
         from lera_flow.schemas.parser import parse_plan
 
         schema = load_action_schema("virtualhome")

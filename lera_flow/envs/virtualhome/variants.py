@@ -5,22 +5,23 @@ container the script uses while it is open becomes closed (``closed``), an
 appliance the script opens is switched on (``switched_on``), one it switches
 on is unplugged (``unplugged``), an object it grabs is shut in a closed
 container (``inside_closed_container``) or put on a surface in another room
-(``moved``). ``check_variant`` runs the agent: the ground-truth plan must fail,
-the Oracle must miss the goals whether it stops or skips, and the reference
-repair (``repair_plan``, as the ``reference`` provider answers) must reach them.
+(``moved``). ``check_variant`` plays the task through the environment protocol: the
+ground-truth plan must fail, the Oracle must miss the goals whether it stops or
+skips, and the reference repair (the plan the ``reference`` provider answers
+with) must reach them.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Iterator
+from typing import Any, Iterator, Literal
 
 from lera_flow.envs.virtualhome.dataset import GraphChanges, StateChange
 from lera_flow.envs.virtualhome.eai_suite import ChangeKind, ExpectedFailure
 from lera_flow.envs.virtualhome.graph_env import GraphTasksEnv
 from lera_flow.envs.virtualhome.script import canonical_name, line_from_action, parse_arg
-from lera_flow.pipeline.result import ReplanInputs, ReplanResult
-from lera_flow.schemas.plan import Plan
+from lera_flow.envs.base import StepOutcome
+from lera_flow.schemas.plan import Action, Plan
 
 Edge = tuple[int, str, int]
 _PLACEMENT = ("ON", "INSIDE", "CLOSE", "FACING")
@@ -162,43 +163,57 @@ TRIAL_TASK = 10**9
 """Task id under which ``check_variant`` tries a candidate."""
 
 
+MAX_REPAIRS = 5
+"""Repairs allowed in the reference check (the agent's default ``max_replans``)."""
+
+OnFailure = Literal["skip", "stop", "repair"]
+
+
 def check_variant(env: GraphTasksEnv, base_task: int, changes: GraphChanges) -> ExpectedFailure | None:
     """Where the ground-truth plan first fails under ``changes``, if the variant is valid:
     the Oracle misses the goals (stopping or skipping) and the reference repair reaches them."""
-    from lera_flow.agent.checker import Checker
-    from lera_flow.agent.loop import Agent
-
     spec = env.spec(base_task).model_copy(update={"task_id": TRIAL_TASK, "changes": changes})
     env.put_task(spec)
-
-    def checker() -> Checker:
-        return Checker(0.0, task=TRIAL_TASK, run=0)
-
-    skipped = Agent(env, replanner=None, checker=checker(), oracle_policy="skip").run(TRIAL_TASK, 0)
-    failed = [s for s in skipped.steps if not s.true_success]
-    if not failed or all(g.satisfied for g in skipped.goals):
+    failed, reached = play(env, TRIAL_TASK, "skip")
+    if not failed or reached:
         return None
-    stopped = Agent(env, replanner=None, checker=checker(), oracle_policy="stop").run(TRIAL_TASK, 0)
-    if all(g.satisfied for g in stopped.goals):
+    if play(env, TRIAL_TASK, "stop")[1]:
         return None
-    repaired = Agent(env, replanner=reference_replanner(env), checker=checker()).run(TRIAL_TASK, 0)
-    if not all(g.satisfied for g in repaired.goals):
+    if not play(env, TRIAL_TASK, "repair")[1]:
         return None
-    first = failed[0]  # the skipping Oracle never replans: step index = index in the script
-    return ExpectedFailure(step=first.index, action=line_from_action(first.action), message=first.message)
+    index, action, outcome = failed[0]  # skipping, the step index is the index in the script
+    return ExpectedFailure(step=index, action=line_from_action(action), message=outcome.message)
 
 
-def reference_replanner(env: GraphTasksEnv) -> Callable[[ReplanInputs], ReplanResult]:
-    """What the ``reference`` provider answers a Replan stage with, without a pipeline:
-    the hints' plan, read by the schema's parser."""
-    from lera_flow.schemas.action_schema import load_action_schema
+def play(env: GraphTasksEnv, task_id: int, on_failure: OnFailure) -> tuple[list[tuple[int, Action, StepOutcome]], bool]:
+    """Run a task's plan through the environment protocol as the agent would with a perfect
+    checker: at a failed step ``skip`` it, ``stop``, or ``repair`` the rest of the plan with the
+    plan the ``reference`` provider would answer (the environment's hints, parsed by the schema),
+    at most ``MAX_REPAIRS`` times. Returns the failed steps (step index, action, outcome) and
+    whether every goal holds at the end."""
     from lera_flow.schemas.parser import parse_plan
+    from lera_flow.schemas.schema_file import load_action_schema
 
-    schema = load_action_schema(env.action_schema)
-
-    def replan(inputs: ReplanInputs) -> ReplanResult:
-        assert inputs.privileged is not None
-        plan = parse_plan("\n".join(inputs.privileged.hints().plan), schema, inputs.objects)
-        return ReplanResult(pipeline="reference", plan=plan)
-
-    return replan
+    task = env.reset(task_id, 0)
+    plan, position, repairs = task.plan, 0, 0
+    failed: list[tuple[int, Action, StepOutcome]] = []
+    step = -1
+    while position < len(plan):
+        action, step = plan[position], step + 1
+        outcome = env.execute(action)
+        if outcome.detected:
+            if action.name == "done":
+                break
+            position += 1
+            continue
+        failed.append((step, action, outcome))
+        if on_failure == "skip":
+            position += 1
+            continue
+        if on_failure == "stop" or repairs == MAX_REPAIRS:
+            break
+        repairs += 1
+        hints = env.reference_hints(action, Plan(actions=plan.actions[position:]))
+        plan = parse_plan("\n".join(hints.plan), load_action_schema(env.action_schema), task.vocabulary)
+        position = 0
+    return failed, all(goal.satisfied for goal in env.goal_status())

@@ -13,7 +13,7 @@ from lera_flow.envs.virtualhome import VirtualHomeEnv, eai
 from lera_flow.envs.virtualhome.graph_env import GraphTasksEnv
 from lera_flow.envs.virtualhome.options import VirtualHomeOptions
 from lera_flow.envs.virtualhome.simulator import name_equivalence, simulator
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.validator import Violation, validate_plan
 
 

@@ -11,7 +11,7 @@ import pytest
 from lera_flow.envs.virtualhome import eai
 from lera_flow.envs.virtualhome.executor import supported_actions
 from lera_flow.envs.virtualhome.vocabulary import graph_names, name_table
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.parser import parse_plan
 from lera_flow.schemas.plan import Action, Plan
 

@@ -9,7 +9,7 @@ import pytest
 from lera_flow.envs import make_env
 from lera_flow.envs.base import Environment
 from lera_flow.errors import SimulationError, UsageError
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.parser import parse_plan
 from lera_flow.schemas.plan import Action
 from lera_flow.schemas.render import render_plan

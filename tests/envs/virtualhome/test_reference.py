@@ -7,7 +7,7 @@ import collections
 import pytest
 
 from lera_flow.envs.virtualhome.dataset import load_dataset
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.parser import parse_plan
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from lera_flow.envs.virtualhome.vocabulary import name_table
-from lera_flow.schemas.action_schema import load_action_schema
+from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.parser import parse_plan
 
 

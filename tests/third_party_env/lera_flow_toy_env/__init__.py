@@ -1,6 +1,7 @@
 """A toy environment in its own distribution: one block, one bowl, a drop on the first place.
 
-It uses only lera-flow's public environment protocol and entry type, as a
+It uses only lera-flow's public environment protocol, its ``EnvironmentBase``
+(the reset guard, and ``done()`` as "every goal holds") and entry type, as a
 third-party simulator adapter would, and the shipped tabletop action schema.
 """
 
@@ -8,7 +9,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from lera_flow.envs.base import EnvOptions, GoalStatus, Observation, StepOutcome, Task
+from lera_flow.envs.base import EnvironmentBase, EnvOptions, GoalStatus, Observation, StepOutcome, Task
 from lera_flow.envs.entry import EnvironmentEntry
 from lera_flow.messages import ReferenceHints
 from lera_flow.schemas.plan import Action, Plan
@@ -22,7 +23,7 @@ class ToyOptions(EnvOptions):
     """No options."""
 
 
-class ToyEnv:
+class ToyEnv(EnvironmentBase):
     name = "toy"
     action_schema = "tabletop"
 
@@ -33,13 +34,13 @@ class ToyEnv:
         return (Task(task_id=1, instruction="put the toy block in the toy bowl", objects=(BLOCK, BOWL),
                      plan=PLAN, goals=(f"{BLOCK} on {BOWL}",), family="toy"),)
 
-    def reset(self, task_id: int, run: int) -> Task:
+    def _reset(self, task_id: int, run: int) -> Task:
         self.holding: str | None = None
         self.placed = False
         self.places = 0
         return self.tasks()[0]
 
-    def execute(self, action: Action) -> StepOutcome:
+    def _execute(self, action: Action) -> StepOutcome:
         if action.name == "pick":
             self.holding = action.args[0]
         elif action.name == "place":
@@ -49,8 +50,6 @@ class ToyEnv:
                 return StepOutcome(success=False, message="the block fell")
             self.placed = self.holding == BLOCK
             self.holding = None
-            return StepOutcome(success=self.placed)
-        elif action.name == "done":
             return StepOutcome(success=self.placed)
         return StepOutcome(success=True)
 

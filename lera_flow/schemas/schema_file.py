@@ -1,0 +1,81 @@
+"""Read an action schema file: find it, parse it with positions, check it whole.
+
+``load_action_schema`` is how every part of lera-flow gets a schema. Beyond
+what the ``ActionSchema`` model checks (types, predicates, effects), it parses
+every worked example with the plan parser and runs its new plan through the
+validator, so a schema cannot teach a model a plan the schema itself rejects.
+Every problem is an ``ActionSchemaError`` at ``file:line:column``.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Iterable
+
+from lera_flow import resources
+from lera_flow.config_models import did_you_mean, parse_model
+from lera_flow.errors import ActionSchemaError, PlanError, SourceLocation, UsageError
+from lera_flow.schemas.action_schema import ActionSchema, ActionSchemaFields, schema_problems
+from lera_flow.schemas.parser import parse_plan
+from lera_flow.schemas.validator import validate_plan
+from lera_flow.yaml_source import DataPath, display_path, load_yaml_source
+
+
+def example_problems(schema: ActionSchema) -> list[tuple[DataPath, str]]:
+    """Each worked example whose plans do not parse, or whose new plan the validator
+    rejects, as (data path, message); empty when all are fine."""
+    problems: list[tuple[DataPath, str]] = []
+    for i, ex in enumerate(schema.examples):
+        at: DataPath = ("examples", i)
+        try:
+            parse_plan(ex.old_plan, schema, ex.objects, require_end=False)
+        except PlanError as exc:
+            problems.append((at + ("old_plan",), str(exc)))
+            continue
+        except UsageError as exc:  # bad object names in the example's vocabulary
+            problems.append((at + ("objects",), str(exc)))
+            continue
+        try:
+            plan = parse_plan(ex.new_plan, schema, ex.objects)
+        except PlanError as exc:
+            problems.append((at + ("new_plan",), str(exc)))
+            continue
+        try:
+            violations = validate_plan(plan, schema, holding=ex.holding, located=ex.located, facts=ex.facts)
+        except UsageError as exc:  # a bad start fact
+            problems.append((at + ("facts",), str(exc)))
+            continue
+        if violations:
+            problems.append((at + ("new_plan",), f"the validator rejects this plan: {violations[0].message}"))
+    return problems
+
+
+def load_action_schema(
+    name_or_path: str | os.PathLike[str], search_path: Iterable[str | os.PathLike[str]] = ()
+) -> ActionSchema:
+    """Find (by name or path) and read an action schema; errors carry ``file:line:column``."""
+    extra = list(search_path)
+    name = os.fspath(name_or_path)
+    path = resources.find("action_schemas", name, extra)
+    if path is None:
+        if Path(name).suffix in (".yaml", ".yml") or os.sep in name:
+            raise ActionSchemaError("file not found", location=SourceLocation(display_path(name)))
+        known = resources.available("action_schemas", extra)
+        raise ActionSchemaError(
+            f"unknown action schema {name!r}",
+            expected="one of " + (", ".join(known) or "(none found)"),
+            suggestion=did_you_mean(name, known),
+        )
+    source = load_yaml_source(path, error=ActionSchemaError)
+    fields = parse_model(source, ActionSchemaFields, error=ActionSchemaError)
+    problems = schema_problems(fields)
+    if problems:
+        where, message = problems[0]
+        raise ActionSchemaError(message, location=source.location(where))
+    schema = ActionSchema.model_validate(source.data)
+    problems = example_problems(schema)
+    if problems:
+        where, message = problems[0]
+        raise ActionSchemaError(message, location=source.location(where))
+    return schema.model_copy(update={"source": Path(path)})
