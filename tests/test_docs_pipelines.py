@@ -52,3 +52,18 @@ def test_the_guide_shows_the_lab_stage_spec_as_it_is() -> None:
     strip = lambda text: [line.split("  #")[0].rstrip() for line in text.splitlines()  # noqa: E731
                           if line.strip() and not line.lstrip().startswith("#")]
     assert strip(shown.group(1)) == strip((LAB / "stages" / "check_preconditions.yaml").read_text(encoding="utf-8"))
+
+
+def test_a_run_of_the_lab_pipeline_labels_it_by_its_name(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from lera_flow.cli import main
+
+    path = str(LAB / "pipelines" / "look-check-replan.yaml")
+    assert main(["run", "--env", "tabletop", "--pipeline", path, "--model", "reference", "--tasks", "1",
+                 "--runs", "2", "--jobs", "1", "--out", str(tmp_path / "run"), "--cache-mode", "off",
+                 "--no-progress"]) == 0
+    table = capsys.readouterr().out
+    assert "| look-check-replan | reference (privileged, not a VLM) | 2 |" in table
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text(encoding="utf-8"))
+    assert [row["agent_label"] for row in summary["rows"]] == ["look-check-replan"]
+    assert "<h3>look-check-replan / reference (privileged, not a VLM)" in (tmp_path / "run" / "report.html").read_text(
+        encoding="utf-8")

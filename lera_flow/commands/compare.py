@@ -68,16 +68,6 @@ def _short(value: Any) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def pipeline_names(experiment: dict[str, Any]) -> dict[str, str]:
-    """Pipeline as given (a name or a path) -> its name, from run.json."""
-    names: dict[str, str] = {}
-    for key, described in experiment.get("resolved_pipelines", {}).items():
-        given = key.rsplit(" @ ", 1)[0]
-        if isinstance(described, dict) and described.get("name"):
-            names[given] = str(described["name"])
-    return names
-
-
 def compare_rows(named, names: dict[str, str] | None = None) -> list[dict[str, Any]]:  # type: ignore[no-untyped-def]
     """One row per (pipeline, model, metric): each run's estimate, deltas to the first, overlaps."""
     keys: list[tuple[str, str]] = []
@@ -129,9 +119,11 @@ def main(args: argparse.Namespace) -> int:
         envs = ", ".join(f"{d}: {e.get('env', '?')}" for d, e in zip(dirs, experiments))
         raise UsageError(f"the runs are of different environments ({envs}); their numbers do not compare. "
                          "Add --force to compare them anyway")
+    from lera_flow.evaluation.summary import pipeline_names
+
     names: dict[str, str] = {}
     for experiment in experiments:
-        names.update(pipeline_names(experiment))
+        names.update(pipeline_names(experiment.get("resolved_pipelines", {})))
     if args.json:
         rows = [{**r, "estimates": [e.model_dump(mode="json") if e is not None else None for e in r["estimates"]]}
                 for r in compare_rows(named, names)]

@@ -33,7 +33,7 @@ from lera_flow.evaluation.runtime import RunPlan, action_schema_of, load_run_pip
 from lera_flow.evaluation.spec import RunSpec
 from lera_flow.evaluation.store import EPISODES_FILE, RUN_AGAIN, EpisodeStore
 from lera_flow.evaluation.suite import parse_tasks, scenario_keys
-from lera_flow.evaluation.summary import RunSummary, summarize
+from lera_flow.evaluation.summary import RunSummary, pipeline_names, summarize
 from lera_flow.evaluation.writers import write_summaries
 from lera_flow.storage import check_directory, ensure_directory, remove_stale_temporaries
 
@@ -174,7 +174,7 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
         remove_stale_temporaries(run_dir)  # what a killed run left half-written
         if old is None:
             write_run_config(run_dir, config)
-        return _run(spec, run_dir, keys, environment if in_process else None, remote)
+        return _run(spec, run_dir, keys, environment if in_process else None, remote, pipeline_names(resolved))
 
 
 def _environment_facts(spec: RunSpec, environment: Environment | None) -> tuple[list[int], str, AgentOptions]:
@@ -204,13 +204,13 @@ def _runs_per_task(spec: RunSpec) -> int:
 
 
 def _run(spec: RunSpec, run_dir: Path, keys: list[EpisodeKey], environment: Environment | None,
-         remote: bool) -> RunOutcome:
+         remote: bool, names: dict[str, str]) -> RunOutcome:
     store = EpisodeStore(run_dir)
     wanted = set(keys)
     records = [r for r in store.load(repair=True) if r.key in wanted and r.failure not in RUN_AGAIN]
     finished = {r.key for r in records}
     todo = [k for k in keys if k not in finished]
-    progress = RunProgress(len(keys), len(finished), enabled=spec.progress)
+    progress = RunProgress(len(keys), len(finished), enabled=spec.progress, names=names)
     new = 0
 
     def on_record(record: EpisodeRecord) -> None:
@@ -233,8 +233,8 @@ def _run(spec: RunSpec, run_dir: Path, keys: list[EpisodeKey], environment: Envi
         store.close()
         progress.close()
     ended = time.perf_counter()
-    summary = summarize(records, pipelines=spec.pipelines, models=spec.models,
-                        expected_episodes=len(keys), run=run_dir.name, elapsed_s=ended - started)
+    summary = summarize(records, pipelines=spec.pipelines, models=spec.models, expected_episodes=len(keys),
+                        run=run_dir.name, elapsed_s=ended - started, names=names)
     write_summaries(run_dir, summary)
     order = {key: i for i, key in enumerate(keys)}
     report = render_report(run_dir, summary, sorted(records, key=lambda r: order[r.key]))

@@ -8,15 +8,18 @@ with ``--no-progress``.
 from __future__ import annotations
 
 import sys
-from typing import TextIO
+from typing import Mapping, TextIO
 
 from lera_flow.agent.records import EpisodeRecord
 from lera_flow.evaluation.summary import agent_label
 
 
 class RunProgress:
-    def __init__(self, total: int, done: int, *, enabled: bool, stream: TextIO | None = None) -> None:
+    def __init__(self, total: int, done: int, *, enabled: bool, stream: TextIO | None = None,
+                 names: Mapping[str, str] | None = None) -> None:
         self.stream = stream or sys.stderr
+        self.names = dict(names or {})
+        """Pipeline as given -> its name (``summary.pipeline_names``)."""
         self.total = total
         self.done = done
         self.successes = 0
@@ -38,7 +41,7 @@ class RunProgress:
         self.done += 1
         self.finished += 1
         self.successes += record.success
-        tally = self.per_agent.setdefault(agent_label(record.pipeline), [0, 0])
+        tally = self.per_agent.setdefault(agent_label(record.pipeline, self.names), [0, 0])
         tally[0] += record.success
         tally[1] += 1
         for rep in record.replans:

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Sequence
 
 from lera_flow.agent.records import EpisodeRecord
-from lera_flow.evaluation.summary import RunSummary, agent_label, model_label
+from lera_flow.evaluation.summary import RowSummary, RunSummary, agent_label, model_label
 from lera_flow.evaluation.writers import SREP_NOTE, fmt_cost, fmt_estimate, fmt_rate, fmt_tokens, fmt_value
 from lera_flow.schemas.plan import Plan
 from lera_flow.storage import write_atomic
@@ -176,10 +176,14 @@ def episode_anchor(record: EpisodeRecord) -> str:
     return f"ep-{safe}-t{record.task}-r{record.run}"
 
 
-def episode_title(record: EpisodeRecord) -> str:
-    """``lera / openai/gpt-4o`` for a replanner; the Oracle has no model."""
-    agent = agent_label(record.pipeline)
-    return agent if record.pipeline == "none" else f"{agent} / {model_label(record.model)}"
+def episode_title(record: EpisodeRecord, rows: Sequence[RowSummary] = ()) -> str:
+    """``lera / openai/gpt-4o`` for a replanner, named as its Table-I row names it; the Oracle
+    has no model."""
+    row = next((r for r in rows if r.pipeline == record.pipeline and r.model == record.model), None)
+    agent = row.agent_label if row is not None else agent_label(record.pipeline)
+    if record.pipeline == "none":
+        return agent
+    return f"{agent} / {row.model_label if row is not None else model_label(record.model)}"
 
 
 def render_report(
@@ -212,7 +216,7 @@ def render_report(
         frame=frames,
         plan_diff=plan_diff,
         anchor=episode_anchor,
-        episode_title=episode_title,
+        episode_title=lambda record: episode_title(record, summary.rows),
         srep_note=SREP_NOTE,
     )
     path = root / REPORT_FILE

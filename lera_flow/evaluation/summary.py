@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from typing import Sequence
+from typing import Any, Mapping, Sequence
 
 from pydantic import BaseModel, ConfigDict
 
@@ -34,14 +34,28 @@ def model_label(model: str) -> str:
     return reference_label() if model == "reference" or model.startswith("reference/") else model
 
 
-def agent_label(pipeline: str) -> str:
-    """How tables name an agent: the Oracle, a pipeline's name, or a pipeline file's name
-    without its folders (``my/lab/pipelines/critic.yaml`` -> ``critic.yaml``)."""
+def agent_label(pipeline: str, names: Mapping[str, str] | None = None) -> str:
+    """How tables name an agent: the Oracle; a pipeline's name, which ``names`` gives for a
+    pipeline given as a path (``pipeline_names``); else a file's name without its folders
+    (``my/lab/pipelines/critic.yaml`` -> ``critic.yaml``)."""
     if pipeline == "none":
         return "Oracle (no replanning)"
+    if names and names.get(pipeline):
+        return names[pipeline]
     if pipeline.endswith((".yaml", ".yml")):
         return pipeline.replace("\\", "/").rsplit("/", 1)[-1]
     return pipeline
+
+
+def pipeline_names(resolved_pipelines: Mapping[str, Any]) -> dict[str, str]:
+    """Pipeline as given (a name or a path) -> the name its file declares, from a run's
+    ``resolved_pipelines`` (keys ``"<pipeline> @ <model>"``)."""
+    names: dict[str, str] = {}
+    for key, described in resolved_pipelines.items():
+        given = key.rsplit(" @ ", 1)[0]
+        if isinstance(described, dict) and described.get("name"):
+            names[given] = str(described["name"])
+    return names
 
 
 class Usage(BaseModel):
@@ -177,7 +191,9 @@ def summarize(
     expected_episodes: int,
     run: str = "",
     elapsed_s: float | None = None,
+    names: Mapping[str, str] | None = None,
 ) -> RunSummary:
+    """The run's Table-I rows; ``names`` labels pipelines given as paths (``pipeline_names``)."""
     ordered = sorted(records, key=lambda r: sort_key(r.key, pipelines, models))
     rows: list[RowSummary] = []
     for pipeline in pipelines:
@@ -187,7 +203,7 @@ def summarize(
                 RowSummary(
                     pipeline=pipeline,
                     model=model,
-                    agent_label=agent_label(pipeline),
+                    agent_label=agent_label(pipeline, names),
                     model_label="-" if pipeline == "none" else row_model_label(model, group),
                     episodes=len(group),
                     successes=sum(r.success for r in group),

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from lera_flow.evaluation.summary import agent_label, percentile, summarize
+from lera_flow.evaluation.summary import agent_label, percentile, pipeline_names, summarize
 from lera_flow.evaluation.writers import render_markdown
 from tests.evaluation import fake_world
 
@@ -42,3 +42,12 @@ def test_agent_labels_name_the_oracle_and_pipeline_files_without_their_folders()
     assert agent_label("lera") == "lera"
     assert agent_label("docs/examples/my-lab/pipelines/look-check-replan.yaml") == "look-check-replan.yaml"
     assert agent_label("C:\\lab\\critic.yml") == "critic.yml"
+
+
+def test_a_pipeline_given_as_a_path_is_labelled_by_the_name_in_its_file() -> None:
+    resolved = {"my/pipelines/critic.yaml @ openai/gpt-4o": {"name": "critic"},
+                "lera @ openai/gpt-4o": {"name": "lera"}}
+    names = pipeline_names(resolved)
+    assert names == {"my/pipelines/critic.yaml": "critic", "lera": "lera"}
+    assert agent_label("my/pipelines/critic.yaml", names) == "critic"
+    assert agent_label("none", names) == "Oracle (no replanning)"
