@@ -165,3 +165,12 @@ def test_data_files_may_use_aliases_but_their_expansion_is_bounded() -> None:
         parse_yaml_source(bomb, "bomb.yaml", limits=replace(DATA_LIMITS, max_values=10_000))
     with pytest.raises(ConfigError, match="contains it"):
         parse_yaml_source("a: &x [*x]\n", "self.yaml", limits=DATA_LIMITS)
+
+
+def test_an_indentation_error_names_both_indents_and_the_line_above() -> None:
+    text = "name: x\nstages:\n  look:\n    uses: look\n   inputs:\n      image: input.image\noutput: look.output\n"
+    with pytest.raises(PipelineError) as info:
+        parse_yaml_source(text, "p.yaml", error=PipelineError)
+    message = str(info.value)
+    assert message.startswith("p.yaml:5:4: YAML syntax error")
+    assert "check the indentation: line 5 is indented by 3 spaces, line 4 above ('uses: look') by 4" in message

@@ -61,3 +61,13 @@ def test_one_failed_episode_is_singular(tmp_path, monkeypatch, capsys) -> None:
     assert main(args) == 1
     out = capsys.readouterr().out
     assert "1 episode ended in provider errors" in out and "  1 × ProviderUnavailable" in out
+
+
+def test_run_json_is_the_summary_the_paths_and_the_causes(tmp_path, monkeypatch, capsys) -> None:
+    fake_world.install(monkeypatch)
+    assert main(argv(tmp_path / "j", "none", "flaky", extra=("--json",))) == 1
+    payload = json.loads(capsys.readouterr().out)  # the whole stdout is one JSON document
+    assert payload["run_dir"] == str(tmp_path / "j") and payload["report"].endswith("report.html")
+    assert payload["new_episodes"] == 12
+    assert [row["agent_label"] for row in payload["summary"]["rows"]] == ["Oracle (no replanning)", "flaky"]
+    assert payload["failure_causes"][0]["cause"].startswith("ProviderUnavailable: openai (x): 500")

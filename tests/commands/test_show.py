@@ -28,3 +28,14 @@ def test_show_of_an_unknown_pipeline_exits_2_with_a_suggestion(capsys: pytest.Ca
     assert main(["show", "lerra"]) == 2
     err = capsys.readouterr().err
     assert "no pipeline named 'lerra'" in err and "Did you mean 'lera'?" in err
+
+
+def test_show_json_gives_stages_in_order_with_models_and_wiring(capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+
+    assert main(["show", "lera", "--model", "openai/gpt-4o", "--json"]) == 0
+    shown = json.loads(capsys.readouterr().out)
+    assert shown["name"] == "lera" and shown["output"] == "replan.output"
+    assert [s["id"] for s in shown["stages"]] == ["look", "explain", "replan"]
+    assert {s["model"] for s in shown["stages"]} == {"openai/gpt-4o"}
+    assert shown["stages"][0]["inputs"]["image"] == "input.image"
