@@ -315,9 +315,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def unrecognized(extra: Sequence[str], argv: Sequence[str]) -> str:
+    """The message for arguments no flag took, with a hint where a one-value flag was given a
+    list (``--tasks 1 2`` means ``--tasks 1,2``)."""
+    text = "unrecognized arguments: " + " ".join(extra)
+    tokens = list(argv)
+    for flag in ("--tasks", "--runs", "--jobs"):
+        if flag in tokens:
+            start = tokens.index(flag) + 1
+            values = tokens[start:start + 1 + len(extra)]
+            if len(values) > 1 and values[1:] == list(extra)[: len(values) - 1]:
+                joined = ",".join(values) if flag == "--tasks" else values[0]
+                text += f" ({flag} takes one value, e.g. {flag} {joined})"
+    return text
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    tokens = list(sys.argv[1:] if argv is None else argv)
+    args, extra = parser.parse_known_args(tokens)
+    if extra:  # one line, as every other bad input (argparse would print the usage first)
+        command = getattr(args, "command", None)
+        print(f"lera-flow{' ' + command if command else ''}: error: {unrecognized(extra, tokens)}", file=sys.stderr)
+        return 2
     if args.version:
         from lera_flow import __version__
 

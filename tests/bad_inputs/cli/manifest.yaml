@@ -22,3 +22,5 @@
 - {args: [run], env: {LERA_FLOW_CACHE: bogus}, message: ["LERA_FLOW_CACHE", "bogus", "'live', 'record', 'replay' or 'off'"]}
 - {args: [replan, --instruction, x, --plan, "done()", --timeout, "-3"], message: ["--timeout -3.0", "greater than 0"]}
 - {args: [validate, tests/bad_inputs/cli/huge_seed.yaml], message: ["huge_seed.yaml:6:22", "too large to read"]}
+- {args: [run, --tasks, "1", "2"], message: ["lera-flow run: error: unrecognized arguments: 2", "--tasks takes one value, e.g. --tasks 1,2"]}
+- {args: [show, lera, --bogus], message: ["lera-flow show: error: unrecognized arguments: --bogus"]}
