@@ -9,43 +9,33 @@ from __future__ import annotations
 
 import os
 import subprocess
+import sys
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.evaluation.processes import descendants  # noqa: E402  (the /proc walk the process tests use)
 
-def _children() -> dict[int, list[int]]:
-    tree: dict[int, list[int]] = {}
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            stat = (entry / "stat").read_text()
-        except OSError:
-            continue
-        ppid = int(stat.rsplit(")", 1)[1].split()[1])
-        tree.setdefault(ppid, []).append(int(entry.name))
-    return tree
+
+def _tree(root: int) -> set[int]:
+    return {root} | descendants(root)
 
 
 def tree_rss(root: int) -> int:
     """Summed resident bytes of ``root`` and all its descendants."""
-    tree, total, todo = _children(), 0, [root]
-    page = os.sysconf("SC_PAGE_SIZE")
-    while todo:
-        pid = todo.pop()
+    page, total = os.sysconf("SC_PAGE_SIZE"), 0
+    for pid in _tree(root):
         try:
             total += int(Path(f"/proc/{pid}/statm").read_text().split()[1]) * page
         except (OSError, IndexError, ValueError):
             pass
-        todo.extend(tree.get(pid, []))
     return total
 
 
 def tree_pss(root: int) -> int:
     """Summed proportional set size of ``root`` and its descendants (shared pages split)."""
-    tree, total, todo = _children(), 0, [root]
-    while todo:
-        pid = todo.pop()
+    total = 0
+    for pid in _tree(root):
         try:
             for line in Path(f"/proc/{pid}/smaps_rollup").read_text().splitlines():
                 if line.startswith("Pss:"):
@@ -53,7 +43,6 @@ def tree_pss(root: int) -> int:
                     break
         except (OSError, IndexError, ValueError):
             pass
-        todo.extend(tree.get(pid, []))
     return total
 
 
