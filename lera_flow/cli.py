@@ -16,6 +16,9 @@ import os
 import sys
 from typing import Sequence
 
+from lera_flow.errors import LeraFlowError
+from lera_flow.redaction import redact
+
 CACHE_MODES = ("live", "record", "replay", "off")
 
 
@@ -347,7 +350,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     module = importlib.import_module(f"lera_flow.commands.{args.command.replace('-', '_')}")
-    from lera_flow.errors import LeraFlowError
 
     try:
         code = int(module.main(args) or 0)
@@ -357,9 +359,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
-    except LeraFlowError as exc:
-        from lera_flow.redaction import redact
-
+    except LeraFlowError as exc:  # redact was imported up front: an error path needs no file
         print(f"lera-flow {args.command}: error: {redact(str(exc))}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:

@@ -126,8 +126,10 @@ def test_a_read_only_out_folder(tmp_path: Path) -> None:
     locked.mkdir()
     locked.chmod(0o555)
     tmp_path.chmod(0o755)
-    # everything the refusal needs is imported first: the interpreter's own files may be private
-    drop = ("import os, tempfile, errno, lera_flow.cli, lera_flow.commands.run, lera_flow.evaluation.harness\n"
+    # everything the refusal needs is imported first, by one run as root into a folder it may write:
+    # the checkout and the interpreter's files may be private to root (a CI checkout in a 0700 folder)
+    warm = [*ORACLE_RUN, "--out", str(tmp_path / "warm"), "--cache-mode", "off"]
+    drop = (f"import os\nfrom lera_flow.cli import main as warm_up\nassert warm_up({warm!r}) == 0\n"
             "os.setgid(65534)\nos.setuid(65534)")
     done = run_cli(*ORACLE_RUN, "--out", str(locked / "run"), "--cache-mode", "off", cwd=tmp_path, preamble=drop)
     assert done.returncode == 2, done.stderr[-2000:]
