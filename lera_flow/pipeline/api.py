@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import os
 import re
-from pathlib import Path
 from typing import Any, Mapping, Sequence, Union
 
 from lera_flow.errors import PlanError, UsageError
 from lera_flow.messages import Image, ReferenceHints
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
+from lera_flow.pipeline.spec import Pipeline
 from lera_flow.schemas.plan import Action, Plan
 
 ImageLike = Union[Image, bytes, str, os.PathLike]
@@ -181,7 +181,7 @@ def replan_result(
     images: Sequence[ImageLike] = (),
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
-    pipeline: str = "lera",
+    pipeline: str | Pipeline = "lera",
     model: str = "openai/gpt-4o",
     objects: Sequence[str] | None = None,
     api_base: str | None = None,
@@ -197,14 +197,20 @@ def replan_result(
     router: Any = None,
     raise_errors: bool = False,
 ) -> ReplanResult:
-    """Like ``replan`` but returns the whole ``ReplanResult`` (stage records included)."""
+    """Like ``replan`` but returns the whole ``ReplanResult`` (stage records included).
+
+    ``pipeline`` may also be a ``Pipeline`` loaded already (``load_pipeline``), which a
+    caller that replans often (the service) loads once; ``search_path``, ``overrides``
+    and ``action_schema`` are then not used."""
     from lera_flow.pipeline.loader import load_pipeline
     from lera_flow.pipeline.runner import run_pipeline
     from lera_flow.router.build import build_router
 
-    search = tuple(str(p) for p in search_path)
-    loaded = load_pipeline(pipeline, search_path=search, overrides=tuple(overrides), default_model=model,
-                           action_schema=action_schema)
+    if isinstance(pipeline, Pipeline):
+        loaded = pipeline
+    else:
+        loaded = load_pipeline(pipeline, search_path=tuple(str(p) for p in search_path), overrides=tuple(overrides),
+                               default_model=model, action_schema=action_schema)
     inputs = replan_inputs(
         instruction=instruction,
         plan=plan,
@@ -246,7 +252,7 @@ def replan(
     images: Sequence[ImageLike] = (),
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
-    pipeline: str = "lera",
+    pipeline: str | Pipeline = "lera",
     model: str = "openai/gpt-4o",
     objects: Sequence[str] | None = None,
     api_base: str | None = None,

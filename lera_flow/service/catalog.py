@@ -4,13 +4,15 @@ A request never names a file: ``Catalog.check`` accepts only a name that
 ``GET /v1/pipelines`` lists and refuses anything else as a ``PipelineError``
 with status 404 and a did-you-mean. ``Catalog.describe`` loads each pipeline
 once (with the server's ``--set`` overrides) to list its stages; both are read once
-per server (restart it to offer a new pipeline file).
+per server (restart it to offer a new pipeline file). ``Catalog.pipeline`` loads a
+pipeline for one model once and hands the same executable ``Pipeline`` to every
+request that names that pair: no request pays for YAML, templates or the schema.
 """
 
 from __future__ import annotations
 
 import threading
-from typing import Sequence
+from typing import Any, Sequence
 
 from lera_flow import resources
 from lera_flow.config_models import did_you_mean
@@ -26,6 +28,7 @@ class Catalog:
         self._lock = threading.RLock()
         self._names: list[str] | None = None
         self._described: list[PipelineInfo] | None = None
+        self._loaded: dict[tuple[str, str], Any] = {}
 
     def names(self) -> list[str]:
         """The pipeline names on the search path, as found at the first request."""
@@ -45,6 +48,18 @@ class Catalog:
         )
         error.http_status = 404  # type: ignore[attr-defined]
         raise error
+
+    def pipeline(self, name: str, model: str) -> Any:
+        """The executable ``Pipeline`` ``name`` with ``model`` as its run model, loaded once."""
+        from lera_flow.pipeline.loader import load_pipeline
+
+        self.check(name)
+        with self._lock:
+            key = (name, model)
+            if key not in self._loaded:
+                self._loaded[key] = load_pipeline(name, search_path=self.search_path, overrides=self.overrides,
+                                                  default_model=model)
+            return self._loaded[key]
 
     def describe(self) -> list[PipelineInfo]:
         with self._lock:

@@ -184,8 +184,8 @@ class Replanner:
         request, uploads = self.parse(payload)
         pipeline = request.pipeline or self.settings.default_pipeline
         trace.update(pipeline=pipeline, model=request.model or self.settings.default_model)
-        self.catalog.check(pipeline)
         model = self.model(request)
+        loaded = self.catalog.pipeline(pipeline, model)  # a name the server lists, loaded once
         images = self.images(request, uploads)
         trace["images"] = [{"sha256": image.sha256, "bytes": len(image.png)} for image in images]
         plan = _joined(request.plan) or ""
@@ -207,11 +207,9 @@ class Replanner:
             images=images,
             executed=_joined(request.executed),
             failed_action=failed,
-            pipeline=pipeline,
+            pipeline=loaded,
             model=model,
             objects=request.objects,
-            search_path=self.settings.search_path,
-            overrides=self.settings.overrides,
             hints=request.hints.to_hints() if request.hints is not None else None,
             router=router,
         )

@@ -93,3 +93,27 @@ def test_a_replan_without_a_valid_plan_is_a_plan_error_with_its_stages() -> None
     with pytest.raises(UsageError, match="the hints' plan given is not a plan"):
         bad_hints = {**body, "model": "reference", "hints": {"plan": ["fly('moon')"]}}
         replanner().run(Payload(json=json.dumps(bad_hints).encode()), request_id="r3", trace={})
+
+
+def test_each_pipeline_and_model_is_loaded_once_per_server(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The hot path loads nothing: YAML, templates and the action schema are read at the first
+    request naming a (pipeline, model) pair and reused by every later one."""
+    import lera_flow.pipeline.loader as loader
+
+    loads: list[tuple[str, str | None]] = []
+    real = loader.load_pipeline
+
+    def counting(name, **kwargs):  # type: ignore[no-untyped-def]
+        loads.append((str(name), kwargs.get("default_model")))
+        return real(name, **kwargs)
+
+    monkeypatch.setattr(loader, "load_pipeline", counting)
+    service = replanner()
+    body = {"instruction": "put the cyan block in the red bowl", "plan": PLAN, "failed_action": 4,
+            "images": [base64.b64encode(FRAME).decode()], "hints": HINTS}
+    answers = [service.run(Payload(json=json.dumps(body).encode()), request_id=f"r{i}", trace={}) for i in range(3)]
+    assert all(not isinstance(a, Failure) and a.plan == f"[{PLAN}]" for a in answers)
+    again = service.run(Payload(json=json.dumps({**body, "pipeline": "ra"}).encode()), request_id="r9", trace={})
+    assert not isinstance(again, Failure)
+    assert loads == [("lera", "reference"), ("ra", "reference")]
+    assert service.catalog.pipeline("lera", "reference") is service.catalog.pipeline("lera", "reference")
