@@ -122,14 +122,26 @@ class LiteLLMProvider:
                 "the answer has no text content", provider=provider, model=model, retryable=True
             )
         usage = getattr(response, "usage", None)
-        try:
-            cost = float(litellm.completion_cost(completion_response=response))
-        except Exception:  # noqa: BLE001 - litellm raises for models missing from its cost map
-            cost = None
         return ProviderReply(
             text=text,
             model_id=str(getattr(response, "model", "") or ""),
             prompt_tokens=getattr(usage, "prompt_tokens", None),
             completion_tokens=getattr(usage, "completion_tokens", None),
-            cost_usd=cost,
+            cost_usd=_cost(litellm, response),
         )
+
+
+def _cost(litellm: Any, response: Any) -> float | None:
+    """The call's cost in USD; None when litellm's cost map does not know the model.
+
+    litellm prices every response as it logs it (``_hidden_params["response_cost"]``, None
+    for an unmapped model); pricing it again costs a few ms of CPU per call, so that is
+    done only for a response that carries no price."""
+    hidden = getattr(response, "_hidden_params", None)
+    if isinstance(hidden, dict) and "response_cost" in hidden:
+        cost = hidden["response_cost"]
+        return float(cost) if isinstance(cost, (int, float)) else None
+    try:
+        return float(litellm.completion_cost(completion_response=response))
+    except Exception:  # noqa: BLE001 - litellm raises for models missing from its cost map
+        return None

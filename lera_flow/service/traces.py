@@ -103,17 +103,12 @@ class TraceMiddleware:
         state["trace"] = {}
         started = time.perf_counter()
         status: list[int] = []
+        written: list[bool] = []
 
-        async def traced_send(message: dict[str, Any]) -> None:
-            if message["type"] == "http.response.start":
-                status.append(int(message["status"]))
-                extra = [(b"x-request-id", request_id.encode())]
-                message = {**message, "headers": list(message.get("headers") or ()) + extra}
-            await send(message)
-
-        try:
-            await self.app(scope, receive, traced_send)
-        finally:
+        def write_line() -> None:
+            if written:
+                return
+            written.append(True)
             client = scope.get("client")
             self.log.write({
                 "v": TRACE_VERSION,
@@ -126,3 +121,17 @@ class TraceMiddleware:
                 "client": client[0] if client else None,
                 **state.get("trace", {}),
             })
+
+        async def traced_send(message: dict[str, Any]) -> None:
+            if message["type"] == "http.response.start":
+                status.append(int(message["status"]))
+                extra = [(b"x-request-id", request_id.encode())]
+                message = {**message, "headers": list(message.get("headers") or ()) + extra}
+            elif message["type"] == "http.response.body" and not message.get("more_body", False):
+                write_line()  # before the last byte leaves: a client that has its answer finds its line
+            await send(message)
+
+        try:
+            await self.app(scope, receive, traced_send)
+        finally:
+            write_line()  # a request that ended without a complete response

@@ -54,6 +54,12 @@ def test_known_cost_is_summed_and_budget_stops_new_calls(fake_openai: FakeOpenAI
     router = router_for(fake_openai, budget_usd=0.000001)
     first = router.complete(request("openai/gpt-4o"))
     assert first.cost_usd is not None and first.cost_usd > 0
+    from lera_flow.router.litellm_provider import import_litellm
+
+    # litellm's own price of these tokens (the provider reads the price litellm attached)
+    prompt_usd, completion_usd = import_litellm().cost_per_token(model="gpt-4o", prompt_tokens=1000,
+                                                                  completion_tokens=1000)
+    assert first.cost_usd == pytest.approx(prompt_usd + completion_usd)
     assert router.totals.cost_usd == pytest.approx(first.cost_usd)
     with pytest.raises(BudgetExceeded) as err:
         router.complete(request("openai/gpt-4o", text="another"))

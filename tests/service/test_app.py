@@ -191,18 +191,19 @@ def test_openapi_lists_both_body_formats_and_the_docs_page_answers(service: Serv
 def test_the_recorded_cache_replays_offline_in_another_server(
     service: ServerProcess, vlm: FakeOpenAIServer, workdir: Path, client: ReplanClient
 ) -> None:
-    recorded = client.replan(instruction=INSTRUCTION, plan=PLAN, failed_action=4, images=[FRAME])
-    calls = len(vlm.chat_requests)
+    instruction = INSTRUCTION + " (recorded for the replay test)"  # no other test sends it
+    recorded = client.replan(instruction=instruction, plan=PLAN, failed_action=4, images=[FRAME])
+    calls = sum(instruction in r.all_text() for r in vlm.chat_requests)
     with ServerProcess("serve", *serve_args(vlm, workdir, "replay", "replay-trace.jsonl"),
                        env={"LERA_FLOW_TOKEN": TOKEN, "OPENAI_API_KEY": VLM_KEY}) as replay:
         with ReplanClient(replay.url, token=TOKEN, retries=0) as offline:
-            again = offline.replan(instruction=INSTRUCTION, plan=PLAN, failed_action=4, images=[FRAME])
+            again = offline.replan(instruction=instruction, plan=PLAN, failed_action=4, images=[FRAME])
             with pytest.raises(CacheMiss, match="replay cache miss in stage 'look'") as miss:
                 offline.replan(instruction="a task never recorded", plan=PLAN, failed_action=4, images=[FRAME])
         assert replay.stop() == 0
     assert again.plan == recorded.plan and again.cache_hit is True
     assert miss.value.status == 409  # type: ignore[attr-defined]
-    assert len(vlm.chat_requests) == calls  # replay called no model
+    assert calls > 0 and sum(instruction in r.all_text() for r in vlm.chat_requests) == calls  # replay called no model
 
 
 def test_every_request_has_one_trace_line_without_secrets(service: ServerProcess, workdir: Path) -> None:
