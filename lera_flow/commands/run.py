@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-from lera_flow.errors import UsageError
 
 
 SHORTHAND_AGENT_FLAGS = {"checker_flip_p": "--checker-flip-p", "max_replans": "--max-replans",

@@ -123,16 +123,23 @@ def initial_graph(program_id: str) -> dict[str, Any]:
     Only the ``init_graph`` value is decoded (the file also holds the final graph).
     Cached: callers must not change it."""
     text = _graph_text(program_id)
-    key = text.find('"init_graph"')
-    brace = text.find("{", key) if key >= 0 else -1
-    if brace >= 0 and text[key + len('"init_graph"') : brace].strip() == ":":
-        try:
-            graph, _ = json.JSONDecoder().raw_decode(text, brace)
-        except ValueError:
-            graph = None
-        if isinstance(graph, dict) and "nodes" in graph and "edges" in graph:
-            return graph
+    graph = _value_after(text, '"init_graph"', "{")
+    if isinstance(graph, dict) and "nodes" in graph and "edges" in graph:
+        return graph
     return json.loads(text)["init_graph"]
+
+
+def _value_after(text: str, key: str, opener: str, start: int = 0) -> Any:
+    """The JSON value written right after ``key:`` (the first ``key`` from ``start``), decoded
+    alone from its ``opener``; None when the text is not laid out so or does not decode."""
+    at = text.find(key, start)
+    bracket = text.find(opener, at) if at >= 0 else -1
+    if bracket < 0 or text[at + len(key) : bracket].strip() != ":":
+        return None
+    try:
+        return json.JSONDecoder().raw_decode(text, bracket)[0]
+    except ValueError:
+        return None
 
 
 def initial_nodes(program_id: str) -> list[dict[str, Any]]:
@@ -150,13 +157,7 @@ def initial_nodes(program_id: str) -> list[dict[str, Any]]:
     except OSError as exc:
         raise SimulationError(f"cannot read the initial graph of program {program_id}: {exc}") from None
     start = head.find('"init_graph"')
-    nodes_at = head.find('"nodes"', start) if start >= 0 else -1
-    bracket = head.find("[", nodes_at) if nodes_at >= 0 else -1
-    if bracket >= 0 and head[nodes_at + len('"nodes"') : bracket].strip() == ":":
-        try:
-            nodes, _ = json.JSONDecoder().raw_decode(head, bracket)
-        except ValueError:
-            nodes = None
-        if isinstance(nodes, list):
-            return nodes
+    nodes = _value_after(head, '"nodes"', "[", start) if start >= 0 else None
+    if isinstance(nodes, list):
+        return nodes
     return list(initial_graph(program_id)["nodes"])
