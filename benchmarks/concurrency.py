@@ -28,6 +28,8 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from process_tree import run_sampled  # noqa: E402
 
+from tests.service.loadgen import peak_in_flight  # noqa: E402  (the sweep the load tests use)
+
 MEMORY_GOAL = 1.5 * 2**30
 
 
@@ -38,17 +40,6 @@ def _fakeserver():  # type: ignore[no-untyped-def]
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)
     return module
-
-
-def in_flight(arrivals: list[float], latency: float) -> int:
-    """Most calls the server held at once (each is held ``latency`` seconds)."""
-    arrivals = sorted(arrivals)
-    best, start = 0, 0
-    for end, at in enumerate(arrivals):
-        while arrivals[start] <= at - latency:
-            start += 1
-        best = max(best, end - start + 1)
-    return best
 
 
 def goal(n: int, latency: float) -> float:
@@ -95,7 +86,7 @@ def main() -> int:
                 ideal = len(arrivals) * latency
                 speedup = ideal / wall
                 print(f"{n:>3} {latency:>5g} {len(arrivals):>5} {wall:>8.2f} {ideal:>13.1f} {speedup:>7.2f}x "
-                      f"{goal(n, latency):>5.1f}x {in_flight(arrivals, latency):>9} "
+                      f"{goal(n, latency):>5.1f}x {peak_in_flight(arrivals, latency):>9} "
                       f"{peak / 2**20:>6.0f} MiB {pss / 2**20:>6.0f} MiB", flush=True)
                 if n == 64:
                     verdict = "meets" if pss <= MEMORY_GOAL else "is over"
