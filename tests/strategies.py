@@ -30,6 +30,8 @@ Stable names (other test packages rely on them):
 - ``LIST_FORMATS``, ``non_action_entries()``, ``plans_with_a_non_action_entry(plan)``:
   a plan as a list (numbered, bulleted, table, plain lines, bracketed) with one
   entry that is not an action inserted, and the entry's index.
+- ``answers_with_insertions(plan)``: ``plan`` as a list with prose, headings, conditionals
+  and action lines inserted between its lines, and every action the text writes out.
 - ``TABLETOP``: the shipped tabletop ``ActionSchema``.
 """
 
@@ -386,3 +388,44 @@ def plans_with_a_non_action_entry(draw: st.DrawFn, plan: Plan) -> tuple[str, int
     elif fmt == "json_strings":
         junk = json.dumps(junk)
     return _join(entries[:at] + [junk] + entries[at:], fmt), at
+
+
+# -- answers with prose, headings, conditionals and stray action lines inserted -------
+
+_PROSE_LINES = ("The cyan block fell next to the bowl.", "", "Let me think about this step by step.",
+                "New plan:", "Plan:", "Here is what the robot should do:", "Steps:", "**Corrected plan**",
+                "The gripper is empty now, so it must pick again.")
+"""Inserted lines without actions (no heading names an old plan: such a block may be left out)."""
+_ACTION_LINES = ("{a}", "Then {a}", "Step one: {a}.", "Next, {a}, {b}", "- {a}", "{a} {b}", "7. {a}")
+_CONDITIONAL_LINES = ("assert('{o}' is held)", "else: {a}", "    else: {a}", "if not holding('{o}'):\n    {a}",
+                      "assert(close to '{o}')\n    else: {a}", "elif '{o}' in hand:\n    {a}")
+
+
+@st.composite
+def answers_with_insertions(draw: st.DrawFn, plan: Plan) -> tuple[str, frozenset[Action]]:
+    """``plan`` written as a list, with prose, headings, conditionals and action lines inserted
+    between its lines: (text, every action the text writes out).
+
+    Objects of inserted actions come from ``plan``'s own actions, so each of them would be
+    a valid step; the parser must either read every one of them or refuse the answer."""
+    fmt = draw(st.sampled_from(LIST_FORMATS))
+    lines = list_text(plan, fmt).split("\n")
+    written = set(plan.actions)
+    pool = list(plan.actions)
+    objects = sorted({arg for action in plan.actions for arg in action.args}) or ["cyan block"]
+    for _ in range(draw(st.integers(1, 3))):
+        kind = draw(st.sampled_from(("prose", "action", "conditional")))
+        a, b = draw(st.sampled_from(pool)), draw(st.sampled_from(pool))
+        if kind == "prose":
+            piece = draw(st.sampled_from(_PROSE_LINES))
+        elif kind == "action":
+            template = draw(st.sampled_from(_ACTION_LINES))
+            piece = template.format(a=render_action(a), b=render_action(b))
+            written |= {a, b} if "{b}" in template else {a}
+        else:
+            template = draw(st.sampled_from(_CONDITIONAL_LINES))
+            piece = template.format(a=render_action(a), o=draw(st.sampled_from(objects)))
+            written |= {a} if "{a}" in template else set()
+        at = draw(st.integers(0, len(lines)))
+        lines.insert(at, piece)
+    return "\n".join(lines), frozenset(written)

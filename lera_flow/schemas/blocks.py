@@ -15,7 +15,8 @@ belong together. Text between two items is classified:
 
 A numbered list whose numbering continues across prose stays one block.
 ``choose_block`` picks the plan among several blocks; entries before the
-first or after the last action of a block are checked too. Reading the items
+first or after the last action of a block are checked too, and what the choice
+leaves out is checked by ``lera_flow.schemas.coverage``. Reading the items
 is ``lera_flow.schemas.scan``; checking them against the schema is
 ``lera_flow.schemas.parser``.
 """
@@ -90,6 +91,16 @@ def _content(segment: str, at_line_start: bool) -> str:
 
 def _has_marker(line: str) -> bool:
     return _MARKER_RE.match(line) is not None
+
+
+def line_marker(line: str) -> bool:
+    """Whether ``line`` starts with a list marker (``3.``, ``-``, ``Step 2:``, a table cell)."""
+    return _has_marker(line)
+
+
+def without_label(segment: str) -> str:
+    """``segment`` without a leading label such as ``New plan:`` (unless it is a list marker)."""
+    return _without_label(segment)
 
 
 def _number(line: str) -> int | None:
@@ -275,8 +286,9 @@ def plan_blocks(text: str, items: list[Item]) -> tuple[list[list[Entry]], "_Grou
 
 def choose_block(
     text: str, items: list[Item], ends_plan: Callable[[Item], bool]
-) -> list[Entry]:
-    """The block that holds the plan, with its stray entries (empty: no items at all).
+) -> tuple[list[Entry], list[list[Entry]]]:
+    """The block that holds the plan, with its stray entries (empty: no items at all), and
+    every block found (``lera_flow.schemas.coverage`` checks what the choice left out).
 
     Preference: a block whose last action ends the plan (``ends_plan``), then
     one with more than one entry, then the last. A lone one-step block among
@@ -284,7 +296,7 @@ def choose_block(
     """
     blocks, grouper = plan_blocks(text, items)
     if not blocks:
-        return []
+        return [], []
 
     def score(indexed: tuple[int, list[Entry]]) -> tuple[bool, bool, int]:
         index, block = indexed
@@ -301,4 +313,4 @@ def choose_block(
             f"cannot tell which actions form the plan: found {len(blocks)} separate action fragments; "
             "write the plan as one list"
         )
-    return grouper.edges(best)
+    return grouper.edges(best), blocks

@@ -6,8 +6,9 @@ objects, plans inside JSON fields), finds the plan block
 (``lera_flow.schemas.blocks``) and checks every entry of it: each must name a
 known action or alias with the right number of arguments from the episode's
 vocabulary. An entry of the plan's list that is not an action is a
-``PlanError`` naming its step, never a shorter plan; prose outside the plan
-block is ignored. Nothing is ever evaluated; input is capped at
+``PlanError`` naming its step, never a shorter plan; an action line outside
+the plan block, or a conditional, is a ``PlanError`` naming the line
+(``lera_flow.schemas.coverage``); prose outside the plan block is ignored. Nothing is ever evaluated; input is capped at
 ``MAX_TEXT_CHARS`` and scanned in linear time.
 """
 
@@ -18,6 +19,7 @@ import re
 from lera_flow.errors import PlanError
 from lera_flow.schemas.action_schema import ActionSchema
 from lera_flow.schemas.blocks import Entry, Stray, choose_block
+from lera_flow.schemas.coverage import check_conditionals, check_left_out
 from lera_flow.schemas.plan import Action, Plan
 from lera_flow.schemas.scan import MAX_ARGS, MAX_DEPTH, MAX_ITEMS, Item, clean, scan
 from lera_flow.schemas.suggest import close_match
@@ -90,8 +92,15 @@ def _entries(text: str, schema: ActionSchema, depth: int) -> list[Entry]:
             schema.action_names.get(last.name.lower()) == schema.ends_with
         )
 
+    def is_action(item: Item) -> bool:
+        return item.pieces is not None or item.name.lower() in schema.action_names
+
+    if items:
+        check_conditionals(clean_text)
+    chosen, blocks = choose_block(clean_text, items, ends_plan)
+    check_left_out(clean_text, blocks, chosen, is_action)
     out: list[Entry] = []
-    for entry in choose_block(clean_text, items, ends_plan):
+    for entry in chosen:
         steps = expanded.get(position[id(entry)]) if isinstance(entry, Item) else None
         out.extend(steps if steps is not None else [entry])
     return out

@@ -270,20 +270,32 @@ def _normalised(value: object, known: Mapping[str, str]) -> object:
 
 def _keyed_steps(pairs: list[tuple[str, object]], pos: int, end: int) -> Item:
     """``{"FIND": ["sink", 231], "PUTBACK": ["cup", 1000, "sink", 231]}`` as steps: each value
-    lists names and ids, ``[name, id, name, id]``."""
+    lists names, each followed by its id or not (``{"PUTIN": ["food_cheese", "freezer"]}``)."""
     steps: list[str | Item] = []
     for name, value in pairs:
         parts = value if isinstance(value, list) else [value]
         if not all(isinstance(p, (str, int)) and not isinstance(p, bool) for p in parts):
             steps.append(Item(pos, end, name, error=f"the objects of {name} must be names and ids, got {str(parts)[:40]}"))
             continue
-        args = []
-        for i in range(0, len(parts) - 1, 2):
-            args.append(f"{str(parts[i]).strip()} ({str(parts[i + 1]).strip()})")
-        if len(parts) % 2:
-            args.append(str(parts[-1]).strip())
-        steps.append(Item(pos, end, name, args))
+        steps.append(Item(pos, end, name, _names_and_ids([str(p).strip() for p in parts])))
     return Item(pos, end, "actions", pieces=tuple(steps))
+
+
+def _names_and_ids(parts: list[str]) -> list[str]:
+    """``["cup", "1000", "sink"]`` -> ``["cup (1000)", "sink"]``: a name takes the id after it."""
+    args: list[str] = []
+    i = 0
+    while i < len(parts):
+        if i + 1 < len(parts) and _ID_ONLY_RE.fullmatch(parts[i + 1]) and not _ID_ONLY_RE.fullmatch(parts[i]):
+            args.append(f"{parts[i]} ({parts[i + 1]})")
+            i += 2
+        else:
+            args.append(parts[i])
+            i += 1
+    return args
+
+
+_ID_ONLY_RE = re.compile(r"\d{1,9}")
 
 
 _PY_TOKEN_RE = re.compile(r"[^\s,:\[\]{}'\"]{1,40}")

@@ -200,3 +200,15 @@ cases:
     note: zero-width joiners/spaces and a BOM inside action names
     plan: '[locate(''cyan block''), pick(''cyan block''), locate(''red bowl''), place(''red bowl''), done()]'
     violations: []
+  prose_steps_then_a_line_of_actions.txt:
+    note: steps written as sentences, then a last line of actions; the sentences are not dropped
+    error: 'line 1 of the answer was not read: "Step one: locate(''cyan block'')'
+    step: null
+  assert_else_program.txt:
+    note: a ProgPrompt-style program that branches with assert/else; never read as its last fragment
+    error: 'line 4 of the answer is a conditional'
+    step: null
+  two_lists_after_an_old_plan.txt:
+    note: the old plan may be left out, but the new plan split in two by a heading may not
+    error: 'line 5 of the answer was not read: "1. locate(''cyan block'')"'
+    step: null
