@@ -22,6 +22,10 @@ Catch ``LeraFlowError`` to catch them all. The tree::
     │                             expected, a name too long); says what to do
     ├── PlanError                 model output that is not a valid plan; carries
     │                             ``step`` (0-based index or None) and ``reason``
+    ├── NoAnswer                  the model refused, the provider blocked the answer,
+    │                             or it was empty; carries ``outcome`` (refusal,
+    │                             blocked, empty), ``detail`` (the provider's reason),
+    │                             ``stage`` and ``model``; never retried as transient
     ├── ProviderError             a model provider failed; carries ``provider``,
     │   │                         ``model`` and ``retryable`` (never an API key)
     │   ├── AuthenticationError   bad or missing credentials
@@ -203,6 +207,26 @@ class PlanError(LeraFlowError):
         self.text = text
         where = f"step {step + 1}: " if step is not None else ""
         super().__init__(f"invalid plan: {where}{reason}")
+
+
+class NoAnswer(LeraFlowError):
+    """A stage got no answer to work with: the model refused (``refusal``), the provider
+    blocked the prompt or the answer (``blocked``), or the answer was empty (``empty``).
+
+    Not a provider failure: the call worked, and the same prompt would most likely get
+    the same answer, so it is not retried (a stage may re-ask, see ``reask_on``)."""
+
+    exit_code = 1
+
+    def __init__(self, outcome: str, *, detail: str = "", stage: str = "", model: str = "") -> None:
+        self.outcome = outcome
+        self.detail = detail
+        self.stage = stage
+        self.model = model
+        what = {"refusal": "the model refused to answer", "blocked": "the provider blocked the answer",
+                "empty": "the answer was empty"}.get(outcome, f"no answer ({outcome})")
+        where = ", ".join(p for p in (f"stage {stage}" if stage else "", model) if p)
+        super().__init__(what + (f" ({where})" if where else "") + (f": {detail}" if detail else ""))
 
 
 class ProviderError(LeraFlowError):

@@ -4,7 +4,8 @@ It speaks just enough of ``/v1/chat/completions`` and ``/v1/models`` for
 litellm's ``openai/<name>`` + ``api_base`` path, binds 127.0.0.1 on a free
 port, records every request (headers and JSON body) and answers each one from
 a queue of ``FakeReply`` values or a responder function: canned text, latency,
-429 with Retry-After, 5xx, a hang, a connection reset or malformed JSON.
+429 with Retry-After, 5xx, a hang, a connection reset or malformed JSON, a
+refusal in OpenAI's ``refusal`` field or a ``content_filter`` finish.
 """
 
 from __future__ import annotations
@@ -33,10 +34,23 @@ class FakeReply:
     delay_s: float = 0.0
     prompt_tokens: int = 11
     completion_tokens: int = 7
+    finish_reason: str = "stop"
+    refusal: str | None = None
+    """OpenAI's ``refusal`` field of the message (the content is then null)."""
 
     @classmethod
     def of(cls, text: str, *, delay_s: float = 0.0) -> "FakeReply":
         return cls(text=text, delay_s=delay_s)
+
+    @classmethod
+    def refused(cls, refusal: str = "I'm sorry, I can't assist with that request.") -> "FakeReply":
+        """The model declines in OpenAI's ``refusal`` field."""
+        return cls(refusal=refusal, completion_tokens=9)
+
+    @classmethod
+    def filtered(cls) -> "FakeReply":
+        """``finish_reason: content_filter`` with no content (the provider's filter stopped it)."""
+        return cls(finish_reason="content_filter", completion_tokens=0)
 
     @classmethod
     def rate_limited(cls, retry_after: float) -> "FakeReply":
@@ -204,8 +218,10 @@ def completion_body(text: str, model: str, reply: FakeReply, n: int) -> dict[str
         "choices": [
             {
                 "index": 0,
-                "message": {"role": "assistant", "content": text},
-                "finish_reason": "stop",
+                "message": {"role": "assistant", "content": text or None, "refusal": reply.refusal}
+                if reply.refusal is not None or reply.finish_reason != "stop"
+                else {"role": "assistant", "content": text},
+                "finish_reason": reply.finish_reason,
             }
         ],
         "usage": {

@@ -20,15 +20,16 @@ RECORD_VERSION = 1
 
 FailureCategory = Literal[
     "goal_not_reached", "invalid_plan", "provider_error", "budget_exceeded", "replan_limit",
-    "env_error",
+    "env_error", "refusal", "blocked", "empty",
 ]
 """Why an episode failed. ``None`` in a record means it succeeded. ``env_error``: the
 environment failed, timed out or went away (``SimulationError``); ``--resume`` runs
-such an episode again."""
+such an episode again. ``refusal``, ``blocked``, ``empty``: a replan got no answer (the
+model declined, the provider's filter blocked it, or it was empty), at whichever stage."""
 
 EndReason = Literal[
     "done", "plan_exhausted", "invalid_plan", "provider_error", "budget_exceeded", "replan_limit",
-    "oracle_stopped", "env_error",
+    "oracle_stopped", "env_error", "refusal", "blocked", "empty",
 ]
 """What stopped the action loop (independent of whether the goals hold)."""
 

@@ -13,7 +13,7 @@ import sqlite3
 import threading
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterator, Literal
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
@@ -40,6 +40,9 @@ class CachedResponse(BaseModel):
     cost_usd: float | None = None
     latency_s: float = 0.0
     created_at: str = ""
+    outcome: Literal["answer", "refusal", "blocked", "empty"] = "answer"
+    """A refusal, a block or an empty answer is recorded too, so that a replay repeats it."""
+    outcome_detail: str = ""
 
     @staticmethod
     def now() -> str:

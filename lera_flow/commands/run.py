@@ -91,18 +91,20 @@ def main(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         raise
-    from lera_flow.evaluation.causes import failure_causes, plural
+    from lera_flow.evaluation.causes import failure_causes, no_answer_sentence, no_answers, plural
     from lera_flow.evaluation.harness import INFRASTRUCTURE_FAILURES
 
     summary = outcome.summary
     failures = outcome.infrastructure_failures
     causes = failure_causes(outcome.records, INFRASTRUCTURE_FAILURES)
+    unanswered = no_answers(outcome.records)
     if args.json:
         import json
 
         payload = {"run_dir": str(outcome.run_dir), "report": str(outcome.report),
                    "new_episodes": outcome.new_episodes, "summary": json.loads(summary.model_dump_json()),
-                   "failure_causes": [{"episodes": n, "cause": cause} for n, cause in causes]}
+                   "failure_causes": [{"episodes": n, "cause": cause} for n, cause in causes],
+                   "no_answers": unanswered}
         print(json.dumps(payload, indent=2))
         return 1 if failures else 0
     print(table_one(summary))
@@ -114,6 +116,8 @@ def main(args: argparse.Namespace) -> int:
         f"({outcome.new_episodes} run now) in {summary.elapsed_s or 0.0:.1f} s; "
         f"summaries: {outcome.run_dir}/summary.md"
     )
+    if unanswered:
+        print(no_answer_sentence(unanswered) + " (each ends its replan; see summary.md)")
     if failures:
         print(f"{plural(failures, 'episode')} ended in provider errors, environment errors or a spent "
               "budget (exit code 1):")

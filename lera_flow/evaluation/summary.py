@@ -14,6 +14,7 @@ from typing import Any, Mapping, Sequence
 from pydantic import BaseModel, ConfigDict
 
 from lera_flow.agent.records import EpisodeRecord
+from lera_flow.evaluation.causes import no_answers
 from lera_flow.evaluation.metrics import MetricSet, macro_metrics, task_metrics
 from lera_flow.evaluation.suite import sort_key
 
@@ -167,6 +168,8 @@ class RowSummary(BaseModel):
     tasks: list[TaskRow]
     failures: dict[str, int]
     """Failure category -> episodes (successes are not listed)."""
+    no_answers: dict[str, int] = {}
+    """Replans that got no answer, per kind: ``refusal``, ``blocked``, ``empty``."""
     usage: Usage
 
 
@@ -215,6 +218,7 @@ def summarize(
                         ).items()
                     ],
                     failures=dict(sorted(Counter(r.failure for r in group if r.failure).items())),
+                    no_answers=no_answers(group),
                     usage=usage_of(group),
                 )
             )

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from lera_flow.evaluation.metrics import Estimate, MetricSet
 from lera_flow.evaluation.summary import RowSummary, RunSummary, Usage
+from lera_flow.evaluation.causes import no_answer_sentence
 from lera_flow.storage import write_atomic
 
 SUMMARY_FILES = ("summary.md", "summary.csv", "summary.json")
@@ -121,6 +122,10 @@ def render_markdown(summary: RunSummary) -> str:
         "",
         _usage_table(summary),
     ]
+    said = [f"- {row.agent_label} / {row.model_label}: {no_answer_sentence(row.no_answers)}"
+            for row in summary.rows if row.no_answers]
+    if said:
+        parts += ["", "Replans without an answer (the replan ends there, at whichever stage):", "", *said]
     for row in summary.rows:
         parts += ["", f"## Per task: {row.agent_label} / {row.model_label}", "", _task_table(row)]
     return "\n".join(parts) + "\n"

@@ -300,13 +300,19 @@ class _Validator:
         model = node.model if node.model not in (None, RUN_MODEL) else self.default_model
         from lera_flow.stages.render import template_hash
 
+        parse = node.parse or self.spec.parse or spec.parse
+        reasks = node.reasks if node.reasks is not None else spec.reasks
+        reask_on = node.reask_on if node.reask_on is not None else spec.reask_on
         return ResolvedStage(
             id=stage_id,
             node=node.model_copy(update={"model": model}),
             spec=spec,
             decoding=decoding,
-            reasks=0 if spec.output != "plan" else (node.reasks if node.reasks is not None else spec.reasks),
+            reasks=0 if spec.output != "plan" or parse == "strict" else reasks,
             max_output_chars=node.max_output_chars or spec.max_output_chars,
+            reask_on=reask_on,
+            outcome_reasks=reasks if reask_on and not (parse == "strict" and spec.output == "plan") else 0,
+            parse=parse,
             model=model,
             template_hash=template_hash(spec),
         )

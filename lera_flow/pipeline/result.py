@@ -44,7 +44,10 @@ class ReplanInputs(BaseModel):
     rendered, never stored, read only by the ``reference`` provider."""
 
 
-FailureKind = Literal["invalid_plan", "provider_error", "budget_exceeded"]
+FailureKind = Literal["invalid_plan", "provider_error", "budget_exceeded", "refusal", "blocked", "empty"]
+"""Why a replan has no plan. ``refusal``: the model declined (in words, or as its provider
+reports it); ``blocked``: the provider's safety filter stopped the prompt or the answer;
+``empty``: the answer held nothing. These three end the replan the same way at any stage."""
 
 
 class StageRecord(BaseModel):
@@ -65,6 +68,8 @@ class StageRecord(BaseModel):
     """The full length of that text when it was cut (None: stored whole)."""
     attempts: int = 1
     parse_errors: tuple[str, ...] = ()
+    outcomes: tuple[str, ...] = ()
+    """Each attempt's answer that was not an answer, as ``kind: reason`` (re-asked or final)."""
     latency_s: float = 0.0
     prompt_tokens: int | None = None
     completion_tokens: int | None = None

@@ -3,9 +3,12 @@
 ``run_pipeline`` gathers each stage's variables (``input.*`` from the
 ``ReplanInputs`` and the action schema, ``<stage>.output`` from earlier
 stages), renders the stage, asks the router, parses ``plan`` outputs with the
-action schema and re-asks with the parse error. It never knows what a stage
-does. Invalid plans and provider failures come back as a ``ReplanResult``
-failure; ``CacheMiss`` and config errors propagate.
+action schema (tolerantly, or strictly as the official runner does) and re-asks
+with the parse error. An answer that is a refusal, a block or empty ends the run
+at whichever stage meets it (``lera_flow.pipeline.answers``; a stage may re-ask
+instead). It never knows what a stage does. Invalid plans, such answers and
+provider failures come back as a ``ReplanResult`` failure; ``CacheMiss`` and
+config errors propagate.
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 from lera_flow.cache.keys import messages_digest
-from lera_flow.errors import BudgetExceeded, PipelineError, PlanError, ProviderError
+from lera_flow.errors import BudgetExceeded, NoAnswer, PipelineError, PlanError, ProviderError
 from lera_flow.messages import ChatMessage, ImagePart
 from lera_flow.pipeline.result import ReplanFailure, ReplanInputs, ReplanResult, StageRecord
 from lera_flow.pipeline.spec import Pipeline, ResolvedStage
@@ -50,6 +53,7 @@ class _StageCall:
         self.first_messages = messages
         self.completions: list[Completion] = []
         self.parse_errors: list[str] = []
+        self.outcomes: list[str] = []
         self.last_text = ""
         self.last_full_chars: int | None = None
 
@@ -77,6 +81,7 @@ class _StageCall:
             raw_output_chars=self.last_full_chars,
             attempts=len(done),
             parse_errors=tuple(self.parse_errors),
+            outcomes=tuple(self.outcomes),
             latency_s=sum(c.latency_s for c in done),
             prompt_tokens=None if not done or None in prompt else sum(prompt),  # type: ignore[arg-type]
             completion_tokens=None if not done or None in completion else sum(completion),  # type: ignore[arg-type]
@@ -99,7 +104,8 @@ def run_pipeline(
     raises the ``PlanError``/``ProviderError`` instead of returning a result with
     a ``failure`` (for callers that want exceptions).
     """
-    from lera_flow.schemas.parser import parse_plan
+    from lera_flow.pipeline.answers import answer_outcome
+    from lera_flow.schemas.parser import read_plan
     from lera_flow.stages.render import render_stage
 
     from lera_flow.schemas.calls import render_calls
@@ -139,11 +145,21 @@ def run_pipeline(
                 kind = "budget_exceeded" if isinstance(exc, BudgetExceeded) else "provider_error"
                 return _failed(pipeline, records, kind, exc, stage.id, stage_model)
             text = call.answer(completion)
+            outcome, detail = answer_outcome(completion)
+            if outcome != "answer":
+                call.outcomes.append(f"{outcome}: {detail}" if detail else outcome)
+                if outcome in stage.reask_on and len(call.outcomes) <= stage.outcome_reasks:
+                    continue  # the same prompt again, as the stage asks
+                error = NoAnswer(outcome, detail=detail, stage=stage.id, model=stage_model)
+                if raise_errors:
+                    raise error
+                records.append(call.record())
+                return _failed(pipeline, records, outcome, error, stage.id, stage_model)
             if stage.spec.output != "plan":
                 outputs[stage.id] = text
                 break
             try:
-                outputs[stage.id] = parse_plan(text, pipeline.action_schema, inputs.objects)
+                outputs[stage.id] = read_plan(text, pipeline.action_schema, inputs.objects, stage.parse)
                 break
             except PlanError as exc:
                 call.parse_errors.append(str(exc))

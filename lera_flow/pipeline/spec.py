@@ -12,7 +12,7 @@ from typing import Any, Sequence, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from lera_flow.stages.spec import InputKind, StageSpec
+from lera_flow.stages.spec import InputKind, NoAnswerKind, ParseMode, StageSpec
 from lera_flow.messages import Decoding
 
 T = TypeVar("T")
@@ -82,6 +82,14 @@ class StageNode(BaseModel):
     model: str | None = Field(None, description="litellm model string; default: the run's model")
     decoding: DecodingOverride = DecodingOverride()
     reasks: int | None = Field(None, ge=0, le=10)
+    reask_on: tuple[NoAnswerKind, ...] | None = Field(
+        None, description="re-ask with the same prompt on these answers: refusal, blocked, empty "
+        "(default: the spec's, normally none)",
+    )
+    parse: ParseMode | None = Field(
+        None, description="tolerant or strict (the official runner's reading); default: the pipeline's, "
+        "then the spec's",
+    )
     max_output_chars: int | None = Field(
         None, ge=100, le=10_000_000, description="cap of the stage's answer (default: the spec's)"
     )
@@ -100,6 +108,10 @@ class PipelineSpec(BaseModel):
     action_schema: str = "tabletop"
     frames: FrameHistory = FrameHistory()
     """What ``input.images`` holds (the official ``images_to_use`` / ``images_step``)."""
+    parse: ParseMode | None = Field(
+        None, description="how every plan stage reads its answer unless the stage says: tolerant, or "
+        "strict as the official LERa runner reads plans (no re-asks)",
+    )
     stages: dict[str, StageNode]
     output: str = Field(description="'<stage>.output' of the stage whose plan is the result")
 
@@ -114,7 +126,12 @@ class ResolvedStage(BaseModel):
     spec: StageSpec
     decoding: Decoding
     reasks: int
+    """Re-asks after a plan that does not parse (0 for text stages and the strict reading)."""
     max_output_chars: int
+    reask_on: tuple[NoAnswerKind, ...] = ()
+    outcome_reasks: int = 0
+    """Re-asks with the same prompt after an answer whose kind is in ``reask_on``."""
+    parse: ParseMode = "tolerant"
     model: str | None = None
     """The stage's model: the node's, or the run's default for ``${model}`` and none
     given; None only when the pipeline was loaded without a default (``validate``)."""

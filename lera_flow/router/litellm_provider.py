@@ -1,7 +1,7 @@
 """The provider for every real model: one ``litellm.completion`` call per attempt.
 
 litellm is imported on the first call only (it takes seconds), with its local
-cost map so the import never touches the network. One attempt per call:
+cost map and Anthropic header table so it never touches the network on its own. One attempt per call:
 retries, limits and the budget are the router's job. Hints are never sent.
 Images go out as base64 PNG data URLs in OpenAI-style content parts. An
 ``openai/<name>`` model at an ``api_base`` with no key anywhere gets a
@@ -14,7 +14,7 @@ import os
 import threading
 from typing import Any
 
-from lera_flow.errors import BadResponseError, ProviderError
+from lera_flow.errors import ProviderError
 from lera_flow.messages import ChatMessage, ImagePart
 from lera_flow.router.litellm_errors import map_litellm_error
 from lera_flow.router.request import CompletionRequest, ProviderReply
@@ -32,6 +32,8 @@ def import_litellm() -> Any:
         with _IMPORT_LOCK:
             if _LITELLM is None:
                 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+                # litellm fetches Anthropic's beta-header table from GitHub on the first call unless told
+                os.environ.setdefault("LITELLM_LOCAL_ANTHROPIC_BETA_HEADERS", "True")
                 import litellm
 
                 litellm.suppress_debug_info = True
@@ -113,21 +115,20 @@ class LiteLLMProvider:
 
     @staticmethod
     def _reply(litellm: Any, response: Any, provider: str, model: str) -> ProviderReply:
-        try:
-            text = response.choices[0].message.content
-        except (AttributeError, IndexError, TypeError):
-            text = None
-        if not isinstance(text, str):
-            raise BadResponseError(
-                "the answer has no text content", provider=provider, model=model, retryable=True
-            )
+        """The reply, with the provider's outcome: a refusal, a block or an empty answer is
+        an answer too (recorded, never retried as a transient failure)."""
+        from lera_flow.router.outcomes import response_outcome
+
+        outcome, detail, text = response_outcome(response, provider)
         usage = getattr(response, "usage", None)
         return ProviderReply(
-            text=text,
+            text=text or "",
             model_id=str(getattr(response, "model", "") or ""),
             prompt_tokens=getattr(usage, "prompt_tokens", None),
             completion_tokens=getattr(usage, "completion_tokens", None),
             cost_usd=_cost(litellm, response),
+            outcome=outcome,
+            outcome_detail=detail,
         )
 
 

@@ -8,10 +8,16 @@ latency, cache and accounting information.
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import BaseModel, ConfigDict, Field
 
 from lera_flow.messages import ChatMessage, Decoding, PrivilegedContext
 from lera_flow.stages.spec import OutputKind
+
+
+Outcome = Literal["answer", "refusal", "blocked", "empty"]
+"""What an answer is: text to use, the model's refusal, the provider's block, or nothing."""
 
 
 class CompletionRequest(BaseModel):
@@ -47,6 +53,10 @@ class ProviderReply(BaseModel):
     completion_tokens: int | None = None
     cost_usd: float | None = None
     """None means unknown (not free)."""
+    outcome: Outcome = "answer"
+    """What the provider said the answer is (``lera_flow.router.outcomes``)."""
+    outcome_detail: str = ""
+    """The provider's reason for an outcome other than ``answer`` (``stop_reason: refusal``)."""
 
 
 class Completion(BaseModel):
@@ -70,3 +80,6 @@ class Completion(BaseModel):
     cache_key: str | None = None
     attempts: int = 1
     """Provider attempts made (1 + retries); 0 for a cache hit."""
+    outcome: Outcome = "answer"
+    """The provider's verdict on the answer (a cache hit: the recorded one)."""
+    outcome_detail: str = ""

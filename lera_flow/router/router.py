@@ -134,6 +134,8 @@ class Router:
             latency_s=latency,
             cache_key=key,
             attempts=attempts,
+            outcome=reply.outcome,
+            outcome_detail=reply.outcome_detail,
         )
         if cache is not None and key is not None and writes(mode):
             cache.put(
@@ -172,7 +174,8 @@ class Router:
         return reply, attempts
 
 
-_STORED_FIELDS = {"text", "provider", "model", "model_id", "prompt_tokens", "completion_tokens", "cost_usd"}
+_STORED_FIELDS = {"text", "provider", "model", "model_id", "prompt_tokens", "completion_tokens", "cost_usd",
+                  "outcome", "outcome_detail"}
 """What a cache value copies from a fresh ``Completion`` (the rest is per call)."""
 
 
@@ -190,5 +193,7 @@ def _from_cache(hit: CachedResponse, provider: str, model: str, key: str, lookup
         cache_hit=True,
         cache_key=key,
         attempts=0,
+        outcome=hit.outcome,
+        outcome_detail=hit.outcome_detail,
     )
 

@@ -25,7 +25,7 @@ from lera_flow.schemas.scan import MAX_ARGS, MAX_DEPTH, MAX_ITEMS, Item, clean, 
 from lera_flow.schemas.suggest import close_match
 from lera_flow.schemas.vocabulary import ObjectTable, Vocabulary
 
-__all__ = ["MAX_ARGS", "MAX_DEPTH", "MAX_ITEMS", "MAX_STEPS", "MAX_TEXT_CHARS", "parse_plan"]
+__all__ = ["MAX_ARGS", "MAX_DEPTH", "MAX_ITEMS", "MAX_STEPS", "MAX_TEXT_CHARS", "parse_plan", "read_plan"]
 
 MAX_TEXT_CHARS = 256_000
 """Longer model output is rejected outright ("output too long")."""
@@ -173,3 +173,13 @@ def _unknown_action(raw: str, schema: ActionSchema) -> str:
     else:
         message += "; available: " + ", ".join(schema.actions)
     return message
+
+
+def read_plan(text: str, schema: ActionSchema, objects: Vocabulary, mode: str = "tolerant") -> Plan:
+    """``parse_plan`` (``tolerant``) or the official runner's reading (``strict``,
+    ``lera_flow.schemas.strict``)."""
+    if mode == "strict":
+        from lera_flow.schemas.strict import parse_strict
+
+        return parse_strict(text, schema, objects)
+    return parse_plan(text, schema, objects)

@@ -20,6 +20,7 @@ from lera_flow.errors import (
     ConfigError,
     ImageError,
     LeraFlowError,
+    NoAnswer,
     PlanError,
     ProviderError,
     ProviderTimeout,
@@ -37,6 +38,7 @@ _STATUS: tuple[tuple[type[BaseException], int], ...] = (
     (UsageError, 422),
     (ConfigError, 500),  # a pipeline or stage file on the server is broken
     (PlanError, 502),  # the model's answer was no valid plan after the re-asks
+    (NoAnswer, 502),  # the model refused, the provider blocked it, or the answer was empty
     (ProviderTimeout, 504),
     (BudgetExceeded, 402),
     (ProviderError, 502),

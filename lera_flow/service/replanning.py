@@ -217,8 +217,9 @@ class Replanner:
         if result.plan is None:
             failure = result.failure
             error = router.error or error_from_name(
-                "PlanError" if failure is None or failure.kind == "invalid_plan" else "ProviderError",
+                _error_name(failure.kind if failure is not None else "invalid_plan"),
                 failure.message if failure is not None else "no plan came back",
+                {"outcome": failure.kind} if failure is not None and failure.error == "NoAnswer" else None,
             )
             trace["error"] = type(error).__name__
             return Failure(error=error, stages=result.stages)
@@ -259,3 +260,10 @@ def _cost(stages: Sequence[StageRecord]) -> float | None:
 
 def _all_hits(stages: Sequence[StageRecord]) -> bool:
     return bool(stages) and all(s.cache_hit for s in stages)
+
+
+def _error_name(kind: str) -> str:
+    """The exception class a replan failure of ``kind`` is raised as."""
+    if kind == "invalid_plan":
+        return "PlanError"
+    return "NoAnswer" if kind in ("refusal", "blocked", "empty") else "ProviderError"

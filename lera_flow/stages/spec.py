@@ -18,6 +18,11 @@ InputKind = Literal["text", "plan", "action", "image", "images"]
 """Kinds of values a stage input accepts (and a pipeline input provides)."""
 
 OutputKind = Literal["text", "plan"]
+NoAnswerKind = Literal["refusal", "blocked", "empty"]
+"""Answers that are not answers (``lera_flow.pipeline.answers``); a stage may re-ask on them."""
+ParseMode = Literal["tolerant", "strict"]
+"""How a plan answer is read: ``tolerant`` (``lera_flow.schemas.parser``) or ``strict``, as the
+official LERa runner reads it (``lera_flow.schemas.strict``; never re-asked)."""
 DEFAULT_MAX_OUTPUT_CHARS = 20_000
 """About 5,000 tokens: far above a plan or an explanation, far below a runaway answer."""
 
@@ -46,6 +51,14 @@ class StageSpec(BaseModel):
         DEFAULT_MAX_OUTPUT_CHARS, ge=100, le=10_000_000,
         description="longer answers are cut to this many characters before they are parsed, "
         "passed on, re-asked with or stored (the full length is recorded)",
+    )
+    reask_on: tuple[NoAnswerKind, ...] = Field(
+        (), description="answers that are re-asked with the same prompt (up to `reasks` times) "
+        "instead of ending the replan: refusal, blocked, empty (default: none)",
+    )
+    parse: ParseMode = Field(
+        "tolerant", description="how a plan answer is read: tolerant, or strict as the official LERa "
+        "runner reads it (no re-asks)",
     )
     reask_template: str | None = Field(
         None,

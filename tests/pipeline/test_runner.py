@@ -134,7 +134,7 @@ def test_reask_feeds_the_parse_error_back() -> None:
 
 def test_unparseable_after_all_reasks_is_an_invalid_plan_failure() -> None:
     pipeline = load_pipeline("ra", default_model="scripted")
-    scripted = ScriptedProvider(["I cannot help with that."], cycle=True)
+    scripted = ScriptedProvider(["The cyan block lies next to the red bowl."], cycle=True)
     result = run_pipeline(pipeline, inputs(), Router(providers={"scripted": scripted}))
     replan_stage = next(s for s in pipeline.stages if s.id == "replan")
     assert not result.ok and result.failure is not None and result.failure.kind == "invalid_plan"
