@@ -228,3 +228,29 @@ def test_the_output_cap_is_configurable_per_stage() -> None:
     pipeline = load_pipeline("lera", overrides=["stages.explain.max_output_chars=500"])
     caps = {s.id: s.max_output_chars for s in pipeline.stages}
     assert caps["explain"] == 500 and caps["look"] > 500
+
+
+# -- the strict reading (the official runner's) ---------------------------------------
+
+FENCED = f"Here is the corrected plan:\n```python\n[{GOOD_PLAN}]\n```"
+
+
+@pytest.mark.parametrize("override", ["stages.replan.parse=strict", "parse=strict"])
+def test_the_strict_reading_refuses_what_the_official_runner_refuses_and_never_re_asks(override: str) -> None:
+    pipeline = load_pipeline("ra", default_model="scripted", overrides=[override])
+    replan = next(s for s in pipeline.stages if s.id == "replan")
+    assert (replan.parse, replan.reasks) == ("strict", 0)
+    scripted = ScriptedProvider([FENCED], cycle=True)
+    result = run_pipeline(pipeline, inputs(), Router(providers={"scripted": scripted}))
+    assert result.failure is not None and result.failure.kind == "invalid_plan"
+    assert "is not one of the available actions" in result.failure.message
+    assert result.stages[-1].attempts == 1 and len(scripted.requests) == 1
+    official = ScriptedProvider([f"[{GOOD_PLAN.replace('place(', 'place_on_top_of(')}]"])
+    assert run_pipeline(pipeline, inputs(), Router(providers={"scripted": official})).plan == EXPECTED
+
+
+def test_the_tolerant_reading_stays_the_default() -> None:
+    pipeline = load_pipeline("ra", default_model="scripted")
+    assert {s.parse for s in pipeline.stages} == {"tolerant"}
+    result = run_pipeline(pipeline, inputs(), Router(providers={"scripted": ScriptedProvider([FENCED])}))
+    assert result.plan == EXPECTED
