@@ -101,8 +101,9 @@ def _add_overrides(p: argparse.ArgumentParser) -> None:
 def _add_model_options(p: argparse.ArgumentParser) -> None:
     from_model(p.add_argument(
         "--cache-mode", choices=CACHE_MODES,
-        help="response cache: live (no cache), record (read and write), replay (read only; "
-        "a miss is an error), off; set LERA_FLOW_CACHE to change the default",
+        help="response cache: record (answer from the cache; call and store on a miss), replay (cache "
+        "only; a miss is an error), live (always call; store the fresh answers), off (no cache); "
+        "set LERA_FLOW_CACHE to change the default",
     ), ROUTER, "cache_mode")
     from_model(p.add_argument("--cache-dir", help="folder of the response cache (also LERA_FLOW_CACHE_DIR)"),
                ROUTER, "cache_dir")
@@ -228,6 +229,10 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="an agent option, e.g. oracle_policy=skip (repeatable; `lera-flow envs` lists them)",
     )
+    from_model(p.add_argument(
+        "--cache-scope", choices=("episode", "prompt"),
+        help="episode: each call of each episode is its own sample; prompt: equal prompts share one "
+        "answer (cheap iteration; runs are then not independent samples)"), ROUTER, "cache_scope")
     p.add_argument("--no-progress", action="store_true", help="no progress bar or progress lines")
     _add_json(p, "the summary")
     _add_env_options(p)
@@ -315,6 +320,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="folder of the response cache (also LERA_FLOW_CACHE_DIR)")
         if name in ("export", "import"):
             cp.add_argument("file", metavar="FILE", help="the cassette file (JSONL)")
+        if name == "import":
+            cp.add_argument("--overwrite", action="store_true",
+                            help="replace recorded answers that the cassette answers differently")
     return parser
 
 

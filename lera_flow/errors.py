@@ -32,7 +32,7 @@ Catch ``LeraFlowError`` to catch them all. The tree::
     │   └── BudgetExceeded        the run's cost/call budget is spent
     ├── CacheError                the response store failed
     │   └── CacheMiss             ``replay`` mode found no stored response;
-    │                             carries ``stage`` and ``key``
+    │                             carries ``stage``, ``key``, ``model`` and ``sample``
     ├── ServiceError              the replanning service (``lera-flow serve``) refused
     │   │                         or failed a request; carries ``status`` (HTTP) and
     │   │                         ``retry_after_s``
@@ -258,17 +258,25 @@ class CacheError(LeraFlowError):
 
 
 class CacheMiss(CacheError):
-    """``replay`` mode found no stored response for a request."""
+    """``replay`` mode found no stored response for a request.
 
-    def __init__(self, *, stage: str, key: str, model: str | None = None) -> None:
+    ``sample`` (a ``SampleIdentity``, when the call belongs to an episode) names the task,
+    run and the stage's call; the message says how to record what is missing."""
+
+    def __init__(self, *, stage: str, key: str, model: str | None = None, sample: object = None) -> None:
         self.stage = stage
         self.key = key
         self.model = model
+        self.sample = sample
         on = f" for model {model!r}" if model else ""
-        super().__init__(
-            f"replay cache miss in stage {stage!r}{on} (key {key}); record it with "
-            "--cache-mode record, or run live"
-        )
+        if sample is None:
+            where, advice = "", "record it with --cache-mode record, or run live"
+        else:
+            where = (f" at task {getattr(sample, 'task', '?')} run {getattr(sample, 'run', '?')} (call "
+                     f"{getattr(sample, 'ordinal', 0) + 1} of this stage in the episode)")
+            advice = ("the finished episodes are kept: run the same command with --cache-mode record "
+                      "--resume to record the rest")
+        super().__init__(f"replay cache miss in stage {stage!r}{on}{where}, key {key}; {advice}")
 
 
 class SimulationError(LeraFlowError):

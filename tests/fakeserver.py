@@ -299,3 +299,19 @@ class _Handler(BaseHTTPRequestHandler):
             return
         model = (body or {}).get("model", "fake")
         self._send_json(200, completion_body(reply.text, model, reply, n), reply.headers)
+
+
+def stochastic(texts: list[str], *, delay_s: float = 0.0, seed: int | None = None) -> Responder:
+    """A responder that answers each request with one of ``texts`` at random (a stochastic VLM:
+    the same prompt gets different answers). ``seed=None`` draws a fresh seed per server."""
+    import random
+
+    rng = random.Random(seed)
+    lock = threading.Lock()
+
+    def reply(request: ReceivedRequest) -> FakeReply:
+        with lock:
+            text = rng.choice(texts)
+        return FakeReply.of(text, delay_s=delay_s)
+
+    return reply

@@ -1,22 +1,34 @@
-"""Cache keys: sha256 of canonical JSON of everything that decides a model's answer.
+"""A call's identity and its cache key: sha256 of canonical JSON of everything that decides the answer.
 
-A key covers provider, model, messages (each image replaced by the sha256 of
-its bytes), decoding settings, the stage template hash and the action-schema
-hash, plus the privileged hints for the ``reference`` provider. It never covers
-API keys, ``api_base`` (a local server's port changes between runs) or headers:
-those are not inputs of ``CompletionRequest`` at all.
+``CallIdentity`` holds the provider, the resolved model, the address the call
+went to (api base, Azure deployment and API version; see
+``lera_flow.router.address``), the messages by digest (each image by the
+sha256 of its bytes), the decoding settings, the template and schema hashes,
+the privileged hints' digest (``reference`` only) and a ``SampleIdentity``:
+environment, task, run and the ordinal of this stage's call in the episode.
+The sample is what makes ten runs of a task ten samples of a stochastic
+model, and a recorded run replay exactly; the shared ``prompt`` scope leaves
+it out. API keys and headers are never part of it.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-from typing import Any, Sequence
+import threading
+from typing import Any, Literal, Sequence, get_args
+
+from pydantic import BaseModel, ConfigDict, Field
 
 from lera_flow.messages import ChatMessage, ImagePart, ReferenceHints
 
-KEY_VERSION = 1
-"""Bumped when the key layout changes (old entries then simply miss)."""
+KEY_VERSION = 2
+"""Bumped when the identity layout changes (old entries then simply miss)."""
+
+CacheScope = Literal["episode", "prompt"]
+CACHE_SCOPES: tuple[str, ...] = get_args(CacheScope)
+"""``episode``: each call of each episode is its own sample (the default); ``prompt``:
+calls with equal prompts share one answer (runs are then not independent samples)."""
 
 
 def canonical_json(value: Any) -> str:
@@ -43,7 +55,69 @@ def messages_digest(messages: Sequence[ChatMessage]) -> str:
     return hashlib.sha256(canonical_json(canonical_messages(messages)).encode()).hexdigest()
 
 
-def request_key(
+def hints_digest(hints: ReferenceHints) -> str:
+    """sha256 of the privileged hints a ``reference`` call reads."""
+    return hashlib.sha256(canonical_json([list(hints.plan), list(hints.facts), hints.failure]).encode()).hexdigest()
+
+
+class SampleIdentity(BaseModel):
+    """Which sample of the model a call is: episode (env, task, run) and the stage's call ordinal."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    env: str
+    task: int
+    run: int
+    stage: str
+    ordinal: int = Field(ge=0)
+    """How many calls this stage made earlier in the same episode (re-asks included)."""
+
+    def label(self) -> str:
+        return f"task {self.task} run {self.run} ({self.env}), stage {self.stage!r} call {self.ordinal + 1}"
+
+    def same_episode(self, other: "SampleIdentity | None") -> bool:
+        return other is not None and (self.env, self.task, self.run) == (other.env, other.task, other.run)
+
+
+class EpisodeCalls:
+    """Counts one episode's calls per stage and names each call's ``SampleIdentity``."""
+
+    def __init__(self, env: str, task: int, run: int) -> None:
+        self.env, self.task, self.run = env, task, run
+        self._counts: dict[str, int] = {}
+        self._lock = threading.Lock()
+
+    def next(self, stage: str) -> SampleIdentity:
+        with self._lock:
+            ordinal = self._counts.get(stage, 0)
+            self._counts[stage] = ordinal + 1
+        return SampleIdentity(env=self.env, task=self.task, run=self.run, stage=stage, ordinal=ordinal)
+
+
+class CallIdentity(BaseModel):
+    """Everything that decides a call's answer; its ``key()`` is the cache key."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    version: int = KEY_VERSION
+    provider: str
+    model: str
+    address: dict[str, str] = Field(default_factory=dict)
+    """Where the call went (``lera_flow.router.address.call_address``); empty for in-process providers."""
+    messages_sha256: str
+    decoding: dict[str, Any] = Field(default_factory=dict)
+    template_sha256: str = ""
+    schema_sha256: str = ""
+    hints_sha256: str | None = None
+    sample: SampleIdentity | None = None
+    """None in the shared ``prompt`` scope and for calls outside a run (``replan``, ``serve``)."""
+
+    def key(self) -> str:
+        """The cache key (a 64-character hex sha256)."""
+        return hashlib.sha256(canonical_json(self.model_dump(mode="json")).encode()).hexdigest()
+
+
+def call_identity(
     *,
     provider: str,
     model: str,
@@ -52,17 +126,22 @@ def request_key(
     template_hash: str,
     schema_hash: str,
     hints: ReferenceHints | None = None,
-) -> str:
-    """The cache key of one call (a 64-character hex sha256)."""
-    payload: dict[str, Any] = {
-        "v": KEY_VERSION,
-        "provider": provider,
-        "model": model,
-        "messages": canonical_messages(messages),
-        "decoding": decoding,
-        "template": template_hash,
-        "schema": schema_hash,
-    }
-    if hints is not None:
-        payload["hints"] = [list(hints.plan), list(hints.facts), hints.failure]
-    return hashlib.sha256(canonical_json(payload).encode()).hexdigest()
+    address: dict[str, str] | None = None,
+    sample: SampleIdentity | None = None,
+) -> CallIdentity:
+    return CallIdentity(
+        provider=provider,
+        model=model,
+        address=dict(address or {}),
+        messages_sha256=messages_digest(messages),
+        decoding=decoding,
+        template_sha256=template_hash,
+        schema_sha256=schema_hash,
+        hints_sha256=hints_digest(hints) if hints is not None else None,
+        sample=sample,
+    )
+
+
+def request_key(**parts: Any) -> str:
+    """The cache key of one call (see ``call_identity`` for the parts)."""
+    return call_identity(**parts).key()

@@ -2,8 +2,11 @@
 
 ``ResponseCache`` wraps a ``diskcache.Cache`` (SQLite plus files, safe for
 concurrent processes) and stores each answer as a JSON ``CachedResponse``, so
-nothing is pickled and old entries stay readable. It knows nothing about
-providers; the router decides when to read and write (see ``modes``).
+nothing is pickled and old entries stay readable. Each value carries the
+call's full ``CallIdentity``. ``single_flight(key)`` makes concurrent callers
+of one key (threads, processes, Ray actors) wait for one provider call
+(``inflight``). It knows nothing about providers; the router decides when to
+read and write (see ``modes``).
 """
 
 from __future__ import annotations
@@ -13,21 +16,28 @@ import sqlite3
 import threading
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Iterator
+from contextlib import contextmanager
+from typing import Any, Iterator, Literal
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from lera_flow.cache.inflight import LOCK_PREFIX, KeyLocks, store_lock
+from lera_flow.cache.keys import CallIdentity, SampleIdentity
 from lera_flow.cache.modes import CACHE_MODES, CacheMode
 from lera_flow.errors import CacheError, UsageError
 
-VALUE_VERSION = 1
+VALUE_VERSION = 2
 DEFAULT_DIRECTORY = ".lera_cache"
+Outcome = Literal["answer", "refusal", "blocked", "empty"]
 
 
 class CachedResponse(BaseModel):
-    """One recorded answer. Plain JSON with a version field; never holds images or keys."""
+    """One recorded answer. Plain JSON with a version field; never holds images or keys.
 
-    model_config = ConfigDict(frozen=True, extra="ignore")
+    Only answers of the model are stored (a refusal or a safety block is one);
+    a provider failure (429, 5xx, timeout, auth) never is."""
+
+    model_config = ConfigDict(frozen=True, extra="ignore", allow_inf_nan=False)
 
     version: int = VALUE_VERSION
     text: str
@@ -35,11 +45,19 @@ class CachedResponse(BaseModel):
     model: str
     model_id: str = ""
     stage: str = ""
-    prompt_tokens: int | None = None
-    completion_tokens: int | None = None
-    cost_usd: float | None = None
-    latency_s: float = 0.0
+    prompt_tokens: int | None = Field(None, ge=0)
+    completion_tokens: int | None = Field(None, ge=0)
+    cost_usd: float | None = Field(None, ge=0.0)
+    latency_s: float = Field(0.0, ge=0.0)
     created_at: str = ""
+    outcome: Outcome = "answer"
+    outcome_detail: str = ""
+    notes: tuple[str, ...] = ()
+    """What the router changed in the provider's answer (e.g. a negative token count dropped)."""
+    identity: CallIdentity | None = None
+    """Everything the key was computed from (None only in entries written before version 2)."""
+    recorded_for: SampleIdentity | None = None
+    """The call that recorded this answer (in the shared scope, other episodes may reuse it)."""
 
     @staticmethod
     def now() -> str:
@@ -69,6 +87,7 @@ class ResponseCache:
         self.mode: CacheMode = mode
         self._store: Any = None
         self._lock = threading.Lock()
+        self._key_locks = KeyLocks()
 
     @property
     def exists(self) -> bool:
@@ -133,6 +152,15 @@ class ResponseCache:
     def put(self, key: str, value: CachedResponse) -> None:
         self._guarded(lambda: self._open().set(key, value.model_dump_json()))
 
+    @contextmanager
+    def single_flight(self, key: str, expire_s: float) -> Iterator[None]:
+        """Hold ``key`` against every other caller of this folder (threads, processes, Ray
+        actors) while one provider call is made; a holder gone for ``expire_s`` loses it."""
+        with self._key_locks.hold(key):
+            store = self._open()
+            with store_lock(store, key, expire_s):
+                yield
+
     def __contains__(self, key: str) -> bool:
         if self._store is None and not self.exists:
             return False
@@ -143,7 +171,8 @@ class ResponseCache:
         if self._store is None and not self.exists:
             return
         store = self._open()
-        for key in sorted(k for k in self._guarded(lambda: list(store.iterkeys())) if isinstance(k, str)):
+        keys = self._guarded(lambda: list(store.iterkeys()))
+        for key in sorted(k for k in keys if isinstance(k, str) and not k.startswith(LOCK_PREFIX)):
             raw = store.get(key, retry=True)
             if raw is not None:
                 yield key, CachedResponse.model_validate_json(raw)

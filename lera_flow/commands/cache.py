@@ -1,7 +1,9 @@
 """``lera-flow cache stats|clear|export FILE|import FILE`` on the response cache.
 
 ``stats`` prints entries, size and hit/miss counters; ``clear`` deletes every
-entry; ``export``/``import`` move entries to and from a JSONL cassette.
+entry; ``export``/``import`` move entries to and from a JSONL cassette (an
+import checks every entry first and refuses to replace a different recorded
+answer unless ``--overwrite``).
 """
 
 from __future__ import annotations
@@ -30,5 +32,6 @@ def main(args: argparse.Namespace) -> int:
         elif action == "export":
             print(f"exported {export_cassette(cache, args.file)} entries to {args.file}")
         elif action == "import":
-            print(f"imported {import_cassette(cache, args.file)} entries into {cache.directory}")
+            count = import_cassette(cache, args.file, overwrite=args.overwrite)
+            print(f"imported {count} new entries into {cache.directory}")
     return 0

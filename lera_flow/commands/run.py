@@ -101,7 +101,8 @@ def main(args: argparse.Namespace) -> int:
         import json
 
         payload = {"run_dir": str(outcome.run_dir), "report": str(outcome.report),
-                   "new_episodes": outcome.new_episodes, "summary": json.loads(summary.model_dump_json()),
+                   "new_episodes": outcome.new_episodes, "model_calls": summary.calls_line,
+                   "summary": json.loads(summary.model_dump_json()),
                    "failure_causes": [{"episodes": n, "cause": cause} for n, cause in causes]}
         print(json.dumps(payload, indent=2))
         return 1 if failures else 0
@@ -114,6 +115,7 @@ def main(args: argparse.Namespace) -> int:
         f"({outcome.new_episodes} run now) in {summary.elapsed_s or 0.0:.1f} s; "
         f"summaries: {outcome.run_dir}/summary.md"
     )
+    print(summary.calls_line)
     if failures:
         print(f"{plural(failures, 'episode')} ended in provider errors, environment errors or a spent "
               "budget (exit code 1):")

@@ -24,7 +24,7 @@ from lera_flow.agent.episode import ORACLE
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
 from lera_flow.agent.options import AgentOptions
 from lera_flow.envs.base import Environment
-from lera_flow.errors import UsageError
+from lera_flow.errors import LeraFlowError, UsageError
 from lera_flow.evaluation.config import RunConfig, check_same_experiment, load_run_config, provenance, write_run_config
 from lera_flow.evaluation.progress import RunProgress
 from lera_flow.evaluation.report import FRAMES_DIR, render_report
@@ -224,22 +224,28 @@ def _run(spec: RunSpec, run_dir: Path, keys: list[EpisodeKey], environment: Envi
     started = time.perf_counter()
     ready: list[float] = []
     interrupted = False
+    stopped: LeraFlowError | None = None
     try:
         with _sigterm_as_interrupt():
             _execute(spec, run_dir, todo, environment, remote, on_record, lambda: ready.append(time.perf_counter()))
     except KeyboardInterrupt:
         interrupted = True
+    except LeraFlowError as exc:  # e.g. a replay miss: the finished episodes stay, the summaries say so
+        stopped = exc
     finally:
         store.close()
         progress.close()
     ended = time.perf_counter()
     summary = summarize(records, pipelines=spec.pipelines, models=spec.models, expected_episodes=len(keys),
-                        run=run_dir.name, elapsed_s=ended - started, names=names)
+                        run=run_dir.name, elapsed_s=ended - started, names=names,
+                        cache_scope=spec.router.cache_scope)
     write_summaries(run_dir, summary)
     order = {key: i for i, key in enumerate(keys)}
     report = render_report(run_dir, summary, sorted(records, key=lambda r: order[r.key]))
     if interrupted:
         raise KeyboardInterrupt
+    if stopped is not None:
+        raise stopped
     return RunOutcome(run_dir=run_dir, summary=summary, report=report, records=records,
                       new_episodes=new, elapsed_s=ended - started,
                       episodes_s=ended - ready[0] if ready else 0.0)

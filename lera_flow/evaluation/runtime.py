@@ -17,6 +17,7 @@ from typing import Any, Sequence
 from lera_flow.agent.episode import ORACLE, EpisodeIdentity, Replanning, frame_writer, run_episode
 from lera_flow.agent.lease import SharedEnvironment
 from lera_flow.agent.options import AgentOptions
+from lera_flow.cache.keys import EpisodeCalls
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
 from lera_flow.envs.base import Environment
 from lera_flow.evaluation.spec import RunSpec
@@ -110,8 +111,9 @@ class Runtime:
                 self._router = Router(settings, cache, limiter=limiter, accounting=accounting)
             return self._router
 
-    def replanner(self, pipeline_name: str, model: str) -> Replanning:
-        """How a pipeline x model replans: the runner bound to this router, and what it reads."""
+    def replanner(self, pipeline_name: str, model: str, calls: EpisodeCalls | None = None) -> Replanning:
+        """How a pipeline x model replans: the runner bound to this router, and what it reads.
+        ``calls`` counts one episode's calls, so each call is its own sample in the cache."""
         if pipeline_name == ORACLE:
             return Replanning(None)
         from lera_flow.pipeline.runner import run_pipeline
@@ -120,7 +122,7 @@ class Runtime:
         router = self.router
 
         def replan(inputs: ReplanInputs) -> ReplanResult:
-            return run_pipeline(pipeline, inputs, router)
+            return run_pipeline(pipeline, inputs, router, episode=calls)
 
         frames = pipeline.spec.frames if pipeline.uses_frame_history else None
         return Replanning(replan, pipeline.uses_image, frames)
@@ -129,7 +131,7 @@ class Runtime:
     def run(self, key: EpisodeKey) -> EpisodeRecord:
         """Run episode ``key`` (pipeline, model, task, run); safe to call from many threads."""
         pipeline, model, task, run = key
-        replanning = self.replanner(pipeline, model)
+        replanning = self.replanner(pipeline, model, EpisodeCalls(self.spec.env, task, run))
         identity = EpisodeIdentity(env=self.spec.env, env_options=self._env_options, pipeline=pipeline,
                                    model=model, task=task, run=run, overrides=tuple(self.spec.overrides))
         lease = self.environment.lease()

@@ -67,6 +67,8 @@ class Usage(BaseModel):
     model_calls: int = 0
     """Calls answered by a provider or the cache (each re-ask is a call)."""
     cache_hits: int = 0
+    shared_hits: int = 0
+    """Cache hits whose answer was recorded for another episode (the shared ``prompt`` scope)."""
     prompt_tokens: int | None = None
     completion_tokens: int | None = None
     tokens_unknown_calls: int = 0
@@ -80,12 +82,17 @@ class Usage(BaseModel):
     """One episode's wall time: mean and 95th percentile (None without episodes)."""
 
     @property
+    def provider_calls(self) -> int:
+        """Calls a provider answered (the rest came from the cache)."""
+        return self.model_calls - self.cache_hits
+
+    @property
     def cache_hit_rate(self) -> float | None:
         return 100.0 * self.cache_hits / self.model_calls if self.model_calls else None
 
 
 def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
-    calls = hits = tokens_unknown = cost_unknown = 0
+    calls = hits = shared = tokens_unknown = cost_unknown = 0
     prompt = completion = 0
     any_tokens = False
     cost = 0.0
@@ -96,7 +103,8 @@ def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
         for rep in record.replans:
             for stage in rep.result.stages:
                 calls += stage.attempts
-                hits += stage.attempts if stage.cache_hit else 0
+                hits += stage.cache_hits if stage.cache_hits is not None else (stage.attempts * stage.cache_hit)
+                shared += stage.shared_hits
                 if stage.prompt_tokens is None and stage.completion_tokens is None:
                     tokens_unknown += stage.attempts
                 else:
@@ -112,6 +120,7 @@ def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
         replans=replans,
         model_calls=calls,
         cache_hits=hits,
+        shared_hits=shared,
         prompt_tokens=prompt if any_tokens else None,
         completion_tokens=completion if any_tokens else None,
         tokens_unknown_calls=tokens_unknown,
@@ -181,6 +190,22 @@ class RunSummary(BaseModel):
     rows: list[RowSummary]
     elapsed_s: float | None = None
     bootstrap: dict[str, int] = {"resamples": BOOTSTRAP_RESAMPLES, "seed": BOOTSTRAP_SEED}
+    cache_scope: str = "episode"
+    """``prompt``: equal prompts shared one answer, so runs are not independent samples."""
+    model_calls: int = 0
+    provider_calls: int = 0
+    cache_hits: int = 0
+    shared_hits: int = 0
+
+    @property
+    def calls_line(self) -> str:
+        """What went where, e.g. ``186 model calls: 186 to the provider, 0 from the cache``."""
+        line = (f"{self.model_calls} model calls: {self.provider_calls} to the provider, "
+                f"{self.cache_hits} from the cache")
+        if self.cache_scope == "prompt":
+            line += (f" ({self.shared_hits} recorded for other runs; cache scope 'prompt': "
+                     "runs are not independent samples)")
+        return line
 
 
 def summarize(
@@ -192,6 +217,7 @@ def summarize(
     run: str = "",
     elapsed_s: float | None = None,
     names: Mapping[str, str] | None = None,
+    cache_scope: str = "episode",
 ) -> RunSummary:
     """The run's Table-I rows; ``names`` labels pipelines given as paths (``pipeline_names``)."""
     ordered = sorted(records, key=lambda r: sort_key(r.key, pipelines, models))
@@ -218,6 +244,7 @@ def summarize(
                     usage=usage_of(group),
                 )
             )
+    total = usage_of(ordered)
     return RunSummary(
         run=run,
         expected_episodes=expected_episodes,
@@ -225,6 +252,11 @@ def summarize(
         complete=len(ordered) >= expected_episodes,
         rows=rows,
         elapsed_s=elapsed_s,
+        cache_scope=cache_scope,
+        model_calls=total.model_calls,
+        provider_calls=total.provider_calls,
+        cache_hits=total.cache_hits,
+        shared_hits=total.shared_hits,
     )
 
 

@@ -120,6 +120,8 @@ def render_markdown(summary: RunSummary) -> str:
         "## Usage",
         "",
         _usage_table(summary),
+        "",
+        summary.calls_line + ".",
     ]
     for row in summary.rows:
         parts += ["", f"## Per task: {row.agent_label} / {row.model_label}", "", _task_table(row)]

@@ -71,6 +71,12 @@ class StageRecord(BaseModel):
     cost_usd: float | None = None
     """None means unknown (not free)."""
     cache_hit: bool = False
+    cache_hits: int | None = None
+    """Calls answered from the cache (None in records written before it was counted)."""
+    shared_hits: int = 0
+    """Of those, answers recorded for another episode (the shared ``prompt`` scope)."""
+    notes: tuple[str, ...] = ()
+    """What the router changed in an answer (e.g. a negative token count dropped)."""
 
 
 class ReplanFailure(BaseModel):

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any, Sequence
 
-from lera_flow.cache.keys import messages_digest
+from lera_flow.cache.keys import EpisodeCalls, messages_digest
 from lera_flow.errors import BudgetExceeded, PipelineError, PlanError, ProviderError
 from lera_flow.messages import ChatMessage, ImagePart
 from lera_flow.pipeline.result import ReplanFailure, ReplanInputs, ReplanResult, StageRecord
@@ -82,6 +82,9 @@ class _StageCall:
             completion_tokens=None if not done or None in completion else sum(completion),  # type: ignore[arg-type]
             cost_usd=None if not done or None in costs else sum(costs),  # type: ignore[arg-type]
             cache_hit=bool(done) and all(c.cache_hit for c in done),
+            cache_hits=sum(c.cache_hit for c in done),
+            shared_hits=sum(c.shared_hit for c in done),
+            notes=tuple(note for c in done for note in c.notes),
         )
 
 
@@ -91,13 +94,15 @@ def run_pipeline(
     router: Any,
     *,
     raise_errors: bool = False,
+    episode: EpisodeCalls | None = None,
 ) -> ReplanResult:
     """Run every stage of ``pipeline`` on ``inputs`` and return the new plan (or why not).
 
     The pipeline is already resolved (``load_pipeline``): each stage's model,
     template and hash, and the action schema, are fixed. ``raise_errors=True``
     raises the ``PlanError``/``ProviderError`` instead of returning a result with
-    a ``failure`` (for callers that want exceptions).
+    a ``failure`` (for callers that want exceptions). ``episode`` counts the episode's
+    calls per stage, so each request names its sample (the cache key's sample identity).
     """
     from lera_flow.schemas.parser import parse_plan
     from lera_flow.stages.render import render_stage
@@ -129,6 +134,7 @@ def run_pipeline(
                 template_hash=stage.template_hash,
                 schema_hash=pipeline.schema_hash,
                 privileged=inputs.privileged,
+                sample=episode.next(stage.id) if episode is not None else None,
             )
             try:
                 completion = router.complete(request)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from lera_flow.cache.keys import SampleIdentity
 from lera_flow.messages import ChatMessage, Decoding, PrivilegedContext
 from lera_flow.stages.spec import OutputKind
 
@@ -33,6 +34,9 @@ class CompletionRequest(BaseModel):
     privileged: PrivilegedContext | None = Field(None, exclude=True)
     """The environment's privileged truth, opaque: the router hands it only to a
     provider marked ``privileged`` and strips it for every other one."""
+    sample: SampleIdentity | None = None
+    """Which sample this call is (episode and the stage's call ordinal); part of the cache key
+    in the default ``episode`` scope. None outside a run."""
 
 
 class ProviderReply(BaseModel):
@@ -70,3 +74,7 @@ class Completion(BaseModel):
     cache_key: str | None = None
     attempts: int = 1
     """Provider attempts made (1 + retries); 0 for a cache hit."""
+    shared_hit: bool = False
+    """A cache hit recorded for another episode (only in the shared ``prompt`` scope)."""
+    notes: tuple[str, ...] = ()
+    """What the router changed in the provider's answer (e.g. a negative token count dropped)."""

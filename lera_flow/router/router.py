@@ -1,8 +1,11 @@
 """The router: the one seam through which every model call of a pipeline goes.
 
 ``Router.complete(request)`` picks the provider from the model string
-(``reference``, ``scripted``, else litellm), consults the response cache by
-mode, enforces the budget, holds a per-provider concurrency slot per attempt,
+(``reference``, ``scripted``, else litellm), computes the call's identity
+(``cache.keys.CallIdentity``: the address from ``router.address``, the
+request's sample unless the scope is ``prompt``), consults the response cache
+by mode, makes one provider call per identity in flight (the others wait for
+its answer), enforces the budget, holds a per-provider concurrency slot per attempt,
 retries retryable failures (exponential backoff with jitter, at least the
 server's ``Retry-After``) and accounts tokens and cost. Thread-safe.
 """
@@ -11,13 +14,15 @@ from __future__ import annotations
 
 import logging
 import time
-from typing import Mapping
+from typing import Any, Mapping
 
-from lera_flow.cache.keys import request_key
+from lera_flow.cache.keys import CallIdentity, call_identity
 from lera_flow.cache.modes import may_call, reads, writes
 from lera_flow.cache.store import CachedResponse, ResponseCache
 from lera_flow.errors import CacheMiss, UsageError
+from lera_flow.messages import ReferenceHints
 from lera_flow.router.accounting import Accounting, AccountingTotals
+from lera_flow.router.address import call_address
 from lera_flow.router.limits import ConcurrencyLimits
 from lera_flow.router.provider import Provider
 from lera_flow.router.reference import ReferenceProvider
@@ -91,6 +96,22 @@ class Router:
         return self.accounting.totals()
 
     # -- the call ----------------------------------------------------------
+    def identity(self, name: str, provider: Provider, request: CompletionRequest,
+                 hints: ReferenceHints | None) -> CallIdentity:
+        """The call's identity: what decides its answer, where it goes and which sample it is."""
+        shared = self.settings.cache_scope == "prompt"
+        return call_identity(
+            provider=name,
+            model=request.model,
+            messages=request.messages,
+            decoding=request.decoding.model_dump(),
+            template_hash=request.template_hash,
+            schema_hash=request.schema_hash,
+            hints=hints,
+            address={} if provider.local else call_address(name, request.model, self.settings),
+            sample=None if shared else request.sample,
+        )
+
     def complete(self, request: CompletionRequest) -> Completion:
         started = time.perf_counter()
         name, provider = self.provider_for(request.model)
@@ -102,47 +123,68 @@ class Router:
                 request = request.model_copy(update={"privileged": None})
         cache = self.cache if (self.cache is not None and provider.cacheable) else None
         mode = cache.mode if cache is not None else "off"
-        key: str | None = None
-        if cache is not None and mode != "off":
-            key = request_key(
-                provider=name,
-                model=request.model,
-                messages=request.messages,
-                decoding=request.decoding.model_dump(),
-                template_hash=request.template_hash,
-                schema_hash=request.schema_hash,
-                hints=hints,
-            )
-            if reads(mode):
-                hit = cache.get(key)
-                if hit is not None:
-                    completion = _from_cache(hit, name, request.model, key, time.perf_counter() - started)
-                    self.accounting.record(completion)
-                    return completion
-            if not may_call(mode):
-                raise CacheMiss(stage=request.stage, key=key, model=request.model)
+        if cache is None or mode == "off":
+            return self._fresh(name, provider, request, started, None, None)
+        identity = self.identity(name, provider, request, hints)
+        key = identity.key()
+        if reads(mode):
+            hit = self._lookup(cache, key, request, started)
+            if hit is not None:
+                return hit
+        if not may_call(mode):
+            raise CacheMiss(stage=request.stage, key=key, model=request.model, sample=request.sample)
+        if provider.local or not reads(mode):
+            return self._fresh(name, provider, request, started, identity, cache)
+        with cache.single_flight(key, self._call_bound_s()):  # one provider call per identity in flight
+            hit = self._lookup(cache, key, request, started)  # answered while this call waited
+            if hit is not None:
+                return hit
+            return self._fresh(name, provider, request, started, identity, cache)
+
+    def _lookup(self, cache: ResponseCache, key: str, request: CompletionRequest,
+                started: float) -> Completion | None:
+        hit = cache.get(key)
+        if hit is None:
+            return None
+        shared = request.sample is not None and not request.sample.same_episode(hit.recorded_for)
+        completion = _from_cache(hit, key, time.perf_counter() - started, shared)
+        self.accounting.record(completion)
+        return completion
+
+    def _call_bound_s(self) -> float:
+        """The longest one call may take with its retries (how long its in-flight lock lives)."""
+        s = self.settings
+        return s.timeout_s * (s.retries + 1) + s.backoff_max_s * s.retries + 30.0
+
+    def _fresh(self, name: str, provider: Provider, request: CompletionRequest, started: float,
+               identity: CallIdentity | None, cache: ResponseCache | None) -> Completion:
+        """Call the provider; store the answer when the mode writes. Errors are never stored."""
         reply, attempts = self._call(name, provider, request)
         latency = time.perf_counter() - started
+        usage, notes = checked_usage(reply)
         completion = Completion(
             text=reply.text,
             provider=name,
             model=request.model,
             model_id=reply.model_id,
-            prompt_tokens=reply.prompt_tokens,
-            completion_tokens=reply.completion_tokens,
-            cost_usd=reply.cost_usd,
+            **usage,
             latency_s=latency,
-            cache_key=key,
+            cache_key=identity.key() if identity is not None else None,
             attempts=attempts,
+            notes=notes,
         )
-        if cache is not None and key is not None and writes(mode):
+        if cache is not None and identity is not None and writes(cache.mode):
             cache.put(
-                key,
+                identity.key(),
                 CachedResponse(
                     **completion.model_dump(include=_STORED_FIELDS),
                     stage=request.stage,
                     latency_s=round(latency, 6),
                     created_at=CachedResponse.now(),
+                    outcome=getattr(reply, "outcome", "answer"),
+                    outcome_detail=getattr(reply, "outcome_detail", ""),
+                    identity=identity,
+                    recorded_for=request.sample,
                 ),
             )
         self.accounting.record(completion, reserved=not provider.local)
@@ -172,15 +214,28 @@ class Router:
         return reply, attempts
 
 
-_STORED_FIELDS = {"text", "provider", "model", "model_id", "prompt_tokens", "completion_tokens", "cost_usd"}
+_STORED_FIELDS = {"text", "provider", "model", "model_id", "prompt_tokens", "completion_tokens", "cost_usd",
+                  "notes"}
 """What a cache value copies from a fresh ``Completion`` (the rest is per call)."""
 
 
-def _from_cache(hit: CachedResponse, provider: str, model: str, key: str, lookup_s: float) -> Completion:
+def checked_usage(reply: ProviderReply) -> tuple[dict[str, Any], tuple[str, ...]]:
+    """The reply's token counts and cost, a negative one dropped (unknown) with a note."""
+    usage: dict[str, Any] = {"prompt_tokens": reply.prompt_tokens, "completion_tokens": reply.completion_tokens,
+                             "cost_usd": reply.cost_usd}
+    notes = []
+    for field, value in usage.items():
+        if value is not None and value < 0:
+            usage[field] = None
+            notes.append(f"the provider reported {field} = {value:g}; recorded as unknown")
+    return usage, tuple(notes)
+
+
+def _from_cache(hit: CachedResponse, key: str, lookup_s: float, shared: bool) -> Completion:
     return Completion(
         text=hit.text,
-        provider=provider,
-        model=model,
+        provider=hit.provider,
+        model=hit.model,
         model_id=hit.model_id,
         prompt_tokens=hit.prompt_tokens,
         completion_tokens=hit.completion_tokens,
@@ -190,5 +245,7 @@ def _from_cache(hit: CachedResponse, provider: str, model: str, key: str, lookup
         cache_hit=True,
         cache_key=key,
         attempts=0,
+        shared_hit=shared,
+        notes=hit.notes,
     )
 

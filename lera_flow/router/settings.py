@@ -14,6 +14,7 @@ from urllib.parse import urlsplit, urlunsplit
 
 from pydantic import BaseModel, ConfigDict, Field, SecretStr
 
+from lera_flow.cache.keys import CacheScope
 from lera_flow.cache.modes import CacheMode
 from lera_flow.cache.store import DEFAULT_DIRECTORY
 
@@ -28,6 +29,7 @@ FLAGS: dict[str, str] = {
     "max_calls": "--max-calls",
     "cache_mode": "--cache-mode (or LERA_FLOW_CACHE)",
     "cache_dir": "--cache-dir (or LERA_FLOW_CACHE_DIR)",
+    "cache_scope": "--cache-scope",
 }
 """The command-line flag behind each field, for error messages."""
 
@@ -59,6 +61,10 @@ class RouterSettings(BaseModel):
         default_factory=lambda: os.environ.get("LERA_FLOW_CACHE_DIR", DEFAULT_DIRECTORY), validate_default=True,
         description="folder of the response cache; default: $LERA_FLOW_CACHE_DIR or .lera_cache",
     )
+    cache_scope: CacheScope = Field(
+        "episode", description="episode (each call of each episode is its own sample) or prompt "
+        "(equal prompts share one answer: runs are then not independent samples)",
+    )
     scripted_replies: str | None = Field(
         None, description="YAML/JSON file of replies for the 'scripted' provider"
     )
@@ -71,7 +77,7 @@ class RouterSettings(BaseModel):
             model = model[0] if len(model) == 1 else None
         flags = {"api_base": "api_base", "timeout_s": "timeout", "retries": "retries",
                  "max_concurrency": "max_concurrency", "budget_usd": "budget", "max_calls": "max_calls",
-                 "cache_mode": "cache_mode", "cache_dir": "cache_dir"}
+                 "cache_mode": "cache_mode", "cache_dir": "cache_dir", "cache_scope": "cache_scope"}
         values: dict[str, object] = {"model": model}
         values.update({field: getattr(args, flag) for field, flag in flags.items()
                        if getattr(args, flag, None) is not None})

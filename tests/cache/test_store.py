@@ -35,7 +35,7 @@ def test_values_are_json_with_a_version(tmp_path: Path) -> None:
     cache = ResponseCache(tmp_path, "record")
     cache.put("b" * 64, value())
     raw = cache._open().get("b" * 64)
-    assert isinstance(raw, str) and '"version":1' in raw
+    assert isinstance(raw, str) and '"version":2' in raw
 
 
 def test_unknown_mode_is_a_usage_error(tmp_path: Path) -> None:

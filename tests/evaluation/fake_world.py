@@ -29,7 +29,7 @@ def _stage(name: str, prompt: str, output: str) -> StageRecord:
                        prompt_tokens=None, completion_tokens=None, cost_usd=0.0)
 
 
-def _replanner(self: Runtime, pipeline: str, model: str):  # type: ignore[no-untyped-def]
+def _replanner(self: Runtime, pipeline: str, model: str, calls=None):  # type: ignore[no-untyped-def]
     if pipeline == "none":
         return Replanning(None)
     env = self.environment.env

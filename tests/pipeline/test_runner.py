@@ -82,7 +82,8 @@ def test_record_then_replay_without_server_is_identical(tmp_path: Path) -> None:
     assert export_cassette(ResponseCache(tmp_path, "replay"), cassette) == 3
     fresh = ResponseCache(tmp_path / "fresh", "replay")
     assert import_cassette(fresh, cassette) == 3
-    from_cassette = run_pipeline(pipeline, inputs(), Router(RouterSettings(model="openai/fake-vlm"), fresh))
+    from_cassette = run_pipeline(pipeline, inputs(), Router(RouterSettings(model="openai/fake-vlm", api_base=url),
+                                                            fresh))
     assert from_cassette.plan == recorded.plan and all(s.cache_hit for s in from_cassette.stages)
 
 
@@ -103,12 +104,13 @@ def test_replay_miss_on_a_changed_template(tmp_path: Path) -> None:
     pipeline = load_pipeline("ra", default_model="openai/fake-vlm")
     with FakeOpenAIServer(vlm_reply) as server:
         assert run_pipeline(pipeline, inputs(), fake_router(server, ResponseCache(tmp_path / "c", "record"))).ok
+        url = server.url
     stages = tmp_path / "search" / "stages"
     shutil.copytree(resources.shipped_dir("stages"), stages)
     template = stages / "replan.j2"
     template.write_text(template.read_text().replace("Write a new plan", "Write a better plan"))
     edited = load_pipeline("ra", search_path=[str(tmp_path / "search")], default_model="openai/fake-vlm")
-    router = Router(RouterSettings(model="openai/fake-vlm"), ResponseCache(tmp_path / "c", "replay"))
+    router = Router(RouterSettings(model="openai/fake-vlm", api_base=url), ResponseCache(tmp_path / "c", "replay"))
     with pytest.raises(CacheMiss) as err:
         run_pipeline(edited, inputs(), router)
     assert err.value.stage == "replan"

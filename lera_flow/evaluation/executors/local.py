@@ -95,17 +95,21 @@ def _run_in_process(plan: WorkerPlan, keys: Sequence[EpisodeKey], threads: int, 
             threading.Thread(target=_thread_loop, args=(runner, tasks, results.put, stop),
                              name=f"episode-{index}", daemon=True).start()
         finished = 0
+        error: BaseException | None = None
         try:
-            while finished < threads:
+            while finished < threads:  # after an error, the episodes in flight still finish and are kept
                 kind, payload = results.get()
                 if kind == "record":
                     on_record(payload)
                 elif kind == "done":
                     finished += 1
-                else:
-                    raise payload
+                elif error is None:
+                    error = payload
+                    stop.set()
         finally:
             stop.set()
+        if error is not None:
+            raise error
     finally:
         runner.close()
 
@@ -167,12 +171,24 @@ def _run_in_workers(plan: WorkerPlan, keys: Sequence[EpisodeKey], jobs: int, thr
             elif kind == "done":
                 finished += 1
             else:
+                _drain_records(results, on_record)  # what finished before the error is kept
                 raise payload
     finally:
         stop_workers(workers)
         for q in (tasks, results):
             q.cancel_join_thread()
             q.close()
+
+
+def _drain_records(results: Any, on_record: OnRecord, wait_s: float = 0.2) -> None:
+    """Hand on every record already sent by a worker."""
+    while True:
+        try:
+            kind, payload = results.get(timeout=wait_s)
+        except queue.Empty:
+            return
+        if kind == "record":
+            on_record(EpisodeRecord.model_validate_json(payload))
 
 
 def _check_alive(workers: Iterable[Any]) -> None:

@@ -1,0 +1,50 @@
+"""Where a model call goes: the part of a call's identity that selects the server.
+
+``call_address`` is the one place that computes it, for the cache key and for
+cassettes: the API base (``--api-base``, else the provider's base variable,
+else ``default``: the provider's own endpoint), and for Azure the deployment
+and the API version. User info, query and fragment never enter it (they may
+hold credentials); a trailing slash and the host's case do not matter.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Mapping
+from urllib.parse import urlsplit, urlunsplit
+
+from lera_flow.router.settings import RouterSettings
+
+BASE_VARIABLES: dict[str, tuple[str, ...]] = {
+    "openai": ("OPENAI_API_BASE", "OPENAI_BASE_URL"),
+    "azure": ("AZURE_API_BASE",),
+    "ollama": ("OLLAMA_API_BASE",),
+    "hosted_vllm": ("HOSTED_VLLM_API_BASE",),
+    "lm_studio": ("LM_STUDIO_API_BASE",),
+    "anthropic": ("ANTHROPIC_API_BASE", "ANTHROPIC_BASE_URL"),
+    "gemini": ("GEMINI_API_BASE",),
+}
+"""The environment variables litellm reads a provider's base URL from."""
+
+
+def normalized_base(url: str) -> str:
+    """``url`` as it identifies a server: scheme and host lower case, port kept, path without
+    a trailing slash; no user info, query or fragment."""
+    parts = urlsplit(url.strip())
+    host = (parts.hostname or "").lower()
+    if parts.port:
+        host = f"{host}:{parts.port}"
+    return urlunsplit((parts.scheme.lower(), host, parts.path.rstrip("/"), "", ""))
+
+
+def call_address(
+    provider: str, model: str, settings: RouterSettings, environ: Mapping[str, str] | None = None
+) -> dict[str, str]:
+    """The address of a call to ``model`` through ``provider`` under ``settings``."""
+    env = os.environ if environ is None else environ
+    base = settings.api_base or next((env[v] for v in BASE_VARIABLES.get(provider, ()) if env.get(v)), None)
+    address = {"api_base": normalized_base(base) if base else "default"}
+    if provider == "azure":
+        address["deployment"] = model.partition("/")[2]
+        address["api_version"] = env.get("AZURE_API_VERSION", "") or env.get("OPENAI_API_VERSION", "")
+    return address
