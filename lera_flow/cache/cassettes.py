@@ -184,7 +184,7 @@ def import_cassette(cache: ResponseCache, path: str | os.PathLike[str], *, overw
     new: list[tuple[str, CachedResponse]] = []
     conflicts: list[str] = []
     for key, value in entries:
-        old = cache.get(key)
+        old = cache.get(key) if key in cache else None  # (a lookup of a new key would count as a miss)
         if old is None:
             new.append((key, value))
         elif _answer(old) != _answer(value):

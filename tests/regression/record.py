@@ -24,7 +24,7 @@ from lera_flow.cli import main as lera_flow
 
 from tests.fakeserver import FakeOpenAIServer
 from tests.regression import expected, simulated_vlm
-from tests.regression.recordings import FAKE_API_KEY, OFFLINE_API_BASE, RECORDINGS, Recording, recording
+from tests.regression.recordings import FAKE_API_KEY, RECORDINGS, Recording, recording
 
 
 class RecordingFailed(RuntimeError):
@@ -66,7 +66,7 @@ def record_one(rec: Recording, workdir: Path, *, server: FakeOpenAIServer, jobs:
     # Replayed in this process (--jobs 1), as the tests do: this also shows the episodes do not
     # depend on how they were spread over worker processes while recording.
     _cli(rec.run_args(mode="replay", cache_dir=base / "cache-replay", out=base / "replayed",
-                      api_base=OFFLINE_API_BASE, jobs=1))
+                      api_base=server.url, jobs=1))  # the recording's address; replay never connects
 
     recorded = expected.run_episodes(base / "recorded", ignore=expected.CACHE_KEYS)
     replayed = expected.run_episodes(base / "replayed", ignore=expected.CACHE_KEYS)

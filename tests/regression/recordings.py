@@ -19,7 +19,18 @@ FAKE_API_KEY = "sk-lera-flow-cassette-FAKE-KEY-4b1d9e"
 """Set as OPENAI_API_KEY while recording; tests check its bytes appear in no committed file."""
 
 OFFLINE_API_BASE = "http://127.0.0.1:9/v1"
-"""api_base given to replays: nothing listens there, and replay never connects anyway."""
+"""An api_base where nothing listens (a replay at another address than the recording's misses)."""
+
+
+def recorded_api_base(cassette: Path) -> str:
+    """The api_base a cassette was recorded at (part of every call's identity): a replay gives
+    the same one; the server is gone by then, and a replay never connects anyway."""
+    import json
+
+    with cassette.open(encoding="utf-8") as handle:
+        handle.readline()  # the header
+        first = json.loads(handle.readline())
+    return str(first["value"]["identity"]["address"].get("api_base", OFFLINE_API_BASE))  # reference: none
 
 TASKS = "1,2,3,4,5,6,7,8,9,10"
 RUNS = 2

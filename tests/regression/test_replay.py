@@ -18,7 +18,7 @@ from lera_flow.cache.cassettes import import_cassette
 from lera_flow.cache.store import ResponseCache
 from lera_flow.cli import main as lera_flow
 from tests.regression import expected
-from tests.regression.recordings import FAKE_API_KEY, OFFLINE_API_BASE, RECORDINGS, Recording
+from tests.regression.recordings import FAKE_API_KEY, RECORDINGS, Recording, recorded_api_base
 
 pytestmark = pytest.mark.regression
 
@@ -61,7 +61,8 @@ def replay(rec: Recording, tmp_path: Path) -> tuple[Path, int]:
     with ResponseCache(cache_dir, "record") as cache:
         entries = import_cassette(cache, rec.cassette)
     out = tmp_path / "run"
-    code = lera_flow(rec.run_args(mode="replay", cache_dir=cache_dir, out=out, api_base=OFFLINE_API_BASE))
+    code = lera_flow(rec.run_args(mode="replay", cache_dir=cache_dir, out=out,
+                                  api_base=recorded_api_base(rec.cassette)))
     assert code == 0, (
         f"lera-flow run --cache-mode replay exited with {code} (a CacheMiss above means a prompt changed; "
         f"if the change is intended, re-record: {RERECORD} {rec.name})"

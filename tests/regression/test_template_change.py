@@ -22,7 +22,7 @@ from lera_flow.resources import find
 from lera_flow.stages.loader import load_stage_spec
 from tests.agent.runs import episode
 from tests.regression import expected
-from tests.regression.recordings import OFFLINE_API_BASE, recording
+from tests.regression.recordings import recorded_api_base, recording
 
 pytestmark = pytest.mark.regression
 
@@ -54,7 +54,7 @@ def replay_episode(name: str, tmp_path: Path, search_path: Path) -> EpisodeRecor
     return episode(
         "tabletop", first["task"], first["run"], pipeline=rec.pipeline, model=rec.model,
         search_path=[str(search_path)],
-        router={"cache_mode": "replay", "cache_dir": str(cache_dir), "api_base": OFFLINE_API_BASE},
+        router={"cache_mode": "replay", "cache_dir": str(cache_dir), "api_base": recorded_api_base(rec.cassette)},
     )
 
 
@@ -87,6 +87,6 @@ def test_the_cli_reports_the_stage_of_the_miss(tmp_path: Path, capsys: pytest.Ca
     with ResponseCache(cache_dir, "record") as cache:
         import_cassette(cache, rec.cassette)
     code = lera_flow(rec.run_args(mode="replay", cache_dir=cache_dir, out=tmp_path / "run",
-                                  api_base=OFFLINE_API_BASE, search_path=(str(changed),)))
+                                  api_base=recorded_api_base(rec.cassette), search_path=(str(changed),)))
     assert code != 0
     assert "replay cache miss in stage 'look'" in capsys.readouterr().err
