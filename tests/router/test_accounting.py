@@ -54,3 +54,21 @@ def test_local_calls_do_not_spend_the_call_budget() -> None:
     for _ in range(3):
         acc.record(completion(0.0, model="reference"))
     acc.check_budget(provider="openai", model="openai/x")
+
+
+def test_negative_usage_from_a_provider_is_recorded_as_unknown_with_a_note(tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    from lera_flow.cache.store import ResponseCache
+    from lera_flow.router.router import Router
+    from lera_flow.router.settings import RouterSettings
+    from tests.fakeserver import FakeOpenAIServer, FakeReply
+    from tests.router.builders import request
+
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-loopback-only")
+    with FakeOpenAIServer(FakeReply(text="ok", prompt_tokens=-100_000_000, completion_tokens=5)) as server:
+        router = Router(RouterSettings(api_base=server.url, retries=0), ResponseCache(tmp_path, "record"))
+        completion = router.complete(request())
+    assert completion.prompt_tokens is None and completion.completion_tokens == 5
+    assert any("prompt_tokens = -1e+08" in note for note in completion.notes)
+    assert router.totals.prompt_tokens == 0 and router.totals.completion_tokens == 5
+    [(_, stored)] = list(router.cache.items())  # type: ignore[union-attr]
+    assert stored.prompt_tokens is None and stored.notes == completion.notes
