@@ -102,7 +102,8 @@ def main(args: argparse.Namespace) -> int:
         import json
 
         payload = {"run_dir": str(outcome.run_dir), "report": str(outcome.report),
-                   "new_episodes": outcome.new_episodes, "summary": json.loads(summary.model_dump_json()),
+                   "new_episodes": outcome.new_episodes, "model_calls": summary.calls_line,
+                   "summary": json.loads(summary.model_dump_json()),
                    "failure_causes": [{"episodes": n, "cause": cause} for n, cause in causes],
                    "no_answers": unanswered}
         print(json.dumps(payload, indent=2))
@@ -116,6 +117,7 @@ def main(args: argparse.Namespace) -> int:
         f"({outcome.new_episodes} run now) in {summary.elapsed_s or 0.0:.1f} s; "
         f"summaries: {outcome.run_dir}/summary.md"
     )
+    print(summary.calls_line)
     if unanswered:
         print(no_answer_sentence(unanswered) + " (each ends its replan; see summary.md)")
     if failures:

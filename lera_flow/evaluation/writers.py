@@ -121,6 +121,8 @@ def render_markdown(summary: RunSummary) -> str:
         "## Usage",
         "",
         _usage_table(summary),
+        "",
+        summary.calls_line + ".",
     ]
     said = [f"- {row.agent_label} / {row.model_label}: {no_answer_sentence(row.no_answers)}"
             for row in summary.rows if row.no_answers]

@@ -12,6 +12,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from lera_flow.cache.keys import SampleIdentity
 from lera_flow.messages import ChatMessage, Decoding, PrivilegedContext
 from lera_flow.stages.spec import OutputKind
 
@@ -39,6 +40,9 @@ class CompletionRequest(BaseModel):
     privileged: PrivilegedContext | None = Field(None, exclude=True)
     """The environment's privileged truth, opaque: the router hands it only to a
     provider marked ``privileged`` and strips it for every other one."""
+    sample: SampleIdentity | None = None
+    """Which sample this call is (episode and the stage's call ordinal); part of the cache key
+    in the default ``episode`` scope. None outside a run."""
 
 
 class ProviderReply(BaseModel):
@@ -83,3 +87,7 @@ class Completion(BaseModel):
     outcome: Outcome = "answer"
     """The provider's verdict on the answer (a cache hit: the recorded one)."""
     outcome_detail: str = ""
+    shared_hit: bool = False
+    """A cache hit recorded for another episode (only in the shared ``prompt`` scope)."""
+    notes: tuple[str, ...] = ()
+    """What the router changed in the provider's answer (e.g. a negative token count dropped)."""
