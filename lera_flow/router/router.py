@@ -183,8 +183,6 @@ class Router:
                     stage=request.stage,
                     latency_s=round(latency, 6),
                     created_at=CachedResponse.now(),
-                    outcome=getattr(reply, "outcome", "answer"),
-                    outcome_detail=getattr(reply, "outcome_detail", ""),
                     identity=identity,
                     recorded_for=request.sample,
                 ),
