@@ -6,7 +6,8 @@ plus the 1-based line/column of each key and value, so later checks can say
 non-scalar keys, aliases, nesting deeper than ``MAX_DEPTH`` and files over
 ``MAX_BYTES`` with a ``ConfigError`` (subclass chosen by the caller), before
 anything recursive runs. Data files (``DATA_LIMITS``) may be larger and use
-aliases, whose expansion is bounded (no "billion laughs").
+aliases; their values are counted while parsing and what aliases expand to is
+counted on the composed nodes before anything is built (no "billion laughs").
 Turning the data into pydantic models is ``lera_flow.config_models``.
 """
 
@@ -146,7 +147,7 @@ def parse_yaml_source(text: str, path: str, *, error: type[ConfigError] = Config
     if len(text.encode("utf-8", "surrogatepass")) > limits.max_bytes:
         raise error(f"text is over the limit of {human_bytes(limits.max_bytes)}", location=SourceLocation(path))
     try:
-        check_structure(text, path, error, limits)
+        has_aliases = check_structure(text, path, error, limits)
         root = _compose(text)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
@@ -163,6 +164,8 @@ def parse_yaml_source(text: str, path: str, *, error: type[ConfigError] = Config
         raise error(f"YAML syntax error: {exc}", location=SourceLocation(path)) from None
     if root is None:
         raise error("file is empty", location=SourceLocation(path, 1, 1), expected="a YAML mapping")
+    if has_aliases:
+        _check_expansion(root, path, error, limits)
     source = YamlSource(path=path, data=None, text=text)
     source.spans[()] = Span(None, _loc(path, root.start_mark))
     source.data = _Builder(source, error, limits).build(root, ())
@@ -183,20 +186,41 @@ def _compose(text: str) -> Node | None:
     return yaml.compose(text, Loader=yaml.SafeLoader)
 
 
-def check_structure(text: str, path: str, error: type[ConfigError], limits: YamlLimits = CONFIG_LIMITS) -> None:
-    """Refuse aliases (unless ``limits`` allow them) and deep nesting by reading parser
-    events (no recursion, no expansion), so neither a "billion laughs" file nor a
-    5000-deep one gets further."""
+def check_structure(text: str, path: str, error: type[ConfigError], limits: YamlLimits = CONFIG_LIMITS) -> bool:
+    """Refuse aliases (unless ``limits`` allow them), deep nesting and more than
+    ``limits.max_values`` values by reading parser events (no recursion, no expansion),
+    so neither a "billion laughs" file nor a 5000-deep or 100 MB one gets further.
+    Returns whether the text has aliases (their expansion is counted after composing)."""
     loader = _FAST_LOADER or yaml.SafeLoader
     depth = 0
     max_depth = limits.max_depth
+    values = 0
+    aliases = False
+    open_collections: list[str] = []
+    """Per open collection: "seq", or for a mapping what its next node is ("key" or "value")."""
     for event in yaml.parse(text, Loader=loader):
-        if isinstance(event, yaml.AliasEvent) and not limits.aliases:
-            raise error(
-                f"alias '*{event.anchor}' is not supported",
-                location=_loc(path, event.start_mark),
-                expected="plain values (lera-flow files do not use YAML anchors and aliases)",
-            )
+        if isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
+            open_collections.pop()
+            continue
+        if not isinstance(event, _NODE_EVENTS):
+            continue
+        role = open_collections[-1] if open_collections else "seq"
+        if role != "seq":
+            open_collections[-1] = "value" if role == "key" else "key"
+        if isinstance(event, yaml.AliasEvent):
+            aliases = True
+            if not limits.aliases:
+                raise error(
+                    f"alias '*{event.anchor}' is not supported",
+                    location=_loc(path, event.start_mark),
+                    expected="plain values (lera-flow files do not use YAML anchors and aliases)",
+                )
+        if role != "key":
+            values += 1
+            if values > limits.max_values:
+                raise error(f"the file holds more than {limits.max_values:,} values",
+                            location=_loc(path, event.start_mark), expected="a smaller file")
         if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
             depth += 1
             if depth > max_depth:
@@ -205,8 +229,45 @@ def check_structure(text: str, path: str, error: type[ConfigError], limits: Yaml
                     location=_loc(path, event.start_mark),
                     expected=f"at most {max_depth} nested mappings or lists",
                 )
-        elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
-            depth -= 1
+            open_collections.append("key" if isinstance(event, yaml.MappingStartEvent) else "seq")
+    return aliases
+
+
+_NODE_EVENTS = (yaml.ScalarEvent, yaml.AliasEvent, yaml.MappingStartEvent, yaml.SequenceStartEvent)
+
+
+def _check_expansion(root: Node, path: str, error: type[ConfigError], limits: YamlLimits) -> None:
+    """Refuse a document whose aliases expand to more than ``limits.max_values`` values, or
+    that contains itself, by counting on the composed graph (each node once, no expansion):
+    an alias bomb of a few hundred bytes is refused at once."""
+    sizes: dict[int, int] = {}
+    entered: set[int] = set()
+    stack: list[tuple[Node, bool]] = [(root, False)]
+    while stack:
+        node, finished = stack.pop()
+        key = id(node)
+        if finished:
+            sizes[key] = total = 1 + sum(sizes[id(child)] for child in _children(node))
+            if total > limits.max_values:
+                raise error(f"the file expands to more than {limits.max_values:,} values "
+                            "(aliases repeat what they point at)", location=_loc(path, node.start_mark))
+            continue
+        if key in sizes:
+            continue
+        if key in entered:
+            raise error("an alias refers to a value that contains it", location=_loc(path, node.start_mark))
+        entered.add(key)
+        stack.append((node, True))
+        stack.extend((child, False) for child in _children(node))
+
+
+def _children(node: Node) -> list[Node]:
+    """What ``_Builder`` builds below ``node``: a mapping's values, a list's items."""
+    if isinstance(node, MappingNode):
+        return [value for _, value in node.value]
+    if isinstance(node, SequenceNode):
+        return list(node.value)
+    return []
 
 
 _INDENTATION_PROBLEM = re.compile(r"did not find expected key|mapping values are not allowed|"

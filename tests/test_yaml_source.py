@@ -174,3 +174,26 @@ def test_an_indentation_error_names_both_indents_and_the_line_above() -> None:
     message = str(info.value)
     assert message.startswith("p.yaml:5:4: YAML syntax error")
     assert "check the indentation: line 5 is indented by 3 spaces, line 4 above ('uses: look') by 4" in message
+
+
+def test_data_limits_count_values_while_parsing_keys_aside() -> None:
+    from lera_flow.yaml_source import YamlLimits
+
+    limits = YamlLimits(max_values=10, aliases=True)
+    fits = "a: 1\nb: [2, 3]\nc: {d: 4, e: [5, 6]}\n"  # 10 values (the root and each list count), keys apart
+    assert parse_yaml_source(fits, "fits.yaml", limits=limits).data["c"] == {"d": 4, "e": [5, 6]}
+    with pytest.raises(ConfigError) as info:
+        parse_yaml_source(fits + "h: 7\n", "over.yaml", limits=limits)
+    assert str(info.value).startswith("over.yaml:4:4: the file holds more than 10 values")
+
+
+def test_an_alias_bomb_in_a_data_file_is_refused_before_it_is_expanded() -> None:
+    import time
+
+    from lera_flow.yaml_source import DATA_LIMITS
+
+    bomb = (Path(__file__).resolve().parent / "bad_inputs/config/pipelines/billion_laughs.yaml").read_text()
+    started = time.perf_counter()
+    with pytest.raises(ConfigError, match="expands to more than 5,000,000 values"):
+        parse_yaml_source(bomb, "bomb.yaml", limits=DATA_LIMITS)
+    assert time.perf_counter() - started < 1.0  # it was 34-58 s when the expansion was built to the limit

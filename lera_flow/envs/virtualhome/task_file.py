@@ -7,14 +7,14 @@ such as ``prefab_name`` or ``bounding_box``; ``edges`` with ``from_id``,
 ``relation_type``, ``to_id``) or a ``graph_file`` holding one, a ``plan``
 (script lines or any plan text the parser reads) and ``goals`` in eai-eval's
 ``vh_goal`` form. ``FileSource`` checks it (names, ids, the plan against the
-graph) and serves it to ``GraphTasksEnv``; every error names file:line:column.
+graph, states that contradict, sizes) and serves it to ``GraphTasksEnv``; every
+error, a YAML or JSON mistake included, is a ``TaskFileError`` at file:line:column.
 The format is documented in docs/virtualhome.md.
 """
 
 from __future__ import annotations
 
 import json
-from functools import cached_property
 from pathlib import Path
 from typing import Any, Literal
 
@@ -95,30 +95,71 @@ class TaskFile(BaseModel):
     tasks: list[TaskEntry] = Field(min_length=1)
 
 
+MAX_GRAPH_NODES = 100_000
+"""Most nodes one scene graph may have (VirtualHome's scenes have a few hundred)."""
+MAX_GRAPH_EDGES = 1_000_000
+"""Most edges one scene graph may have (VirtualHome's scenes have a few thousand)."""
+MAX_POSITIONED_JSON_CHARS = 16 * 1024 * 1024
+"""Largest JSON file re-read for line numbers when it is wrong (a bigger one is named, not located)."""
+
+
+class _DuplicateKey(Exception):
+    """Internal: a JSON object names a key twice (located afterwards, from the YAML view)."""
+
+
+def _refuse_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    result: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in result:
+            raise _DuplicateKey(key)
+        result[key] = value
+    return result
+
+
 class _Document:
-    """A file's data and, on demand, where each value sits (JSON is re-read as YAML only for an error)."""
+    """A file's data and where each value sits. YAML is read with positions; JSON is read by
+    ``json`` and, only for an error, again as YAML for the positions (its tabs as spaces, one
+    for one, so lines and columns stay the same)."""
 
     def __init__(self, path: Path) -> None:
         self.path = path
         self.shown = display_path(path)
         self.text = read_config_text(path, error=TaskFileError, max_bytes=DATA_LIMITS.max_bytes)
+        self._source: YamlSource | None = None
         if path.suffix.lower() == ".json":
-            try:
-                self.data = json.loads(self.text)
-            except json.JSONDecodeError as exc:
-                raise TaskFileError(f"JSON syntax error: {exc.msg}",
-                                    location=SourceLocation(self.shown, exc.lineno, exc.colno)) from None
-            except RecursionError:
-                raise TaskFileError("nested too deeply", location=SourceLocation(self.shown)) from None
-        else:
-            self.data = self.source.data
+            self.data = self._json()
+        else:  # every YAML mistake is a located TaskFileError from here
+            self._source = parse_yaml_source(self.text, self.shown, error=TaskFileError, limits=DATA_LIMITS)
+            self.data = self._source.data
 
-    @cached_property
-    def source(self) -> YamlSource:
+    def _json(self) -> Any:
         try:
-            return parse_yaml_source(self.text, self.shown, error=TaskFileError, limits=DATA_LIMITS)
-        except TaskFileError:  # valid JSON that is not valid YAML (tabs): no positions
-            return YamlSource(path=self.shown, data=self.data)
+            return json.loads(self.text, object_pairs_hook=_refuse_duplicates)
+        except json.JSONDecodeError as exc:
+            raise TaskFileError(f"JSON syntax error: {exc.msg}",
+                                location=SourceLocation(self.shown, exc.lineno, exc.colno)) from None
+        except RecursionError:
+            raise TaskFileError("nested too deeply", location=SourceLocation(self.shown)) from None
+        except _DuplicateKey as exc:
+            if len(self.text) <= MAX_POSITIONED_JSON_CHARS:
+                self._positions()  # raises the located "duplicate key" error
+            raise TaskFileError(f"duplicate key {exc.args[0]!r}", location=SourceLocation(self.shown),
+                                expected="each key once per object") from None
+
+    def _positions(self) -> YamlSource:
+        """The YAML view of a JSON file (JSON allows tabs only as whitespace, never inside strings)."""
+        return parse_yaml_source(self.text.replace("\t", " "), self.shown, error=TaskFileError, limits=DATA_LIMITS)
+
+    @property
+    def source(self) -> YamlSource:
+        if self._source is None:
+            self._source = YamlSource(path=self.shown, data=self.data)  # without positions: the file's own place
+            if len(self.text) <= MAX_POSITIONED_JSON_CHARS:
+                try:
+                    self._source = self._positions()
+                except TaskFileError:
+                    pass
+        return self._source
 
     def location(self, where: DataPath) -> SourceLocation:
         return self.source.location(where)
@@ -132,6 +173,18 @@ class _Document:
         except ValidationError as exc:
             raise located_error(self.source, model, exc, TaskFileError) from None
 
+    def check_graph_size(self, graph: Any, where: DataPath) -> None:
+        """Refuse a graph over ``MAX_GRAPH_NODES`` nodes or ``MAX_GRAPH_EDGES`` edges before it is read."""
+        if not isinstance(graph, dict):
+            return
+        for field, limit in (("nodes", MAX_GRAPH_NODES), ("edges", MAX_GRAPH_EDGES)):
+            items = graph.get(field)
+            if isinstance(items, list) and len(items) > limit:
+                where_known = self._source is not None  # a JSON file is not re-read for a position here
+                raise TaskFileError(f"the graph has {len(items):,} {field}; the limit is {limit:,}",
+                                    location=self.location(where + (field,)) if where_known
+                                    else SourceLocation(self.shown))
+
 
 class FileSource:
     """A task file as a ``TaskSource`` (checked when it is opened)."""
@@ -142,6 +195,10 @@ class FileSource:
         self.path = Path(path)
         self.label = display_path(self.path)
         self._document = _Document(self.path)
+        tasks = self._document.data.get("tasks") if isinstance(self._document.data, dict) else None
+        for index, task in enumerate(tasks if isinstance(tasks, list) else ()):
+            if isinstance(task, dict):
+                self._document.check_graph_size(task.get("graph"), ("tasks", index, "graph"))
         self._file: TaskFile = self._document.validate(TaskFile)
         self._graphs: list[tuple[SceneGraph, _Document, DataPath]] = [
             self._graph_of(i, t) for i, t in enumerate(self._file.tasks)
@@ -178,6 +235,7 @@ class FileSource:
             prefix: DataPath = ("init_graph",)
         else:
             prefix = ()
+        document.check_graph_size(document.data, prefix)
         try:
             graph = SceneGraph.model_validate(document.data)
         except ValidationError as exc:
@@ -256,8 +314,14 @@ def _simulator_names() -> dict[str, set[str]]:
     }
 
 
+EXCLUSIVE_STATES = {"OPEN": "CLOSED", "CLOSED": "OPEN", "ON": "OFF", "OFF": "ON", "CLEAN": "DIRTY",
+                    "DIRTY": "CLEAN", "PLUGGED_IN": "PLUGGED_OUT", "PLUGGED_OUT": "PLUGGED_IN"}
+"""States a node cannot hold together."""
+
+
 def _graph_problem(graph: SceneGraph, names: dict[str, set[str]]) -> tuple[DataPath, str] | None:
-    """The first problem of a graph: a repeated id, an unknown name, an edge to nowhere, no character."""
+    """The first problem of a graph: a repeated id, an unknown name, contradictory states, an
+    edge to nowhere, no character."""
     ids: set[int] = set()
     for i, node in enumerate(graph.nodes):
         if node.id in ids:
@@ -269,6 +333,12 @@ def _graph_problem(graph: SceneGraph, names: dict[str, set[str]]) -> tuple[DataP
                     hint = did_you_mean(value.upper(), allowed)
                     return ("nodes", i, field, k), f"unknown {field[:-1] if field == 'states' else 'property'} {value!r}" + (
                         f"; did you mean {hint!r}?" if hint else "")
+        held: set[str] = set()
+        for k, state in enumerate(s.upper() for s in node.states):
+            held.add(state)
+            if EXCLUSIVE_STATES.get(state) in held:
+                return ("nodes", i, "states", k), (f"node {node.id} ({node.class_name}) is both "
+                                                   f"{EXCLUSIVE_STATES[state]} and {state}; keep one")
     for i, edge in enumerate(graph.edges):
         if edge.relation_type.upper() not in names["Relation"]:
             hint = did_you_mean(edge.relation_type.upper(), names["Relation"])

@@ -48,7 +48,7 @@ def _with_short_forms(nodes: list[tuple[str, int]]) -> tuple[str, ...]:
 def name_table(names: tuple[str, ...]) -> dict[str, list[str]]:
     """Surface name -> canonical names: ``microwave`` -> [``microwave (297)``],
     ``fridge (289)`` -> [``freezer (289)``], ``chair`` -> all chairs (ambiguous)."""
-    table: dict[str, list[str]] = {}
+    table: dict[str, dict[str, None]] = {}  # ordered sets: linear in the nodes of one class
     known = set(names)
     for name in names:
         if not name.endswith(")"):
@@ -59,7 +59,5 @@ def name_table(names: tuple[str, ...]) -> dict[str, list[str]]:
         if canonical not in known:  # a node whose class really is the everyday name
             real_class, canonical = class_name, name
         for surface in dict.fromkeys((name, class_name, real_class)):
-            targets = table.setdefault(surface, [])
-            if canonical not in targets:
-                targets.append(canonical)
-    return table
+            table.setdefault(surface, {})[canonical] = None
+    return {surface: list(targets) for surface, targets in table.items()}

@@ -118,3 +118,70 @@ def test_yaml_on_and_off_are_the_simulator_states(tmp_path: Path) -> None:
 def test_a_task_file_and_a_suite_are_one_or_the_other() -> None:
     with pytest.raises(UsageError, match="either suite"):
         make_env("virtualhome", {"dataset": str(EXAMPLE), "suite": "eai"})
+
+
+def _graph_of(nodes: int) -> dict:
+    return {"nodes": [{"id": 1, "class_name": "kitchen"}, {"id": 2, "class_name": "character"}]
+            + [{"id": 10 + i, "class_name": "chair"} for i in range(nodes - 2)],
+            "edges": [{"from_id": 2, "relation_type": "INSIDE", "to_id": 1}]}
+
+
+def _one_task(**scene) -> dict:  # type: ignore[no-untyped-def]
+    return {"tasks": [{"instruction": "Walk to a chair.", **scene, "plan": ["[WALK] <chair> (10)"],
+                       "goals": [{"from_id": 2, "relation_type": "CLOSE", "to_id": 10}]}]}
+
+
+@pytest.mark.parametrize("where", ["inline", "graph_file"])
+def test_a_graph_over_the_node_limit_is_refused_before_it_is_read(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, where: str
+) -> None:
+    from lera_flow.envs.virtualhome import task_file
+
+    monkeypatch.setattr(task_file, "MAX_GRAPH_NODES", 50)
+    if where == "inline":
+        path = tmp_path / "tasks.yaml"
+        path.write_text(yaml.safe_dump(_one_task(graph=_graph_of(51))))
+    else:
+        (tmp_path / "scene.json").write_text(json.dumps(_graph_of(51)))
+        path = tmp_path / "tasks.json"
+        path.write_text(json.dumps(_one_task(graph_file="scene.json")))
+    with pytest.raises(TaskFileError, match="the graph has 51 nodes; the limit is 50"):
+        FileSource(str(path))
+    (tmp_path / "scene.json").write_text(json.dumps(_graph_of(50)))
+    path.write_text(json.dumps(_one_task(graph_file="scene.json")))
+    assert len(FileSource(str(path)).nodes("0")) == 50
+
+
+def test_a_graph_of_many_nodes_of_one_class_loads_in_seconds(tmp_path: Path) -> None:
+    import time
+
+    path = tmp_path / "chairs.json"
+    path.write_text(json.dumps(_one_task(graph=_graph_of(20_000))))
+    FileSource(str(path))  # warm: the simulator's names and the action schema
+    started = time.perf_counter()
+    source = FileSource(str(path))
+    elapsed = time.perf_counter() - started
+    assert len(source.nodes("0")) == 20_000
+    assert elapsed < 20.0, f"{elapsed:.1f} s for 20k chairs (the quadratic name table took about 40 s)"
+
+
+def test_contradictory_states_of_a_node_are_a_located_error(tmp_path: Path) -> None:
+    path = _write(tmp_path, EXAMPLE.read_text().replace("states: [CLOSED, OFF, PLUGGED_IN]",
+                                                        "states: [CLOSED, OFF, PLUGGED_IN, \"ON\"]"))
+    with pytest.raises(TaskFileError) as info:
+        FileSource(str(path))
+    assert "node 13 (microwave) is both OFF and ON" in str(info.value)
+    assert info.value.location is not None and info.value.location.line == _line_of(path, "class_name: microwave")
+
+
+def test_a_duplicate_json_key_is_located_even_in_a_file_too_big_to_re_read(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from lera_flow.envs.virtualhome import task_file
+
+    path = _write(tmp_path, '{"version": 1,\n "tasks": [],\n "tasks": []}\n', "dup.json")
+    with pytest.raises(TaskFileError, match=r"dup\.json:3:2: duplicate key 'tasks' \(first defined at line 2\)"):
+        FileSource(str(path))
+    monkeypatch.setattr(task_file, "MAX_POSITIONED_JSON_CHARS", 10)
+    with pytest.raises(TaskFileError, match=r"dup\.json: duplicate key 'tasks'"):
+        FileSource(str(path))

@@ -38,3 +38,17 @@ def test_a_chaos_episode_vocabulary_holds_every_object_of_its_scene(vh_env) -> N
     names |= {f"{n.class_name} ({n.id})" for n in vh_env.episode.changes.add_nodes}
     assert names <= set(task.objects)
     assert "faucet" in task.vocabulary or any(k.startswith("faucet (") for k in task.vocabulary)
+
+
+def test_name_table_is_linear_in_the_nodes_of_one_class() -> None:
+    import time
+
+    from lera_flow.envs.virtualhome.vocabulary import graph_names
+
+    chairs = [("chair", 10 + i) for i in range(30_000)]
+    started = time.perf_counter()
+    table = name_table(graph_names(chairs))
+    elapsed = time.perf_counter() - started
+    assert table["chair"] == [f"chair ({10 + i})" for i in range(30_000)]
+    assert table["chair (25)"] == ["chair (25)"]
+    assert elapsed < 3.0, f"{elapsed:.1f} s for 30k chairs (a quadratic table takes minutes at 100k)"

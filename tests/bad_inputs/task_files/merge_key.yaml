@@ -1,0 +1,6 @@
+version: 1
+defaults: &defaults
+  family: kitchen
+tasks:
+  - <<: *defaults
+    instruction: Put the apple in the fridge.
