@@ -2,7 +2,8 @@
 
 Reads ``episodes.jsonl`` only: the steps with the true outcome beside the
 checker's verdict, each replan with the plan before and after, and every
-stage's prompt (abridged) and answer.
+stage's prompt (abridged) and answer. What a model wrote is printed with its
+control and bidi characters escaped (``lera_flow.terminal``); ``--json`` escapes them too.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from pathlib import Path
 from lera_flow.agent.records import EpisodeRecord
 from lera_flow.errors import UsageError
 from lera_flow.evaluation.store import EpisodeStore
+from lera_flow.terminal import printable
 
 PROMPT_LINES = 12
 """Lines of each stage prompt shown (the record holds it whole; --json prints it)."""
@@ -41,7 +43,7 @@ def find_episode(run_dir: str, task: int, run: int, pipeline: str | None, model:
 
 
 def _abridged(text: str, limit: int = PROMPT_LINES) -> list[str]:
-    lines = text.splitlines()
+    lines = text.replace("\r\n", "\n").split("\n")  # a lone CR or other separator is escaped, not a line break
     shown = lines[:limit]
     if len(lines) > limit:
         shown.append(f"... ({len(lines) - limit} more lines; --json prints all)")
@@ -84,5 +86,5 @@ def render(record: EpisodeRecord) -> str:
 
 def main(args: argparse.Namespace) -> int:
     record = find_episode(args.run_dir, args.task, args.run, args.pipeline, args.model)
-    print(json.dumps(json.loads(record.model_dump_json()), indent=2) if args.json else render(record))
+    print(json.dumps(json.loads(record.model_dump_json()), indent=2) if args.json else printable(render(record)))
     return 0
