@@ -191,7 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--hints",
         default=None,
         metavar="FILE",
-        help="privileged state for --model reference (YAML/JSON: plan, facts, failure)",
+        help="privileged state, required by --model reference (YAML/JSON: plan, facts, failure)",
     )
     _add_common(p)
     _add_model_options(p)
@@ -257,8 +257,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-request-mb", type=float, default=8.0, help="largest request body before 413")
     p.add_argument("--max-images", type=int, default=8, help="images per request")
     p.add_argument("--max-image-pixels", type=int, default=None, help="width x height per image (default 4096x4096)")
-    p.add_argument("--trace", default="lera-flow-serve.trace.jsonl", metavar="FILE",
-                   help="JSONL trace, one line per request ('-': stdout, 'none': off)")
+    p.add_argument("--trace", default=None, metavar="FILE",
+                   help="JSONL trace, one line per request ('-': stdout, 'none': off; "
+                        "default: $XDG_STATE_HOME/lera-flow/serve.trace.jsonl, ~/.local/state/... when unset)")
     p.add_argument("--shutdown-timeout", type=float, default=30.0,
                    help="longest wait for calls in flight after SIGTERM")
     _add_common(p)

@@ -35,6 +35,8 @@ class ServerProcess:
         self.cwd = str(cwd or ROOT)
         self.proc: subprocess.Popen[str] | None = None
         self.url = ""
+        self.banner = ""
+        """The first line it printed (where it listens, and what it writes where)."""
         self.stderr = ""
 
     def start(self, timeout_s: float = 60.0, health: str = "/v1/health") -> "ServerProcess":
@@ -49,6 +51,7 @@ class ServerProcess:
             self.kill()
             raise AssertionError(f"{self.argv[3]} did not start: {line!r} {self.stderr[-3000:]}")
         self.url = match.group(1)
+        self.banner = line
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             try:

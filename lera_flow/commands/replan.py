@@ -2,8 +2,8 @@
 
 Prints the new plan in the Replan stage's format (or the whole result with
 ``--json``); exit 1 when no valid plan came back. ``--model reference`` reads
-privileged state from ``--hints FILE``; without it there is none, so the
-reference replanner re-issues the remaining plan and says so on stderr.
+privileged state from ``--hints FILE`` and is refused without it (exit 2), as
+the Python API and the service refuse it.
 """
 
 from __future__ import annotations
@@ -17,9 +17,6 @@ from typing import Any
 from lera_flow.errors import UsageError
 from lera_flow.messages import ReferenceHints
 from lera_flow.pipeline.api import split_actions
-
-NO_HINTS_FAILURE = "unknown: no privileged state was given (--hints FILE)"
-
 
 def load_hints(path: str) -> ReferenceHints:
     """``ReferenceHints`` from a YAML or JSON file with ``plan`` (list or text), ``facts``, ``failure``."""
@@ -51,13 +48,9 @@ def main(args: argparse.Namespace) -> int:
         raise UsageError(f"--failed {args.failed}: the plan has only {len(plan_actions)} actions")
     failed_text = plan_actions[args.failed - 1]
     executed = args.executed if args.executed else ", ".join(plan_actions[: args.failed - 1])
-    if is_reference(args.model) and hints is None:
-        hints = {"plan": plan_actions[args.failed - 1 :], "facts": (), "failure": NO_HINTS_FAILURE}
-        print(
-            "lera-flow replan: note: --model reference has no privileged state without --hints FILE; "
-            "it re-issues the remaining plan",
-            file=sys.stderr,
-        )
+    if is_reference(args.model) and hints is None:  # refused as the Python API and the service refuse it
+        raise UsageError("--model reference replans from the environment's privileged state: give it as "
+                         "--hints FILE (YAML or JSON with plan, facts, failure), or choose a real --model")
     router = build_router(settings)
     try:
         result = replan_result(

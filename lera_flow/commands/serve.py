@@ -46,12 +46,13 @@ def settings_from_args(args: argparse.Namespace, token: str | None):  # type: ig
         "request_timeout_s": args.request_timeout,
         "max_request_bytes": _megabytes(args.max_request_mb),
         "max_images": args.max_images,
-        "trace_path": None if args.trace == "none" else args.trace,
         "shutdown_timeout_s": args.shutdown_timeout,
         "search_path": tuple(args.search_path),
         "overrides": tuple(args.overrides),
         "router": router,
     }
+    if args.trace is not None:  # else the settings' default: a file in the state directory
+        values["trace_path"] = None if args.trace == "none" else args.trace
     if args.max_image_pixels is not None:
         values["max_image_pixels"] = args.max_image_pixels
     return validate_flags(values, ServiceSettings, FLAGS)

@@ -12,6 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field, SecretStr
 
 from lera_flow.images import MAX_PIXELS
 from lera_flow.router.settings import RouterSettings
+from lera_flow.state_home import serve_trace_path
 
 DEFAULT_PORT = 8080
 
@@ -30,7 +31,8 @@ class ServiceSettings(BaseModel):
     max_request_bytes: int = Field(8 * 1024 * 1024, ge=1024, description="largest request body before 413")
     max_images: int = Field(8, ge=1, le=64, description="images per request")
     max_image_pixels: int = Field(MAX_PIXELS, ge=1, le=MAX_PIXELS, description="width x height per image")
-    trace_path: str | None = Field("lera-flow-serve.trace.jsonl", description="JSONL trace file; '-': stdout")
+    trace_path: str | None = Field(default_factory=serve_trace_path,
+                                   description="JSONL trace file (default: in the state directory); '-': stdout")
     shutdown_timeout_s: float = Field(30.0, gt=0.0, le=3600.0, description="longest drain after SIGTERM")
     search_path: tuple[str, ...] = ()
     overrides: tuple[str, ...] = ()

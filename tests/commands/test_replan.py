@@ -26,16 +26,22 @@ def image_file(tmp_path: Path) -> Path:
     return path
 
 
-def test_reference_works_offline_without_hints(image_file: Path, tmp_path: Path) -> None:
+def test_reference_without_hints_is_refused_like_the_api(image_file: Path, tmp_path: Path) -> None:
+    import lera_flow
+    from lera_flow.errors import UsageError
+
     out = subprocess.run(
         [sys.executable, "-m", "lera_flow", "replan", "--pipeline", "lera", "--model", "reference",
          "--instruction", "put the cyan block in the red bowl", "--image", str(image_file),
          "--plan", PLAN, "--failed", "4", "--cache-mode", "off"],
         capture_output=True, text=True, cwd=tmp_path, env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(ROOT)},
     )
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "[place('red bowl'), done()]"
-    assert "no privileged state" in out.stderr
+    assert out.returncode == 2, out.stderr
+    assert out.stdout == "" and "Traceback" not in out.stderr
+    assert "--model reference" in out.stderr and "--hints FILE" in out.stderr
+    with pytest.raises(UsageError, match="privileged state"):  # what the Python API says to the same request
+        lera_flow.replan(instruction="put the cyan block in the red bowl", image=image_file, plan=PLAN,
+                         failed_action="place('red bowl')", model="reference", cache_mode="off")
 
 
 def test_reference_with_a_hints_file_and_json(

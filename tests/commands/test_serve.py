@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from lera_flow.cli import main
@@ -40,3 +42,39 @@ def test_a_short_token_in_the_environment_is_refused(capsys: pytest.CaptureFixtu
     assert main(["serve"]) == 2
     err = capsys.readouterr().err
     assert "$LERA_FLOW_TOKEN: a token needs at least 16 characters" in err and "short" not in err.split(":", 2)[2]
+
+
+def test_the_trace_goes_to_the_state_directory_by_default(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from lera_flow.cli import build_parser
+    from lera_flow.commands.serve import settings_from_args
+
+    monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path / "state"))
+    expected = tmp_path / "state" / "lera-flow" / "serve.trace.jsonl"
+    assert settings_from_args(build_parser().parse_args(["serve"]), None).trace_path == str(expected)
+    assert settings_from_args(build_parser().parse_args(["serve", "--trace", "t.jsonl"]), None).trace_path == "t.jsonl"
+    assert settings_from_args(build_parser().parse_args(["serve", "--trace", "none"]), None).trace_path is None
+    monkeypatch.setenv("XDG_STATE_HOME", "relative/is/ignored")  # as the XDG spec says
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert settings_from_args(build_parser().parse_args(["serve"]), None).trace_path == str(
+        tmp_path / "home" / ".local" / "state" / "lera-flow" / "serve.trace.jsonl")
+
+
+def test_a_served_request_is_traced_in_the_state_directory_and_the_start_line_says_where(tmp_path: Path) -> None:
+    import httpx
+
+    from tests.servers import ServerProcess
+
+    checkout, state = tmp_path / "checkout", tmp_path / "state"
+    checkout.mkdir()
+    server = ServerProcess("serve", "--model", "reference", "--cache-mode", "off", cwd=checkout,
+                           env={"XDG_STATE_HOME": str(state), "LERA_FLOW_TOKEN": ""}).start()
+    try:
+        assert httpx.get(server.url + "/v1/pipelines", timeout=30).status_code == 200
+    finally:
+        assert server.stop() == 0, server.stderr
+    trace = state / "lera-flow" / "serve.trace.jsonl"
+    assert f"traces: {trace}" in server.banner
+    assert trace.read_text().count("\n") >= 1
+    assert list(checkout.iterdir()) == []  # nothing left in the working directory
