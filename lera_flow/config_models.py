@@ -2,12 +2,13 @@
 
 ``parse_model`` runs pydantic on a ``YamlSource`` and turns the first
 validation error (in file order) into a ``ConfigError`` at the offending key
-or value, with what was expected and a did-you-mean for misspelled keys and
+or value (every one of them in its ``problems`` when there are several), with what was expected and a did-you-mean for misspelled keys and
 choices. ``type_at`` / ``fields_at`` walk a model's annotations by data path.
 """
 
 from __future__ import annotations
 
+import copy
 import difflib
 import types
 import typing
@@ -154,10 +155,12 @@ def located_error(
     errors = [e for e in errors if not (e["type"] == "missing" and _data_path(e["loc"]) in explained)]
     problems = [_one(source, model, e, error) for e in errors]
     problems.sort(key=lambda p: (p.problem.startswith("missing required key"), _order(p.location)))
-    first = problems[0]
-    if len(problems) > 1:
-        first.problem += f" [and {len(problems) - 1} more problem(s) in this file]"
-        first.args = (first._format(),)
+    if len(problems) == 1:
+        return problems[0]
+    first = copy.copy(problems[0])  # the problems stay as they are; only the summary counts the others
+    first.problem += f" [and {len(problems) - 1} more problem(s) in this file; lera-flow validate shows them all]"
+    first.args = (first._format(),)
+    first.problems = tuple(problems)
     return first
 
 

@@ -115,6 +115,9 @@ class ConfigError(UserError):
         self.got = got
         self.expected = expected
         self.suggestion = suggestion
+        self.problems: tuple[ConfigError, ...] = ()
+        """Every problem of the file, in file order, when there are several (``validate`` prints
+        them all); the message then shows the first and counts the others."""
         super().__init__(self._format())
 
     def _format(self) -> str:

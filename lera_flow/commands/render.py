@@ -42,9 +42,8 @@ def format_messages(messages: tuple[ChatMessage, ...]) -> str:
 
 
 def main(args: argparse.Namespace) -> int:
-    from lera_flow.pipeline.examples import example_variables
+    from lera_flow.pipeline.examples import example_messages
     from lera_flow.pipeline.loader import load_pipeline
-    from lera_flow.stages.render import render_stage
 
     pipeline = load_pipeline(args.pipeline, search_path=args.search_path)
     ids = [s.id for s in pipeline.stages]
@@ -63,9 +62,8 @@ def main(args: argparse.Namespace) -> int:
         from lera_flow.envs.examples import failure_inputs
 
         inputs, action_schema = failure_inputs(args.env), get_entry(args.env).action_schema
-    variables = example_variables(pipeline, stage.id, inputs=inputs, action_schema=action_schema,
-                                  search_path=args.search_path)
-    messages = render_stage(stage.spec, variables, stage_id=stage.id)
+    messages = example_messages(pipeline, stage.id, inputs=inputs, action_schema=action_schema,
+                                search_path=args.search_path)
     print(f"# pipeline {pipeline.name}, stage {stage.id} (spec {stage.spec.name}), "
           f"model {stage.model or '(the run model)'}, {len(messages)} message(s)")
     print(format_messages(messages))

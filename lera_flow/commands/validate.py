@@ -3,8 +3,10 @@
 Each YAML file's kind comes from its folder (``pipelines/``, ``stages/``,
 ``action_schemas/``) or else from its top-level keys; a ``.j2`` template is
 checked through the stage spec that uses it (or, without one, on its own); a
-folder is checked file by file. Prints ``ok: FILE`` for a good file and the
-located error for a bad one; exit 2 if any is bad.
+folder is checked file by file. A file is loaded exactly as a run loads it, and
+a pipeline's stages are rendered with the built-in example as ``render --example``
+renders them, so what ``render`` refuses, ``validate`` refuses. Prints ``ok: FILE``
+for a good file and every located problem of a bad one, each once; exit 2 if any is bad.
 """
 
 from __future__ import annotations
@@ -91,9 +93,10 @@ def validate_file(path: Path, search_path: list[str]) -> str:
         return validate_template(path)
     kind = detect_kind(path)
     if kind == "pipeline":
+        from lera_flow.pipeline.examples import check_example_renders
         from lera_flow.pipeline.loader import load_pipeline
 
-        load_pipeline(path, search_path=search_path)
+        check_example_renders(load_pipeline(path, search_path=search_path), search_path)
     elif kind == "stage":
         from lera_flow.stages.loader import load_stage_spec_file
 
@@ -107,9 +110,18 @@ def validate_file(path: Path, search_path: list[str]) -> str:
     return kind
 
 
+def problem_lines(exc: LeraFlowError, name: str) -> list[str]:
+    """Every problem ``exc`` carries, one full line each (a located one starts with its place)."""
+    problems = exc.problems if isinstance(exc, ConfigError) and exc.problems else (exc,)
+    return [str(p) if isinstance(p, ConfigError) and p.location is not None else f"{name}: {p}" for p in problems]
+
+
 def main(args: argparse.Namespace) -> int:
     bad = 0
     files = expand(list(args.files))
+    shown: dict[str, str] = {}
+    """Each problem printed so far -> the file it was printed for (a template's problem is
+    also the problem of its stage spec and of every pipeline that uses it: shown once)."""
     for path in files:
         name = str(path)
         try:
@@ -118,9 +130,12 @@ def main(args: argparse.Namespace) -> int:
             validate_file(path, list(args.search_path))
         except LeraFlowError as exc:
             bad += 1
-            located = isinstance(exc, ConfigError) and exc.location is not None
-            text = str(exc) if located else f"{name}: {exc}"
-            print(f"error: {text}", file=sys.stderr)
+            for line in problem_lines(exc, name):
+                if line in shown:
+                    print(f"error: {name}: the problem shown above for {shown[line]}", file=sys.stderr)
+                else:
+                    shown[line] = name
+                    print(f"error: {line}", file=sys.stderr)
         else:
             print(f"ok: {name}")
     if bad:

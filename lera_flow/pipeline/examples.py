@@ -5,7 +5,8 @@ to the red bowl; the camera frame is a small schematic PNG drawn with Pillow.
 (Another environment's example comes from its simulator:
 ``lera_flow.envs.examples.failure_inputs``.) ``example_variables`` wires inputs
 (and canned outputs of earlier stages) into one stage's template variables, the
-way the runner would, without calling any model.
+way the runner would, without calling any model; ``example_messages`` renders
+them, for ``render`` and ``validate`` alike.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import io
 from functools import lru_cache
 from typing import Any, Iterable
 
-from lera_flow.messages import Image
+from lera_flow.messages import ChatMessage, Image
 from lera_flow.pipeline.result import ReplanInputs
 from lera_flow.pipeline.spec import Pipeline
 from lera_flow.pipeline.wiring import agent_values, stage_variables
@@ -104,3 +105,34 @@ def example_variables(
         else:
             outputs[other.id] = _STAGE_OUTPUTS.get(other.spec.name, f"(example output of stage {other.id!r})")
     return stage_variables(stage, agent, outputs)
+
+
+EXAMPLE_ACTION_SCHEMA = "tabletop"
+"""The action schema the built-in example's objects and plans belong to."""
+
+
+def example_messages(
+    pipeline: Pipeline,
+    stage_id: str,
+    *,
+    inputs: ReplanInputs | None = None,
+    action_schema: str | None = None,
+    search_path: Iterable[str] = (),
+) -> tuple[ChatMessage, ...]:
+    """The messages ``stage_id`` sends for the example (``example_variables``): what
+    ``lera-flow render --example`` prints, and what ``validate`` renders; raises ``TemplateError``."""
+    from lera_flow.stages.render import render_stage
+
+    stage = next(s for s in pipeline.stages if s.id == stage_id)
+    variables = example_variables(pipeline, stage_id, inputs=inputs, action_schema=action_schema,
+                                  search_path=search_path)
+    return render_stage(stage.spec, variables, stage_id=stage.id)
+
+
+def check_example_renders(pipeline: Pipeline, search_path: Iterable[str] = ()) -> None:
+    """Render every stage of ``pipeline`` with the built-in example, as ``render --example`` does,
+    when its plans are the example's (``EXAMPLE_ACTION_SCHEMA``); the first refusal is raised."""
+    if pipeline.spec.action_schema != EXAMPLE_ACTION_SCHEMA:
+        return
+    for stage in pipeline.stages:
+        example_messages(pipeline, stage.id, search_path=tuple(search_path))

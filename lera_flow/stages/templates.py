@@ -270,6 +270,25 @@ class _Checker:
         self._check_variables(ast)
         self._check_images(blocks)
 
+    def _check_images_not_printed(self, user: nodes.Block, images: set[str]) -> None:
+        """``{{ image }}`` (or a loop variable over ``images``, ``images[0]``...) printed as text
+        is refused here, at load time, exactly as rendering would refuse it."""
+        if not images:
+            return
+        bound = set(images)
+        for node in user.find_all((nodes.For, nodes.Assign, nodes.Output)):
+            if isinstance(node, nodes.For) and _image_valued(node.iter, bound):
+                bound.update(_targets(node.target))
+            elif isinstance(node, nodes.Assign) and _image_valued(node.node, bound):
+                bound.update(_targets(node.target))
+            elif isinstance(node, nodes.Output):
+                for child in node.nodes:
+                    if _image_valued(child, bound):
+                        raise self.fail(
+                            f"an image cannot be printed as text; use {{{{ {IMAGE_FUNCTION}(...) }}}}",
+                            child.lineno,
+                        )
+
     def check_private_access(self, ast: nodes.Template) -> None:
         for node in ast.find_all((nodes.Getattr, nodes.Getitem, nodes.Filter)):
             name: Any = None
@@ -311,6 +330,7 @@ class _Checker:
                         "images may only be placed in the user message, not in the system block",
                         node.lineno,
                     )
+        self._check_images_not_printed(blocks["user"], set(images))
         user_names = {n.name for n in _names(blocks["user"])}
         for name in images:
             if name not in user_names or IMAGE_FUNCTION not in user_names:
@@ -320,6 +340,29 @@ class _Checker:
                     blocks["user"].lineno,
                     variable=name,
                 )
+
+
+_PICKS = frozenset({"first", "last", "random"})
+"""Filters that take one item of a list: ``images | first`` is still an image."""
+
+
+def _image_valued(expr: nodes.Node, images: set[str]) -> bool:
+    """Whether ``expr`` evaluates to an image input (or a tuple of them): what ``_finalize``
+    refuses to print at render time."""
+    if isinstance(expr, nodes.Name):
+        return expr.name in images
+    if isinstance(expr, nodes.Getitem):
+        return _image_valued(expr.node, images)
+    if isinstance(expr, nodes.Filter):
+        return expr.name in _PICKS and expr.node is not None and _image_valued(expr.node, images)
+    if isinstance(expr, nodes.CondExpr):
+        return _image_valued(expr.expr1, images) or (expr.expr2 is not None and _image_valued(expr.expr2, images))
+    return False
+
+
+def _targets(target: nodes.Node) -> list[str]:
+    """The names a ``{% for %}`` or ``{% set %}`` binds."""
+    return [n.name for n in target.find_all(nodes.Name)] + ([target.name] if isinstance(target, nodes.Name) else [])
 
 
 def _names(node: nodes.Node) -> Iterator[nodes.Name]:

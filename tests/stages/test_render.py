@@ -60,10 +60,13 @@ def test_image_bytes_never_appear_in_any_text() -> None:
                 assert "\x00" not in part.text
 
 
-def test_printing_an_image_as_text_is_an_error(tmp_path: Path) -> None:
-    spec = _spec(tmp_path, "{% block user %}{{ image_part(image) }} {{ image }}{% endblock %}", "  image: {kind: image}\n")
+def test_printing_an_image_as_text_is_an_error_at_load_and_at_render(tmp_path: Path) -> None:
+    with pytest.raises(TemplateError, match="t.j2:1: .*cannot be printed as text"):  # at load: validate sees it
+        _spec(tmp_path, "{% block user %}{{ image_part(image) }} {{ image }}{% endblock %}", "  image: {kind: image}\n")
+    hidden = _spec(tmp_path, "{% block user %}{{ image_part(image) }} {{ [image] | first }}{% endblock %}",
+                   "  image: {kind: image}\n")  # beyond what the static check follows: render still refuses
     with pytest.raises(TemplateError, match="cannot be printed as text"):
-        render_stage(spec, {"image": example_image()})
+        render_stage(hidden, {"image": example_image()})
 
 
 def test_input_text_cannot_forge_an_image_marker(tmp_path: Path) -> None:

@@ -59,3 +59,5 @@
 - {file: stages/reask_template_private.yaml, error: TemplateError, at: "reask_template_private.yaml:6:17", message: ["private attribute", "blocked by the sandbox"]}
 - {file: stages/reask_template_include.yaml, error: TemplateError, at: "reask_template_include.yaml:6:17", message: ["{% include %} is not supported"]}
 - {file: pipelines/uses_escape.yaml, error: PipelineError, at: "uses_escape.yaml:5:11", message: ["a path outside the search path"]}
+- {file: stages/image_as_text.yaml, error: TemplateError, at: "image_as_text.j2:5", message: ["an image cannot be printed as text", "image_part(...)"]}
+- {file: stages/image_loop_as_text.yaml, error: TemplateError, at: "image_loop_as_text.j2:4", message: ["an image cannot be printed as text"]}
