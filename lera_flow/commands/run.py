@@ -78,7 +78,7 @@ def spec_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 def main(args: argparse.Namespace) -> int:
     from lera_flow.evaluation.harness import default_out, execute_run
-    from lera_flow.evaluation.writers import SREP_NOTE, table_one
+    from lera_flow.evaluation.writers import SREP_LINE, SREP_NOTE, table_one
 
     spec = spec_from_args(args)
     spec = spec.model_copy(update={"out": spec.out or default_out()})
@@ -106,6 +106,7 @@ def main(args: argparse.Namespace) -> int:
         print(json.dumps(payload, indent=2))
         return 1 if failures else 0
     print(table_one(summary))
+    print(SREP_LINE)
     print()
     print(SREP_NOTE)
     print()

@@ -4,7 +4,8 @@ SR: share of successful episodes. GCR: share of satisfied goal pairs per
 episode, averaged. SRep comes two ways. ``SRep`` is what the official code
 computes (AmpiroMax/LERa ``calc_metrics``), which gave Table I: per task,
 (successes - episodes without a replan) / episodes with a replan, 0 for a task
-in which nothing replanned, averaged over all tasks. ``SRep_attempts`` is the
+in which nothing replanned, averaged over all tasks; ``SRep_replanned`` is the same
+per task, averaged over the tasks that replanned only. ``SRep_attempts`` is the
 paper's definition: per episode, the replanning attempts that resolved their
 failure over all its attempts, averaged over the episodes that replanned.
 All in percent, per task and macro-averaged over tasks; 95% intervals by a
@@ -69,6 +70,9 @@ class MetricSet(BaseModel):
     """As the official code computes it (Table I's column)."""
     SRep_attempts: Estimate = Estimate(value=None)
     """As the paper defines it: resolved attempts per attempt, averaged over episodes."""
+    SRep_replanned: Estimate = Estimate(value=None)
+    """The official per-task formula averaged over the tasks that replanned only: a task
+    without a replan is n/a here, not the 0 the official code counts."""
 
 
 def _gcr(e: Scored) -> float:
@@ -153,6 +157,7 @@ def macro_metrics(
     gc = _mean_defined([goal_condition_rate(g) for g in groups.values()])
     # official: a task in which nothing replanned counts as 0
     srep = sum(replanning_success_rate(g) or 0.0 for g in groups.values()) / len(groups) if replanned else None
+    srep_replanned = _mean_defined([replanning_success_rate(g) for g in groups.values()])
     attempts = _mean_defined([attempt_success_rate(g) for g in groups.values()])
     rng = np.random.default_rng(seed)
     boot_sr = np.zeros(resamples)
@@ -174,6 +179,7 @@ def macro_metrics(
     n_tasks = len(groups)
     with np.errstate(invalid="ignore", divide="ignore"):
         boot_att = np.where(boot_att_cnt > 0, boot_att_sum / boot_att_cnt, np.nan)
+        boot_srep_defined = np.where(boot_att_cnt > 0, boot_srep / boot_att_cnt, np.nan)
     return MetricSet(
         episodes=len(episodes),
         replanned=replanned,
@@ -181,6 +187,7 @@ def macro_metrics(
         GCR=_estimate(gc, boot_gc / n_tasks),
         SRep=_estimate(srep, boot_srep / n_tasks),
         SRep_attempts=_estimate(attempts, boot_att),
+        SRep_replanned=_estimate(srep_replanned, boot_srep_defined),
     )
 
 

@@ -17,7 +17,7 @@ from typing import Sequence
 
 from lera_flow.agent.records import EpisodeRecord
 from lera_flow.evaluation.summary import RowSummary, RunSummary, agent_label, model_label
-from lera_flow.evaluation.writers import SREP_NOTE, fmt_cost, fmt_estimate, fmt_rate, fmt_tokens, fmt_value
+from lera_flow.evaluation.writers import SREP_LINE, SREP_NOTE, fmt_cost, fmt_estimate, fmt_rate, fmt_tokens, fmt_value
 from lera_flow.schemas.plan import Plan
 from lera_flow.storage import write_atomic
 
@@ -218,6 +218,7 @@ def render_report(
         anchor=episode_anchor,
         episode_title=lambda record: episode_title(record, summary.rows),
         srep_note=SREP_NOTE,
+        srep_line=SREP_LINE,
     )
     path = root / REPORT_FILE
     write_atomic(path, html)

@@ -52,16 +52,24 @@ def fmt_rate(value: float | None) -> str:
 def table_one(summary: RunSummary) -> str:
     """The paper's Table-I layout: one row per (pipeline, model), macro over tasks, 95% CI."""
     lines = [
-        "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep (code) ↑ | SRep (paper) ↑ |",
-        "|---|---|---:|---:|---:|---:|---:|",
+        "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep ↑ | SRep (code) ↑ | SRep (paper) ↑ |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
     for row in summary.rows:
         m = row.metrics
         lines.append(
             f"| {row.agent_label} | {row.model_label} | {row.episodes} | {fmt_estimate(m.SR)} "
-            f"| {fmt_estimate(m.GCR)} | {fmt_estimate(m.SRep)} | {fmt_estimate(m.SRep_attempts)} |"
+            f"| {fmt_estimate(m.GCR)} | {fmt_estimate(m.SRep_replanned)} | {fmt_estimate(m.SRep)} "
+            f"| {fmt_estimate(m.SRep_attempts)} |"
         )
     return "\n".join(lines)
+
+
+SREP_LINE = (
+    "SRep: tasks (VirtualHome: categories) without a replan are n/a and left out of the average; "
+    "SRep (code) is the official figure, which counts them as 0."
+)
+"""The line under the table: why SRep and SRep (code) differ."""
 
 
 SREP_NOTE = (
@@ -94,12 +102,13 @@ def _seconds(value: float | None) -> str:
 
 
 def _task_table(row: RowSummary) -> str:
-    lines = ["| Task | Episodes | SR | GCR | SRep (code) | SRep (paper) |", "|---:|---:|---:|---:|---:|---:|"]
+    lines = ["| Task | Episodes | SR | GCR | SRep | SRep (code) | SRep (paper) |", "|---:|---:|---:|---:|---:|---:|---:|"]
     for t in row.tasks:
         m = t.metrics
+        srep = "n/a" if m.SRep_replanned.value is None else fmt_value(m.SRep_replanned.value)
         lines.append(
             f"| {t.task} | {m.episodes} | {fmt_value(m.SR.value)} | {fmt_value(m.GCR.value)} "
-            f"| {fmt_value(m.SRep.value)} | {fmt_value(m.SRep_attempts.value)} |"
+            f"| {srep} | {fmt_value(m.SRep.value)} | {fmt_value(m.SRep_attempts.value)} |"
         )
     return "\n".join(lines)
 
@@ -114,6 +123,8 @@ def render_markdown(summary: RunSummary) -> str:
         f"[95% bootstrap interval, {summary.bootstrap['resamples']} task-stratified resamples].",
         "",
         table_one(summary),
+        "",
+        SREP_LINE,
         "",
         SREP_NOTE,
         "",
@@ -130,13 +141,13 @@ CSV_FIELDS = (
     "pipeline", "model", "task", "episodes", "replanned",
     "SR", "SR_low", "SR_high", "GCR", "GCR_low", "GCR_high", "SRep", "SRep_low", "SRep_high",
     "SRep_attempts", "SRep_attempts_low", "SRep_attempts_high", "replans", "model_calls", "cache_hits", "prompt_tokens", "completion_tokens", "cost_usd",
-    "cost_unknown_calls", "wall_time_s",
+    "cost_unknown_calls", "wall_time_s", "SRep_replanned", "SRep_replanned_low", "SRep_replanned_high",
 )
 
 
 def _metric_cells(m: MetricSet) -> dict[str, object]:
     cells: dict[str, object] = {"episodes": m.episodes, "replanned": m.replanned}
-    for name in ("SR", "GCR", "SRep", "SRep_attempts"):
+    for name in ("SR", "GCR", "SRep", "SRep_attempts", "SRep_replanned"):
         est: Estimate = getattr(m, name)
         cells[name], cells[f"{name}_low"], cells[f"{name}_high"] = est.value, est.low, est.high
     return cells

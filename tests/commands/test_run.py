@@ -18,7 +18,8 @@ def test_run_prints_table_one_and_the_report_path(tmp_path, monkeypatch, capsys)
     fake_world.install(monkeypatch)
     assert main(argv(tmp_path / "a", "none", "good", "bad")) == 0  # invalid plans are results
     out = capsys.readouterr().out
-    assert "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep (code) ↑ | SRep (paper) ↑ |" in out
+    assert "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep ↑ | SRep (code) ↑ | SRep (paper) ↑ |" in out
+    assert "|\nSRep: tasks (VirtualHome: categories) without a replan are n/a" in out  # the line under the table
     assert "SRep (code) is SRep as the official LERa code computes it" in out
     assert "| Oracle (no replanning) | - | 6 |" in out
     assert "reference (privileged, not a VLM)" in out

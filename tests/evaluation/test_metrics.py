@@ -115,6 +115,21 @@ def test_official_srep_averages_over_every_task() -> None:
     m = macro_metrics(eps)
     assert m.SRep.value == 50.0  # (100 + 0) / 2, as calc_metrics averages its tasks
     assert m.SRep_attempts.value == 75.0  # (1/1 + 1/2) / 2
+    assert m.SRep_replanned.value == 100.0  # task 2 never replanned: n/a, left out
+    assert m.SRep_replanned.low == m.SRep_replanned.high == 100.0  # every resample: 100 where defined
+    per = task_metrics(eps)
+    assert per["1"].SRep_replanned.value == 100.0 and per["2"].SRep_replanned.value is None
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(episodes(), min_size=1, max_size=30))
+def test_srep_over_replanned_tasks_is_the_mean_of_the_defined_task_values(eps: list[Ep]) -> None:
+    m = macro_metrics(eps, resamples=50)
+    defined = [v.SRep.value for v in task_metrics(eps, resamples=10).values() if v.SRep.value is not None]
+    if not defined:
+        assert m.SRep_replanned.value is None
+    else:
+        assert abs(m.SRep_replanned.value - sum(defined) / len(defined)) < 1e-9
 
 
 def test_bootstrap_is_seeded_and_covers_the_estimate() -> None:

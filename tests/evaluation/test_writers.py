@@ -31,3 +31,27 @@ def test_csv_has_a_macro_row_and_one_row_per_task(tmp_path, monkeypatch) -> None
     text = table_one(outcome.summary)
     assert text.splitlines()[2].startswith("| Oracle (no replanning) | - | 9 |")
     assert (tmp_path / "r" / "summary.csv").read_text() == render_csv(outcome.summary)
+
+
+def test_categories_without_a_replan_are_n_a_in_srep_and_zero_in_the_official_column() -> None:
+    from lera_flow.evaluation.metrics import macro_metrics, task_metrics
+    from lera_flow.evaluation.summary import RowSummary, RunSummary, TaskRow
+    from lera_flow.evaluation.writers import SREP_LINE, render_markdown
+    from tests.evaluation.test_metrics import Ep
+
+    eps = [Ep(1, True, 1, 1, 1, family="fridge", replans_resolved=1), Ep(2, True, 1, 1, 0, family="fridge"),
+           Ep(3, True, 1, 1, 0, family="heat"), Ep(4, True, 1, 1, 0, family="heat")]
+    row = RowSummary(pipeline="lera", model="reference", agent_label="lera", model_label="reference", episodes=4,
+                     successes=4, metrics=macro_metrics(eps), failures={}, usage=Usage(),
+                     tasks=[TaskRow(task=t, metrics=m) for t, m in task_metrics(eps).items()])
+    summary = RunSummary(expected_episodes=4, episodes=4, complete=True, rows=[row])
+    table = table_one(summary).splitlines()
+    assert table[0] == "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep ↑ | SRep (code) ↑ | SRep (paper) ↑ |"
+    cells = [c.strip() for c in table[2].split("|")[1:-1]]
+    assert cells[3].startswith("100.00") and cells[5].startswith("100.00") and cells[6].startswith("50.00")
+    markdown = render_markdown(summary)
+    assert f"{table[-1]}\n\n{SREP_LINE}\n" in markdown and "counts them as 0" in SREP_LINE
+    assert "| fridge | 2 | 100.00 | 100.00 | 100.00 | 100.00 | 100.00 |" in markdown
+    assert "| heat | 2 | 100.00 | 100.00 | n/a | - | - |" in markdown
+    rows = list(csv.DictReader(io.StringIO(render_csv(summary))))
+    assert rows[0]["SRep_replanned"] == "100.0" and rows[0]["SRep"] == "50.0" and rows[2]["SRep_replanned"] == ""
