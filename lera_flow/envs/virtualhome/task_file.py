@@ -99,6 +99,8 @@ MAX_GRAPH_NODES = 100_000
 """Most nodes one scene graph may have (VirtualHome's scenes have a few hundred)."""
 MAX_GRAPH_EDGES = 1_000_000
 """Most edges one scene graph may have (VirtualHome's scenes have a few thousand)."""
+MAX_YAML_BYTES = 16_000_000
+"""Largest YAML task file (YAML reads some 50 times slower than JSON: a 100 MB one took minutes)."""
 MAX_POSITIONED_JSON_CHARS = 16 * 1024 * 1024
 """Largest JSON file re-read for line numbers when it is wrong (a bigger one is named, not located)."""
 
@@ -124,9 +126,17 @@ class _Document:
     def __init__(self, path: Path) -> None:
         self.path = path
         self.shown = display_path(path)
-        self.text = read_config_text(path, error=TaskFileError, max_bytes=DATA_LIMITS.max_bytes)
+        is_json = path.suffix.lower() == ".json"
+        try:
+            self.text = read_config_text(path, error=TaskFileError,
+                                         max_bytes=DATA_LIMITS.max_bytes if is_json else MAX_YAML_BYTES)
+        except TaskFileError as exc:
+            if is_json or "limit" not in exc.problem:
+                raise
+            raise TaskFileError(f"{exc.problem} for YAML; give a large scene as a JSON graph_file "
+                                "(read up to the data limit, much faster)", location=exc.location) from None
         self._source: YamlSource | None = None
-        if path.suffix.lower() == ".json":
+        if is_json:
             self.data = self._json()
         else:  # every YAML mistake is a located TaskFileError from here
             self._source = parse_yaml_source(self.text, self.shown, error=TaskFileError, limits=DATA_LIMITS)

@@ -185,3 +185,19 @@ def test_a_duplicate_json_key_is_located_even_in_a_file_too_big_to_re_read(
     monkeypatch.setattr(task_file, "MAX_POSITIONED_JSON_CHARS", 10)
     with pytest.raises(TaskFileError, match=r"dup\.json: duplicate key 'tasks'"):
         FileSource(str(path))
+
+
+def test_a_yaml_task_file_over_its_size_limit_is_refused_before_it_is_parsed(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from lera_flow.envs.virtualhome import task_file
+
+    monkeypatch.setattr(task_file, "MAX_YAML_BYTES", 1024)
+    path = tmp_path / "tasks.yaml"
+    path.write_text(yaml.safe_dump(_one_task(graph=_graph_of(60))))
+    with pytest.raises(TaskFileError, match=r"tasks\.yaml: file is .*; the limit is 1\.0 kB for YAML; give a large "
+                                            r"scene as a JSON graph_file"):
+        FileSource(str(path))
+    path = tmp_path / "tasks.json"  # the same size as JSON is read
+    path.write_text(json.dumps(_one_task(graph=_graph_of(60))))
+    assert len(FileSource(str(path)).nodes("0")) == 60
