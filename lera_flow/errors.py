@@ -26,6 +26,8 @@ Catch ``LeraFlowError`` to catch them all. The tree::
     │   │                         ``model`` and ``retryable`` (never an API key)
     │   ├── AuthenticationError   bad or missing credentials
     │   ├── RateLimitError        429 after the configured retries
+    │   ├── QuotaExceeded         quota or billing limit (e.g. ``insufficient_quota``):
+    │   │                         never retried
     │   ├── ProviderTimeout       no answer within the call timeout
     │   ├── ProviderUnavailable   connection refused/reset, 5xx after retries
     │   ├── BadResponseError      an answer that is not a usable completion
@@ -235,6 +237,10 @@ class AuthenticationError(ProviderError):
 
 class RateLimitError(ProviderError):
     """The provider kept answering 429 after the configured retries."""
+
+
+class QuotaExceeded(ProviderError):
+    """The account's quota or billing limit is reached: waiting will not help."""
 
 
 class ProviderTimeout(ProviderError):

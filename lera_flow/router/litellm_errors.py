@@ -1,7 +1,8 @@
 """Turn litellm's exceptions into lera-flow's ``ProviderError`` subclasses.
 
 Each mapped error names the provider and model, says whether a retry may help
-and carries ``retry_after_s`` when the server sent ``Retry-After``. Messages
+and carries ``retry_after_s`` when the server asked for a delay (``Retry-After``
+headers, Gemini's ``retryDelay``); a quota or billing error is never retryable. Messages
 are cut to their first line and scrubbed of the API key and of URL
 credentials; the key is never part of any error.
 """
@@ -21,6 +22,7 @@ from lera_flow.errors import (
     ProviderError,
     ProviderTimeout,
     ProviderUnavailable,
+    QuotaExceeded,
     RateLimitError,
 )
 
@@ -35,8 +37,40 @@ def scrub(text: str, secret: str | None = None) -> str:
     return line[:300]
 
 
+_RETRY_DELAY = re.compile(r'"retryDelay"\s*:\s*"(\d+(?:\.\d+)?)s"')
+_QUOTA = re.compile(r"insufficient_quota|billing_hard_limit|credit balance is too low", re.I)
+_QUOTA_WORDS = re.compile(r"quota|billing", re.I)
+
+
 def retry_after_seconds(exc: BaseException) -> float | None:
-    """Seconds the server asked to wait (``Retry-After``/``retry-after-ms``), or None."""
+    """Seconds the server asked to wait: ``retry-after-ms``/``Retry-After`` headers, else
+    the ``RetryInfo.retryDelay`` that Gemini puts in its error body; None when neither."""
+    return _header_delay(exc) if _header_delay(exc) is not None else _body_delay(exc)
+
+
+def _body_delay(exc: BaseException) -> float | None:
+    response = getattr(exc, "response", None)
+    texts = [str(exc), str(getattr(exc, "message", "") or "")]
+    try:
+        texts.append(str(getattr(response, "text", "") or ""))
+    except Exception:  # noqa: BLE001 - a streamed or closed response has no text
+        pass
+    for text in texts:
+        match = _RETRY_DELAY.search(text)
+        if match:
+            return float(match.group(1))
+    return None
+
+
+def is_quota_error(exc: BaseException) -> bool:
+    """A quota or billing limit (OpenAI ``insufficient_quota``, Anthropic's credit balance):
+    waiting does not help, so it is never retried. A quota message that comes with a
+    delay (Gemini's per-minute limits say "quota" too) is a rate limit."""
+    text = str(exc)
+    return bool(_QUOTA.search(text)) or (bool(_QUOTA_WORDS.search(text)) and retry_after_seconds(exc) is None)
+
+
+def _header_delay(exc: BaseException) -> float | None:
     headers: Any = None
     response = getattr(exc, "response", None)
     if response is not None:
@@ -79,15 +113,22 @@ def _missing_key(exc: BaseException) -> bool:
 
 
 def map_litellm_error(
-    exc: BaseException, *, provider: str, model: str, secret: str | None = None
+    exc: BaseException, *, provider: str, model: str, secret: str | None = None, url: str | None = None
 ) -> ProviderError:
-    """The ``ProviderError`` for an exception raised by ``litellm.completion``."""
+    """The ``ProviderError`` for an exception raised by ``litellm.completion``; a 404
+    names ``url``, the URL that was built."""
     import litellm
 
     message = scrub(str(exc), secret) or type(exc).__name__
     kind: type[ProviderError]
     retryable: bool
-    if isinstance(exc, (litellm.AuthenticationError, litellm.PermissionDeniedError)) or _missing_key(exc):
+    if isinstance(exc, litellm.NotFoundError) and url:
+        message = f"{message} (404 at {scrub(url)}: check --api-base; `lera-flow providers` lists the forms)"
+    quota_status = (litellm.RateLimitError, litellm.BadRequestError, litellm.PermissionDeniedError)
+    if isinstance(exc, quota_status) and is_quota_error(exc):
+        kind, retryable = QuotaExceeded, False
+        message = f"quota or billing limit reached; add credit or raise the limit, then --resume ({message})"
+    elif isinstance(exc, (litellm.AuthenticationError, litellm.PermissionDeniedError)) or _missing_key(exc):
         kind, retryable = AuthenticationError, False
     elif isinstance(exc, litellm.RateLimitError):
         kind, retryable = RateLimitError, True

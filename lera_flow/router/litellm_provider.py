@@ -1,11 +1,11 @@
 """The provider for every real model: one ``litellm.completion`` call per attempt.
 
-litellm is imported on the first call only (it takes seconds), with its local
-cost map so the import never touches the network. One attempt per call:
+litellm is imported on the first call only (it takes seconds), switched to its
+bundled copies (cost map, Anthropic beta headers) so it never touches the network. One attempt per call:
 retries, limits and the budget are the router's job. Hints are never sent.
-Images go out as base64 PNG data URLs in OpenAI-style content parts. An
-``openai/<name>`` model at an ``api_base`` with no key anywhere gets a
-placeholder key (local OpenAI-compatible servers rarely check one).
+Images go out as base64 PNG data URLs in OpenAI-style content parts. The
+``api_base`` is normalised per provider family and a key goes only where
+``keys.api_key_for`` allows.
 """
 
 from __future__ import annotations
@@ -16,13 +16,23 @@ from typing import Any
 
 from lera_flow.errors import BadResponseError, ProviderError
 from lera_flow.messages import ChatMessage, ImagePart
+from lera_flow.router.families import family_of, normalise_api_base
+from lera_flow.router.keys import api_key_for
 from lera_flow.router.litellm_errors import map_litellm_error
 from lera_flow.router.request import CompletionRequest, ProviderReply
-from lera_flow.router.settings import RouterSettings
+from lera_flow.router.settings import RouterSettings, azure_api_version
 
-PLACEHOLDER_KEY = "no-key"
+_LOCAL_COPIES = ("LITELLM_LOCAL_MODEL_COST_MAP", "LITELLM_LOCAL_ANTHROPIC_BETA_HEADERS", "LITELLM_OFFLINE_MODE")
+"""litellm's switches to its bundled copies (cost map, Anthropic beta headers, every other
+catalogue it would fetch): a run talks to its provider and nothing else."""
 _IMPORT_LOCK = threading.Lock()
 _LITELLM: Any = None
+
+
+def use_local_copies() -> None:
+    """Before litellm is imported (here or in a forkserver): its bundled copies only."""
+    for variable in _LOCAL_COPIES:
+        os.environ.setdefault(variable, "True")
 
 
 def import_litellm() -> Any:
@@ -31,7 +41,7 @@ def import_litellm() -> Any:
     if _LITELLM is None:
         with _IMPORT_LOCK:
             if _LITELLM is None:
-                os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+                use_local_copies()
                 import litellm
 
                 litellm.suppress_debug_info = True
@@ -69,6 +79,27 @@ def to_openai_messages(messages: tuple[ChatMessage, ...]) -> list[dict[str, Any]
     return out
 
 
+def wire_arguments(provider: str, settings: RouterSettings, model: str) -> dict[str, Any]:
+    """Where the call goes and with which key: ``api_base`` normalised for the provider,
+    the key allowed for that host (``keys``), Azure's API version."""
+    out: dict[str, Any] = {}
+    api_base = normalise_api_base(provider, settings.api_base)
+    if api_base:
+        out["api_base"] = api_base
+    key = api_key_for(provider, settings, model)
+    if key is not None:
+        out["api_key"] = key
+    if provider == "azure" and azure_api_version(settings):
+        out["api_version"] = azure_api_version(settings)
+    return out
+
+
+def built_url(provider: str, api_base: str | None, model: str) -> str | None:
+    """The URL litellm builds for this call (named when the server answers 404)."""
+    family = family_of(provider)
+    return family.url_for(api_base, model) if family is not None else None
+
+
 class LiteLLMProvider:
     """Calls ``litellm.completion`` for model strings like ``openai/gpt-4o``."""
 
@@ -81,7 +112,6 @@ class LiteLLMProvider:
     def complete(self, request: CompletionRequest, *, provider: str) -> ProviderReply:
         litellm = import_litellm()
         settings = self._settings
-        secret = settings.api_key.get_secret_value() if settings.api_key else None
         kwargs: dict[str, Any] = {
             "model": request.model,
             "messages": to_openai_messages(request.messages),
@@ -97,18 +127,17 @@ class LiteLLMProvider:
             kwargs["top_p"] = request.decoding.top_p
         if request.decoding.seed is not None:
             kwargs["seed"] = request.decoding.seed
-        if settings.api_base:
-            kwargs["api_base"] = settings.api_base
-        if secret:
-            kwargs["api_key"] = secret
-        elif settings.api_base and provider == "openai" and not os.environ.get("OPENAI_API_KEY"):
-            kwargs["api_key"] = PLACEHOLDER_KEY
+        kwargs.update(wire_arguments(provider, settings, request.model))
+        secret = kwargs.get("api_key")
         try:
             response = litellm.completion(**kwargs)
         except ProviderError:
             raise
         except Exception as exc:  # noqa: BLE001 - every litellm failure is mapped
-            raise map_litellm_error(exc, provider=provider, model=request.model, secret=secret) from None
+            raise map_litellm_error(
+                exc, provider=provider, model=request.model, secret=secret,
+                url=built_url(provider, settings.api_base, request.model),
+            ) from None
         return self._reply(litellm, response, provider, request.model)
 
     @staticmethod

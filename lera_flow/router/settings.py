@@ -21,6 +21,8 @@ from lera_flow.cache.store import DEFAULT_DIRECTORY
 FLAGS: dict[str, str] = {
     "model": "--model",
     "api_base": "--api-base",
+    "api_key_env": "--api-key-env",
+    "api_version": "--api-version (or AZURE_API_VERSION)",
     "timeout_s": "--timeout",
     "retries": "--retries",
     "max_concurrency": "--max-concurrency",
@@ -36,7 +38,15 @@ class RouterSettings(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     model: str | None = Field(None, description="the run's default model (litellm string)")
-    api_base: str | None = Field(None, description="base URL of an OpenAI-compatible server")
+    api_base: str | None = Field(None, description="base URL of the provider's server, with or without "
+                                  "its version path (normalised per provider: `lera-flow providers`)")
+    api_key_env: str | None = Field(
+        None, pattern=r"^[A-Za-z_][A-Za-z0-9_]*$",
+        description="variable holding the key for --api-base (a provider's own key goes only to its own host)",
+    )
+    api_version: str | None = Field(
+        None, min_length=1, description="Azure OpenAI API version, e.g. 2024-06-01; default: $AZURE_API_VERSION"
+    )
     api_key: SecretStr | None = Field(
         None, exclude=True, description="passed to litellm; default: the provider's env variable"
     )
@@ -69,7 +79,8 @@ class RouterSettings(BaseModel):
         model = getattr(args, "model", None)
         if isinstance(model, list):  # `run --model A B`: the caller picks one per job
             model = model[0] if len(model) == 1 else None
-        flags = {"api_base": "api_base", "timeout_s": "timeout", "retries": "retries",
+        flags = {"api_base": "api_base", "api_key_env": "api_key_env", "api_version": "api_version",
+                 "timeout_s": "timeout", "retries": "retries",
                  "max_concurrency": "max_concurrency", "budget_usd": "budget", "max_calls": "max_calls",
                  "cache_mode": "cache_mode", "cache_dir": "cache_dir"}
         values: dict[str, object] = {"model": model}
@@ -79,6 +90,11 @@ class RouterSettings(BaseModel):
         from lera_flow.options import validate_flags
 
         return validate_flags(values, cls, FLAGS)
+
+
+def azure_api_version(settings: RouterSettings) -> str | None:
+    """The Azure API version a call uses: the setting, else $AZURE_API_VERSION."""
+    return settings.api_version or os.environ.get("AZURE_API_VERSION") or None
 
 
 def redact_url(url: str | None) -> str | None:

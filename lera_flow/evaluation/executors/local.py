@@ -40,7 +40,9 @@ def context(plan: WorkerPlan) -> Any:
     """``forkserver`` with the plan's heavy modules preloaded (``spawn`` where it does not exist)."""
     if "forkserver" not in mp.get_all_start_methods():
         return mp.get_context("spawn")
-    os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")  # before the server imports litellm
+    from lera_flow.router.litellm_provider import use_local_copies
+
+    use_local_copies()  # before the server imports litellm
     ctx = mp.get_context("forkserver")
     ctx.set_forkserver_preload(["lera_flow.evaluation.executors.local", *plan.preload()])
     return ctx
