@@ -106,8 +106,15 @@ def _add_model_options(p: argparse.ArgumentParser) -> None:
     ), ROUTER, "cache_mode")
     from_model(p.add_argument("--cache-dir", help="folder of the response cache (also LERA_FLOW_CACHE_DIR)"),
                ROUTER, "cache_dir")
-    p.add_argument("--api-base", default=None, help="base URL of an OpenAI-compatible server, e.g. "
-                   "http://localhost:8000/v1 (default: the provider's own)")
+    p.add_argument("--api-base", default=None, help="base URL of the provider's server, with or without its "
+                   "version path: http://host:8000/v1 (OpenAI-style), http://host:11434 (Ollama), "
+                   "https://NAME.openai.azure.com (Azure); `lera-flow providers` lists every form "
+                   "(default: the provider's own)")
+    p.add_argument("--api-key-env", default=None, metavar="VAR",
+                   help="variable holding the key for --api-base; a provider's own key (OPENAI_API_KEY, ...) "
+                   "is sent only to that provider's host (default: no key to other hosts)")
+    p.add_argument("--api-version", default=None,
+                   help="Azure OpenAI API version, e.g. 2024-06-01 (default: $AZURE_API_VERSION)")
     from_model(p.add_argument("--timeout", type=float, help="seconds per model call attempt"), ROUTER, "timeout_s")
     from_model(p.add_argument("--retries", type=int, help="retries per model call (429, 5xx, timeouts)"),
                ROUTER, "retries")
@@ -295,6 +302,10 @@ def build_parser() -> argparse.ArgumentParser:
                 "lera-flow tasks", "lera-flow tasks --env virtualhome", "lera-flow tasks --json | head")
     _add_env_options(p)
     _add_json(p, "the tasks")
+
+    p = command("providers", "list the provider families: model strings, --api-base forms, keys, vision, cost",
+                "lera-flow providers", "lera-flow providers --json")
+    _add_json(p, "the table")
 
     p = command("envs", "list the environments, their options and the agent options",
                 "lera-flow envs", "lera-flow envs --json")

@@ -241,6 +241,8 @@ class ProviderFake:
         self.requests: list[WireRequest] = []
         self.other_requests: list[str] = []
         """Paths that were not the family's endpoint (answered 404)."""
+        self.side_requests: list[str] = []
+        """Requests the family's client makes besides the call (Ollama's ``/api/show``)."""
         self._queue: deque[Reply] = deque()
         self._default = Reply(text=default) if isinstance(default, str) else default
         self._lock = threading.Lock()
@@ -319,6 +321,11 @@ class _Handler(BaseHTTPRequestHandler):
         spec = _SPEC[fake.family]
         raw = self.rfile.read(int(self.headers.get("Content-Length") or 0))
         parts = urlsplit(self.path)
+        if parts.path == "/api/show" and fake.family.startswith("ollama"):  # litellm asks for model facts
+            with fake._lock:
+                fake.side_requests.append("POST " + self.path)
+            self._send(200, {"details": {}, "model_info": {}, "capabilities": ["completion", "vision"]})
+            return
         if not spec.endpoint(parts.path):
             with fake._lock:
                 fake.other_requests.append("POST " + self.path)

@@ -28,6 +28,8 @@ class ProviderFamily:
     """What litellm appends to the base (``{model}`` is the model name)."""
     strip: tuple[str, ...] = ()
     """Path endings a user may add that litellm adds itself (removed)."""
+    forms: tuple[str, ...] = ()
+    """``--api-base`` spellings that reach the same endpoint (``HOST`` stands for the server)."""
     key_env: str | None = None
     """The provider's own key variable (litellm reads it by default)."""
     hosts: tuple[str, ...] = ()
@@ -70,34 +72,40 @@ _VERSION = re.compile(r"/v\d+(beta\d*|alpha\d*)?$")
 
 FAMILIES: tuple[ProviderFamily, ...] = (
     ProviderFamily(
+        forms=("HOST", "HOST/v1", "HOST/v1/chat/completions"),
         name="openai", prefixes=("openai",), example="openai/gpt-4o", base_path="/v1",
         endpoint="/chat/completions", strip=("/chat/completions",), key_env="OPENAI_API_KEY",
         hosts=("api.openai.com",), default_base="https://api.openai.com/v1",
     ),
     ProviderFamily(
+        forms=("HOST", "HOST/v1", "HOST/v1/chat/completions"),
         name="openai-compatible (vLLM, LM Studio, llama.cpp)", prefixes=("hosted_vllm", "lm_studio"),
         example="openai/<name> or hosted_vllm/<name> with --api-base", base_path="/v1",
         endpoint="/chat/completions", strip=("/chat/completions",),
         vision="set vision: true", cost="unknown: --price",
     ),
     ProviderFamily(
+        forms=("HOST", "HOST/v1", "HOST/v1/messages"),
         name="anthropic", prefixes=("anthropic",), example="anthropic/claude-sonnet-4-5", base_path="",
         endpoint="/v1/messages", strip=("/v1/messages", "/v1"), key_env="ANTHROPIC_API_KEY",
         hosts=("api.anthropic.com",), default_base="https://api.anthropic.com",
     ),
     ProviderFamily(
+        forms=("HOST", "HOST/v1beta", "HOST/v1beta/models"),
         name="gemini", prefixes=("gemini",), example="gemini/gemini-2.5-flash", base_path="/v1beta",
         endpoint="/models/{model}:generateContent", strip=("/models",), key_env="GEMINI_API_KEY",
         hosts=("generativelanguage.googleapis.com",),
         default_base="https://generativelanguage.googleapis.com/v1beta",
     ),
     ProviderFamily(
+        forms=("HOST", "HOST/v1", "HOST/api", "HOST/api/generate", "HOST/api/chat"),
         name="ollama", prefixes=("ollama", "ollama_chat"), example="ollama/llava (ollama_chat/llava: /api/chat)",
         base_path="", endpoint="/api/generate", strip=("/api/generate", "/api/chat", "/api", "/v1"),
         default_base="http://localhost:11434", vision="set vision: true for llava-style models",
         cost="unknown: --price",
     ),
     ProviderFamily(
+        forms=("HOST", "HOST/openai", "HOST/openai/deployments/DEPLOYMENT/chat/completions"),
         name="azure", prefixes=("azure",), example="azure/<deployment> --api-base https://NAME.openai.azure.com",
         base_path="", endpoint="/openai/deployments/{model}/chat/completions",
         strip=("/openai",), key_env="AZURE_API_KEY", base_env="AZURE_API_BASE",
@@ -106,11 +114,13 @@ FAMILIES: tuple[ProviderFamily, ...] = (
         query="?api-version=...",
     ),
     ProviderFamily(
+        forms=("HOST", "HOST/v1", "HOST/v1/chat/completions"),
         name="mistral", prefixes=("mistral",), example="mistral/pixtral-12b-2409", base_path="/v1",
         endpoint="/chat/completions", strip=("/chat/completions",), key_env="MISTRAL_API_KEY",
         hosts=("api.mistral.ai",), default_base="https://api.mistral.ai/v1",
     ),
     ProviderFamily(
+        forms=("HOST/api", "HOST/api/v1", "HOST/api/v1/chat/completions"),
         name="openrouter", prefixes=("openrouter",), example="openrouter/<vendor>/<model>", base_path="/v1",
         endpoint="/chat/completions", strip=("/chat/completions",), key_env="OPENROUTER_API_KEY",
         hosts=("openrouter.ai",), default_base="https://openrouter.ai/api/v1",

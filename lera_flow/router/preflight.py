@@ -16,7 +16,8 @@ from urllib.parse import urlsplit
 from lera_flow.errors import AuthenticationError, UsageError
 from lera_flow.router.reference import is_reference
 from lera_flow.router.router import provider_of
-from lera_flow.router.settings import RouterSettings, redact_url
+from lera_flow.router.keys import api_key_for, own_host
+from lera_flow.router.settings import RouterSettings, azure_api_version, redact_url
 
 LOCAL_PROVIDERS = frozenset({"reference", "scripted"})
 
@@ -49,7 +50,8 @@ def check_api_base(url: str | None) -> None:
         return
     parts = urlsplit(url)
     if parts.scheme not in ("http", "https") or not parts.hostname:
-        raise UsageError(f"--api-base {redact_url(url)!r} is not an http(s) URL, e.g. http://localhost:8000/v1")
+        raise UsageError(f"--api-base {redact_url(url)!r} is not an http(s) URL, e.g. http://localhost:8000/v1 "
+                         "(`lera-flow providers` lists each provider's forms)")
 
 
 def check_credentials(model: str, settings: RouterSettings) -> None:
@@ -57,10 +59,18 @@ def check_credentials(model: str, settings: RouterSettings) -> None:
     provider = provider_of(model)
     if provider in LOCAL_PROVIDERS or is_reference(model) or settings.api_key is not None:
         return
-    if settings.api_base and provider in ("openai", "ollama", "hosted_vllm", "lm_studio"):
-        return  # a local OpenAI-compatible server: lera-flow sends a placeholder key
+    if settings.api_key_env:
+        api_key_for(provider, settings, model)  # raises when the named variable is unset
+        return
+    if settings.api_base and not own_host(provider, settings.api_base):
+        return  # another host: the provider's key is not sent (a placeholder is)
+    if settings.api_base and provider in ("ollama", "ollama_chat", "hosted_vllm", "lm_studio"):
+        return  # local servers: no key needed
     if provider == "openai" and os.environ.get("OPENAI_API_KEY"):
         return  # the key litellm would find (no need to import it to know)
+    if provider == "azure":
+        _check_azure(model, settings)
+        return
     from lera_flow.router.litellm_provider import import_litellm
 
     report = import_litellm().validate_environment(model=model)
@@ -71,6 +81,20 @@ def check_credentials(model: str, settings: RouterSettings) -> None:
             "logs or reports)", provider=provider, model=model, retryable=False,
         )
         error.exit_code = 2  # found before anything ran: a usage problem, not a run with failures
+        raise error
+
+
+def _check_azure(model: str, settings: RouterSettings) -> None:
+    """Azure needs an endpoint, a key and an API version; each may come from a flag or a variable."""
+    missing = [name for name, given in (
+        ("--api-base or AZURE_API_BASE", settings.api_base or os.environ.get("AZURE_API_BASE")),
+        ("AZURE_API_KEY (or --api-key-env)", os.environ.get("AZURE_API_KEY") or os.environ.get("AZURE_AD_TOKEN")),
+        ("--api-version or AZURE_API_VERSION", azure_api_version(settings)),
+    ) if not given]
+    if missing:
+        error = AuthenticationError(f"Azure OpenAI needs {', '.join(missing)}", provider="azure", model=model,
+                                    retryable=False)
+        error.exit_code = 2
         raise error
 
 
