@@ -120,6 +120,10 @@ def _add_model_options(p: argparse.ArgumentParser) -> None:
                ROUTER, "retries")
     from_model(p.add_argument("--max-concurrency", type=int, help="model calls in flight over the whole run"),
                ROUTER, "max_concurrency")
+    p.add_argument("--vision", action="append", default=[], metavar="MODEL=true|false",
+                   help="whether MODEL sees images, over litellm's list (repeatable; also vision: in a "
+                   "pipeline file); a stage sending images to a model not known to see them is named "
+                   "before the first call")
     p.add_argument("--budget", type=float, default=None,
                    help="stop new calls once this known cost in USD is spent (default: no budget)")
     p.add_argument("--max-calls", type=int, default=None,

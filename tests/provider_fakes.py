@@ -5,7 +5,8 @@ family's own endpoint in its own JSON (OpenAI and compatible servers, Azure
 OpenAI, Anthropic Messages, Gemini generateContent, Ollama generate and chat).
 Every request is recorded with its texts, its images decoded to bytes from the
 family's native form and its settings read from the family's own fields.
-Scripted replies: text, a 429 carrying the family's own delay, a quota error.
+Scripted replies: text, a 429 carrying the family's own delay, a quota error,
+or a function of the request.
 """
 
 from __future__ import annotations
@@ -235,7 +236,7 @@ def _error(family: str, reply: Reply) -> tuple[int, dict[str, Any], list[tuple[s
 class ProviderFake:
     """A threaded loopback server for one provider family; a context manager."""
 
-    def __init__(self, family: str, default: Reply | str = "ok") -> None:
+    def __init__(self, family: str, default: Reply | str | Callable[[WireRequest], Reply] = "ok") -> None:
         assert family in _SPEC, family
         self.family = family
         self.requests: list[WireRequest] = []
@@ -244,7 +245,8 @@ class ProviderFake:
         self.side_requests: list[str] = []
         """Requests the family's client makes besides the call (Ollama's ``/api/show``)."""
         self._queue: deque[Reply] = deque()
-        self._default = Reply(text=default) if isinstance(default, str) else default
+        self._default: Reply | Callable[[WireRequest], Reply] = Reply(text=default) if isinstance(default, str) \
+            else default
         self._lock = threading.Lock()
         self._httpd: ThreadingHTTPServer | None = None
 
@@ -252,7 +254,8 @@ class ProviderFake:
         with self._lock:
             self._queue.extend(Reply(text=r) if isinstance(r, str) else r for r in replies)
 
-    def set_default(self, default: Reply | str) -> None:
+    def set_default(self, default: Reply | str | Callable[[WireRequest], Reply]) -> None:
+        """What to answer once the queue is empty: a reply, or a function of the request."""
         with self._lock:
             self._default = Reply(text=default) if isinstance(default, str) else default
 
@@ -292,7 +295,8 @@ class ProviderFake:
     def _next(self, request: WireRequest) -> Reply:
         with self._lock:
             self.requests.append(request)
-            return self._queue.popleft() if self._queue else self._default
+            reply = self._queue.popleft() if self._queue else self._default
+        return reply(request) if callable(reply) else reply
 
 
 class _Handler(BaseHTTPRequestHandler):

@@ -23,8 +23,13 @@ FailureCategory = Literal[
     "env_error",
 ]
 """Why an episode failed. ``None`` in a record means it succeeded. ``env_error``: the
-environment failed, timed out or went away (``SimulationError``); ``--resume`` runs
-such an episode again."""
+environment failed, timed out or went away (``SimulationError``). Every category in
+``NOT_TASK_RESULTS`` is left out of Table I and run again by ``--resume``."""
+
+NOT_TASK_RESULTS = frozenset({"provider_error", "budget_exceeded", "env_error"})
+"""Failures that say nothing about the agent (a provider error, a spent budget, the
+environment gone): Table I leaves such episodes out, the summary says they are missing,
+and ``--resume`` runs them again."""
 
 EndReason = Literal[
     "done", "plan_exhausted", "invalid_plan", "provider_error", "budget_exceeded", "replan_limit",

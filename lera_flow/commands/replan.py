@@ -58,6 +58,13 @@ def main(args: argparse.Namespace) -> int:
             "it re-issues the remaining plan",
             file=sys.stderr,
         )
+    from lera_flow.pipeline.loader import load_pipeline
+    from lera_flow.router.vision import pipeline_vision
+
+    pipeline = load_pipeline(args.pipeline, search_path=tuple(args.search_path), overrides=tuple(args.overrides),
+                             default_model=args.model, action_schema=args.action_schema)
+    for line in pipeline_vision(pipeline, settings.vision)[1]:  # before the call
+        print(f"lera-flow replan: warning: {line}", file=sys.stderr)
     router = build_router(settings)
     try:
         result = replan_result(
@@ -66,12 +73,9 @@ def main(args: argparse.Namespace) -> int:
             plan=args.plan,
             executed=executed,
             failed_action=failed_text,
-            pipeline=args.pipeline,
+            pipeline=pipeline,
             model=args.model,
             objects=objects,
-            action_schema=args.action_schema,
-            search_path=args.search_path,
-            overrides=args.overrides,
             hints=hints,
             router=router,
         )

@@ -78,7 +78,7 @@ def spec_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 def main(args: argparse.Namespace) -> int:
     from lera_flow.evaluation.harness import default_out, execute_run
-    from lera_flow.evaluation.writers import SREP_NOTE, table_one
+    from lera_flow.evaluation.writers import SREP_NOTE, missing_text, table_one
 
     spec = spec_from_args(args)
     spec = spec.model_copy(update={"out": spec.out or default_out()})
@@ -110,13 +110,15 @@ def main(args: argparse.Namespace) -> int:
     print(SREP_NOTE)
     print()
     print(
-        f"{summary.episodes}/{summary.expected_episodes} episodes "
+        f"{summary.episodes}/{summary.expected_episodes} episodes counted "
         f"({outcome.new_episodes} run now) in {summary.elapsed_s or 0.0:.1f} s; "
         f"summaries: {outcome.run_dir}/summary.md"
     )
+    if not summary.complete:
+        print(f"INCOMPLETE: {missing_text(summary)}")
     if failures:
         print(f"{plural(failures, 'episode')} ended in provider errors, environment errors or a spent "
-              "budget (exit code 1):")
+              "budget, not counted in the table (exit code 1):")
         for count, cause in causes:
             print(f"  {count} × {cause}")
     print(f"report: {outcome.report}")

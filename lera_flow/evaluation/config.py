@@ -36,13 +36,16 @@ class RunConfig(BaseModel):
     runs: int
     seed_rule: str = "seed = 100 * task + run"
     resolved_pipelines: dict[str, Any] = Field(default_factory=dict)
-    """'<pipeline> @ <model>' -> the loaded pipeline (stages, models, decoding, template hashes)."""
+    """'<pipeline> @ <model>' -> the loaded pipeline (stages, models, decoding, template hashes)
+    and ``vision``: whether each model its stages send images to sees them (recorded, not
+    compared on resume)."""
     provenance: dict[str, Any] = Field(default_factory=dict)
 
     def experiment(self) -> dict[str, Any]:
         """Everything that shapes the episode records, as JSON data."""
+        pipelines = {key: {k: v for k, v in p.items() if k != "vision"} for key, p in self.resolved_pipelines.items()}
         return {**self.spec.experiment(), "tasks": self.tasks, "runs": self.runs,
-                "seed_rule": self.seed_rule, "resolved_pipelines": self.resolved_pipelines}
+                "seed_rule": self.seed_rule, "resolved_pipelines": pipelines}
 
 
 def provenance() -> dict[str, Any]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import signal
+import sys
 import threading
 import time
 from contextlib import contextmanager
@@ -122,14 +123,25 @@ def resolve_pipelines(spec: RunSpec, action_schema: str) -> tuple[dict[str, Any]
     check_search_path(spec.search_path)
     resolved: dict[str, Any] = {}
     models: set[str] = set()
+    loaded = []
     for name in spec.pipelines:
         if name == ORACLE:
             continue
         for model in spec.models:
             pipeline = load_run_pipeline(spec, name, model, action_schema)
             resolved[f"{name} @ {model}"] = describe_pipeline(pipeline, model)
+            loaded.append((f"{name} @ {model}", pipeline))
             models.update(stage.model for stage in pipeline.stages if stage.model)
     check_run(models, spec.router, spec.search_path)
+    from lera_flow.router.vision import pipeline_vision
+
+    shown: set[str] = set()
+    for key, pipeline in loaded:  # before any call: a model that may not see the frames it is sent
+        resolved[key]["vision"], warnings = pipeline_vision(pipeline, spec.router.vision)
+        for line in warnings:
+            if line not in shown:
+                shown.add(line)
+                print(f"lera-flow run: warning: {line}", file=sys.stderr)
     return resolved, models
 
 

@@ -12,14 +12,14 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
-from lera_flow.agent.records import EpisodeKey, EpisodeRecord
+from lera_flow.agent.records import NOT_TASK_RESULTS, EpisodeKey, EpisodeRecord
 from lera_flow.errors import UserError
 from lera_flow.storage import storage_error
 
 EPISODES_FILE = "episodes.jsonl"
-RUN_AGAIN = frozenset({"env_error"})
-"""Failures that say nothing about the agent (the environment failed or went away):
-``--resume`` runs those episodes again."""
+RUN_AGAIN = NOT_TASK_RESULTS
+"""Failures that say nothing about the agent (a provider error, a spent budget, the
+environment gone): ``--resume`` runs those episodes again."""
 
 
 class EpisodeStore:

@@ -13,7 +13,7 @@ from typing import Any, Mapping, Sequence
 
 from pydantic import BaseModel, ConfigDict
 
-from lera_flow.agent.records import EpisodeRecord
+from lera_flow.agent.records import NOT_TASK_RESULTS, EpisodeRecord
 from lera_flow.evaluation.metrics import MetricSet, macro_metrics, task_metrics
 from lera_flow.evaluation.suite import sort_key
 
@@ -177,8 +177,12 @@ class RunSummary(BaseModel):
     run: str = ""
     expected_episodes: int
     episodes: int
+    """Finished episodes: the ones Table I counts."""
     complete: bool
     rows: list[RowSummary]
+    missing: dict[str, int] = {}
+    """Episodes that ended in a failure that is not a task result (``NOT_TASK_RESULTS``),
+    by category: not counted; ``--resume`` runs them again."""
     elapsed_s: float | None = None
     bootstrap: dict[str, int] = {"resamples": BOOTSTRAP_RESAMPLES, "seed": BOOTSTRAP_SEED}
 
@@ -194,11 +198,14 @@ def summarize(
     names: Mapping[str, str] | None = None,
 ) -> RunSummary:
     """The run's Table-I rows; ``names`` labels pipelines given as paths (``pipeline_names``)."""
-    ordered = sorted(records, key=lambda r: sort_key(r.key, pipelines, models))
+    every = sorted(records, key=lambda r: sort_key(r.key, pipelines, models))
+    ordered = [r for r in every if r.failure not in NOT_TASK_RESULTS]
+    missing = Counter(r.failure for r in every if r.failure in NOT_TASK_RESULTS)
     rows: list[RowSummary] = []
     for pipeline in pipelines:
         for model in models[:1] if pipeline == "none" else models:
             group = [r for r in ordered if r.pipeline == pipeline and r.model == model]
+            spent = [r for r in every if r.pipeline == pipeline and r.model == model]
             rows.append(
                 RowSummary(
                     pipeline=pipeline,
@@ -215,7 +222,7 @@ def summarize(
                         ).items()
                     ],
                     failures=dict(sorted(Counter(r.failure for r in group if r.failure).items())),
-                    usage=usage_of(group),
+                    usage=usage_of(spent),  # what was spent, finished or not
                 )
             )
     return RunSummary(
@@ -224,6 +231,7 @@ def summarize(
         episodes=len(ordered),
         complete=len(ordered) >= expected_episodes,
         rows=rows,
+        missing=dict(sorted(missing.items())),
         elapsed_s=elapsed_s,
     )
 

@@ -104,8 +104,18 @@ def _task_table(row: RowSummary) -> str:
     return "\n".join(lines)
 
 
+def missing_text(summary: RunSummary) -> str:
+    """How many episodes Table I lacks and why, e.g. ``4 missing (4 provider_error); resume with
+    --resume``."""
+    absent = summary.expected_episodes - summary.episodes
+    why = ", ".join(f"{n} {cause}" for cause, n in summary.missing.items())
+    if absent > sum(summary.missing.values()):
+        why = ", ".join(filter(None, (why, f"{absent - sum(summary.missing.values())} not run")))
+    return f"{absent} missing ({why}); resume with --resume"
+
+
 def render_markdown(summary: RunSummary) -> str:
-    state = "complete" if summary.complete else "INCOMPLETE (resume with --resume)"
+    state = "complete" if summary.complete else f"INCOMPLETE: {missing_text(summary)}"
     parts = [
         f"# lera-flow run {summary.run}".rstrip(),
         "",

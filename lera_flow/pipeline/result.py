@@ -64,6 +64,10 @@ class StageRecord(BaseModel):
     raw_output_chars: int | None = None
     """The full length of that text when it was cut (None: stored whole)."""
     attempts: int = 1
+    """Answers taken: 1 + re-asks (0 when the stage's call failed)."""
+    provider_attempts: int = 0
+    """Attempts made to the provider (each HTTP try), failed ones (429, 5xx, timeouts)
+    included; 0 for a cache hit."""
     parse_errors: tuple[str, ...] = ()
     latency_s: float = 0.0
     prompt_tokens: int | None = None

@@ -52,6 +52,8 @@ class _StageCall:
         self.parse_errors: list[str] = []
         self.last_text = ""
         self.last_full_chars: int | None = None
+        self.failed_attempts = 0
+        """HTTP attempts of a call that ended in a provider error."""
 
     def answer(self, completion: Completion) -> str:
         """Take one answer; the text to use, cut to the stage's cap."""
@@ -76,6 +78,7 @@ class _StageCall:
             raw_output=self.last_text,
             raw_output_chars=self.last_full_chars,
             attempts=len(done),
+            provider_attempts=sum(c.attempts for c in done) + self.failed_attempts,
             parse_errors=tuple(self.parse_errors),
             latency_s=sum(c.latency_s for c in done),
             prompt_tokens=None if not done or None in prompt else sum(prompt),  # type: ignore[arg-type]
@@ -135,6 +138,7 @@ def run_pipeline(
             except ProviderError as exc:
                 if raise_errors:
                     raise
+                call.failed_attempts = int(getattr(exc, "attempts", 0))
                 records.append(call.record())
                 kind = "budget_exceeded" if isinstance(exc, BudgetExceeded) else "provider_error"
                 return _failed(pipeline, records, kind, exc, stage.id, stage_model)

@@ -102,6 +102,10 @@ class PipelineSpec(BaseModel):
     """What ``input.images`` holds (the official ``images_to_use`` / ``images_step``)."""
     stages: dict[str, StageNode]
     output: str = Field(description="'<stage>.output' of the stage whose plan is the result")
+    vision: dict[str, bool] = Field(
+        default_factory=dict,
+        description="model string -> whether it sees images, over litellm's list (e.g. ollama/llava: true)",
+    )
 
 
 class ResolvedStage(BaseModel):
@@ -120,6 +124,11 @@ class ResolvedStage(BaseModel):
     given; None only when the pipeline was loaded without a default (``validate``)."""
     template_hash: str = ""
     """sha256 of the spec and its template text (part of every cache key)."""
+
+    @property
+    def sends_images(self) -> bool:
+        """Whether the stage's spec takes an image input (its model must see images)."""
+        return any(i.kind in ("image", "images") for i in self.spec.inputs.values())
 
 
 class Pipeline(BaseModel):

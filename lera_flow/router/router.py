@@ -16,7 +16,7 @@ from typing import Mapping
 from lera_flow.cache.keys import request_key
 from lera_flow.cache.modes import may_call, reads, writes
 from lera_flow.cache.store import CachedResponse, ResponseCache
-from lera_flow.errors import CacheMiss, UsageError
+from lera_flow.errors import CacheMiss, ProviderError, UsageError
 from lera_flow.router.accounting import Accounting, AccountingTotals
 from lera_flow.router.limits import ConcurrencyLimits
 from lera_flow.router.provider import Provider
@@ -164,11 +164,15 @@ class Router:
         from lera_flow.router.retry import retrying
 
         attempts = 0
-        for attempt in retrying(self.settings, log):
-            with attempt:
-                attempts += 1
-                with self.limiter.slot(name):
-                    reply = provider.complete(request, provider=name)
+        try:
+            for attempt in retrying(self.settings, log):
+                with attempt:
+                    attempts += 1
+                    with self.limiter.slot(name):
+                        reply = provider.complete(request, provider=name)
+        except ProviderError as exc:
+            exc.attempts = attempts  # type: ignore[attr-defined]  # made, though none answered
+            raise
         return reply, attempts
 
 

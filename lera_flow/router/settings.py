@@ -28,6 +28,7 @@ FLAGS: dict[str, str] = {
     "max_concurrency": "--max-concurrency",
     "budget_usd": "--budget",
     "max_calls": "--max-calls",
+    "vision": "--vision",
     "cache_mode": "--cache-mode (or LERA_FLOW_CACHE)",
     "cache_dir": "--cache-dir (or LERA_FLOW_CACHE_DIR)",
 }
@@ -69,6 +70,10 @@ class RouterSettings(BaseModel):
         default_factory=lambda: os.environ.get("LERA_FLOW_CACHE_DIR", DEFAULT_DIRECTORY), validate_default=True,
         description="folder of the response cache; default: $LERA_FLOW_CACHE_DIR or .lera_cache",
     )
+    vision: dict[str, bool] = Field(
+        default_factory=dict,
+        description="model string -> whether it sees images, over litellm's list and the pipeline file",
+    )
     scripted_replies: str | None = Field(
         None, description="YAML/JSON file of replies for the 'scripted' provider"
     )
@@ -86,10 +91,25 @@ class RouterSettings(BaseModel):
         values: dict[str, object] = {"model": model}
         values.update({field: getattr(args, flag) for field, flag in flags.items()
                        if getattr(args, flag, None) is not None})
+        if getattr(args, "vision", None):
+            values["vision"] = parse_vision(args.vision)
         values.update(overrides)
         from lera_flow.options import validate_flags
 
         return validate_flags(values, cls, FLAGS)
+
+
+def parse_vision(items: list[str]) -> dict[str, bool]:
+    """``--vision MODEL=true|false`` flags as a mapping (a bad one is a one-line usage error)."""
+    from lera_flow.errors import UsageError
+
+    out: dict[str, bool] = {}
+    for item in items:
+        model, sep, value = item.rpartition("=")
+        if not sep or not model or value.lower() not in ("true", "false"):
+            raise UsageError(f"--vision {item!r}: expected MODEL=true or MODEL=false, e.g. ollama/llava=true")
+        out[model] = value.lower() == "true"
+    return out
 
 
 def azure_api_version(settings: RouterSettings) -> str | None:

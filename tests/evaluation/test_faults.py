@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 
+from lera_flow.agent.records import NOT_TASK_RESULTS
 from lera_flow.envs.tabletop.tasks import TASKS
 from lera_flow.evaluation.harness import execute_run
 from lera_flow.evaluation.spec import RunSpec
@@ -85,8 +86,12 @@ def test_twenty_episodes_survive_injected_faults(tmp_path, fake_openai, monkeypa
     assert all(e["success"] == (e["failure"] is None) for e in eps)
     assert set(responder.injected) == {"429", "500", "timeout", "reset", "malformed"}
     (row,) = outcome.summary.rows
-    assert row.successes + sum(row.failures.values()) == row.episodes == 20
-    assert row.failures == dict(sorted(Counter(e["failure"] for e in eps if e["failure"]).items()))
+    missing = outcome.summary.missing  # provider errors are not task results: Table I leaves them out
+    assert row.successes + sum(row.failures.values()) == row.episodes == 20 - sum(missing.values())
+    assert row.failures == dict(sorted(Counter(e["failure"] for e in eps if e["failure"]
+                                               and e["failure"] not in NOT_TASK_RESULTS).items()))
+    assert missing == dict(sorted(Counter(e["failure"] for e in eps if e["failure"] in NOT_TASK_RESULTS).items()))
+    assert outcome.summary.complete is (not missing)
     failed_replans = [r for e in eps for r in e["replans"] if r["result"]["failure"]]
     assert all(r["result"]["failure"]["kind"] in {"provider_error", "invalid_plan"} for r in failed_replans)
     print(f"faults injected: {dict(responder.injected)} over {responder.n} calls; "
@@ -108,5 +113,6 @@ def test_a_call_budget_stops_new_calls_cleanly(tmp_path, fake_openai, monkeypatc
     assert spent and all(e["failure"] == "budget_exceeded" for e in eps
                          if e["replans"] and e["replans"][-1] in spent)
     (row,) = outcome.summary.rows
-    assert row.failures.get("budget_exceeded", 0) >= 1
+    assert "budget_exceeded" not in row.failures and outcome.summary.missing.get("budget_exceeded", 0) >= 1
+    assert row.episodes == 20 - sum(outcome.summary.missing.values()) and not outcome.summary.complete
     assert outcome.infrastructure_failures >= 1

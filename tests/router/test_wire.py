@@ -164,3 +164,15 @@ def test_azure_api_version_from_the_variable(monkeypatch: pytest.MonkeyPatch) ->
         Router(RouterSettings(cache_mode="off", api_base=fake.url, retries=0)).complete(request(MODELS["azure"]))
     assert fake.requests[0].query.get("api-version") == ["2024-10-21"]
 
+
+
+def test_a_stage_that_failed_counts_the_attempts_it_made(canaries: None) -> None:
+    from lera_flow.pipeline.api import replan_result
+
+    with ProviderFake("openai", rate_limited(0.01)) as fake:
+        result = replan_result(instruction="put the cyan block in the red bowl", image=PNG,
+                               plan="locate('cyan block'), done()", failed_action="locate('cyan block')", model=MODELS["openai"],
+                               router=router(fake.url, retries=3))
+    assert result.failure is not None and result.failure.kind == "provider_error"
+    (look,) = result.stages
+    assert look.provider_attempts == 4 == len(fake.requests) and look.attempts == 0
