@@ -125,7 +125,11 @@ def _add_model_options(p: argparse.ArgumentParser) -> None:
                    "pipeline file); a stage sending images to a model not known to see them is named "
                    "before the first call")
     p.add_argument("--budget", type=float, default=None,
-                   help="stop new calls once this known cost in USD is spent (default: no budget)")
+                   help="stop new calls once this cost in USD is spent; refused when a model's price is "
+                   "unknown, unless --price or --max-calls bounds the run (default: no budget)")
+    p.add_argument("--price", action="append", default=[], metavar="MODEL=IN,OUT",
+                   help="USD per million input and output tokens of MODEL, e.g. azure/my-gpt4o=2.5,10, "
+                   "for models litellm has no price for (repeatable)")
     p.add_argument("--max-calls", type=int, default=None,
                    help="stop new calls after this many provider calls (default: no limit)")
     _add_overrides(p)

@@ -41,7 +41,9 @@ def main(args: argparse.Namespace) -> int:
     from lera_flow.router.preflight import check_run
 
     settings = RouterSettings.from_args(args)
-    check_run([args.model], settings, args.search_path)
+    for model in check_run([args.model], settings, args.search_path):
+        if settings.budget_usd is not None:  # a one-off call: the price only matters for a budget
+            print(f"lera-flow replan: note: the cost of {model} is unknown", file=sys.stderr)
     if args.failed < 1:
         raise UsageError("--failed is 1-based: the first action is 1")
     hints: Any = load_hints(args.hints) if args.hints else None

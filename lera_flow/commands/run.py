@@ -105,7 +105,7 @@ def main(args: argparse.Namespace) -> int:
                    "failure_causes": [{"episodes": n, "cause": cause} for n, cause in causes]}
         print(json.dumps(payload, indent=2))
         return 1 if failures else 0
-    print(table_one(summary))
+    print(table_one(summary, cost=True))
     print()
     print(SREP_NOTE)
     print()

@@ -132,7 +132,9 @@ def resolve_pipelines(spec: RunSpec, action_schema: str) -> tuple[dict[str, Any]
             resolved[f"{name} @ {model}"] = describe_pipeline(pipeline, model)
             loaded.append((f"{name} @ {model}", pipeline))
             models.update(stage.model for stage in pipeline.stages if stage.model)
-    check_run(models, spec.router, spec.search_path)
+    for model in check_run(models, spec.router, spec.search_path):
+        print(f"lera-flow run: note: the cost of {model} is unknown (reported as unknown, not 0); "
+              f"give --price {model}=IN,OUT in USD per million tokens to count it", file=sys.stderr)
     from lera_flow.router.vision import pipeline_vision
 
     shown: set[str] = set()

@@ -49,17 +49,19 @@ def fmt_rate(value: float | None) -> str:
     return "-" if value is None else f"{value:.0f}%"
 
 
-def table_one(summary: RunSummary) -> str:
-    """The paper's Table-I layout: one row per (pipeline, model), macro over tasks, 95% CI."""
+def table_one(summary: RunSummary, *, cost: bool = False) -> str:
+    """The paper's Table-I layout: one row per (pipeline, model), macro over tasks, 95% CI;
+    ``cost`` adds each row's cost (the terminal's table)."""
     lines = [
-        "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep (code) ↑ | SRep (paper) ↑ |",
-        "|---|---|---:|---:|---:|---:|---:|",
+        "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep (code) ↑ | SRep (paper) ↑ |" + (" Cost |" if cost else ""),
+        "|---|---|---:|---:|---:|---:|---:|" + ("---:|" if cost else ""),
     ]
     for row in summary.rows:
         m = row.metrics
         lines.append(
             f"| {row.agent_label} | {row.model_label} | {row.episodes} | {fmt_estimate(m.SR)} "
             f"| {fmt_estimate(m.GCR)} | {fmt_estimate(m.SRep)} | {fmt_estimate(m.SRep_attempts)} |"
+            + (f" {fmt_cost(row.usage)} |" if cost else "")
         )
     return "\n".join(lines)
 

@@ -20,7 +20,7 @@ from lera_flow.router.families import family_of, normalise_api_base
 from lera_flow.router.keys import api_key_for
 from lera_flow.router.litellm_errors import map_litellm_error
 from lera_flow.router.request import CompletionRequest, ProviderReply
-from lera_flow.router.settings import RouterSettings, azure_api_version
+from lera_flow.router.settings import RouterSettings, azure_api_version, price_of
 
 _LOCAL_COPIES = ("LITELLM_LOCAL_MODEL_COST_MAP", "LITELLM_LOCAL_ANTHROPIC_BETA_HEADERS", "LITELLM_OFFLINE_MODE")
 """litellm's switches to its bundled copies (cost map, Anthropic beta headers, every other
@@ -138,7 +138,11 @@ class LiteLLMProvider:
                 exc, provider=provider, model=request.model, secret=secret,
                 url=built_url(provider, settings.api_base, request.model),
             ) from None
-        return self._reply(litellm, response, provider, request.model)
+        reply = self._reply(litellm, response, provider, request.model)
+        if request.model in settings.prices:  # the user's price wins over litellm's map
+            reply = reply.model_copy(update={"cost_usd": price_of(
+                settings, request.model, reply.prompt_tokens, reply.completion_tokens)})
+        return reply
 
     @staticmethod
     def _reply(litellm: Any, response: Any, provider: str, model: str) -> ProviderReply:

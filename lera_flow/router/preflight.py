@@ -1,4 +1,4 @@
-"""Checks before the first episode or request: model strings, ``--api-base``, credentials, search path.
+"""Checks before the first episode or request: model strings, ``--api-base``, credentials, prices, search path.
 
 ``check_run(models, settings, search_path)`` raises a one-line ``UsageError``
 (or ``AuthenticationError`` for missing credentials) before anything is
@@ -105,8 +105,38 @@ def check_search_path(search_path: Iterable[str]) -> None:
             raise UsageError(f"search path entry {entry!r} {what} (--search-path / LERA_FLOW_PATH)")
 
 
-def check_run(models: Iterable[str], settings: RouterSettings, search_path: Iterable[str] = ()) -> None:
-    """Every check, in the order a user fixes them."""
+def price_known(model: str, settings: RouterSettings) -> bool:
+    """Whether a call's cost can be told: ``--price`` names the model, it runs in-process,
+    or litellm's cost map prices it (Ollama's facts would come from its server: unknown)."""
+    provider = provider_of(model)
+    if model in settings.prices or provider in LOCAL_PROVIDERS or is_reference(model):
+        return True
+    if provider in ("ollama", "ollama_chat"):
+        return False
+    from lera_flow.router.litellm_provider import import_litellm
+
+    try:
+        info = import_litellm().get_model_info(model)
+    except Exception:  # noqa: BLE001 - litellm raises for a model missing from its map
+        return False
+    return info.get("input_cost_per_token") is not None and info.get("output_cost_per_token") is not None
+
+
+def check_prices(models: Iterable[str], settings: RouterSettings) -> list[str]:
+    """The models whose price is unknown; a ``--budget`` they would escape is refused unless
+    ``--max-calls`` bounds the run."""
+    unknown = [m for m in sorted(set(models)) if not price_known(m, settings)]
+    if unknown and settings.budget_usd is not None and settings.max_calls is None:
+        first = unknown[0]
+        raise UsageError(f"--budget {settings.budget_usd:g} cannot stop a run whose cost is unknown for "
+                         f"{', '.join(unknown)}: give --price {first}=IN,OUT (USD per million input, output "
+                         "tokens) or bound the calls with --max-calls N")
+    return unknown
+
+
+def check_run(models: Iterable[str], settings: RouterSettings, search_path: Iterable[str] = ()) -> list[str]:
+    """Every check, in the order a user fixes them; the models whose price is unknown
+    (for the caller to name)."""
     check_search_path(search_path)
     check_api_base(settings.api_base)
     distinct = sorted(set(models))
@@ -114,3 +144,4 @@ def check_run(models: Iterable[str], settings: RouterSettings, search_path: Iter
         check_model_string(model)
     for model in distinct:
         check_credentials(model, settings)
+    return check_prices(distinct, settings)

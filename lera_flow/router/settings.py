@@ -29,6 +29,7 @@ FLAGS: dict[str, str] = {
     "budget_usd": "--budget",
     "max_calls": "--max-calls",
     "vision": "--vision",
+    "prices": "--price",
     "cache_mode": "--cache-mode (or LERA_FLOW_CACHE)",
     "cache_dir": "--cache-dir (or LERA_FLOW_CACHE_DIR)",
 }
@@ -74,6 +75,10 @@ class RouterSettings(BaseModel):
         default_factory=dict,
         description="model string -> whether it sees images, over litellm's list and the pipeline file",
     )
+    prices: dict[str, tuple[float, float]] = Field(
+        default_factory=dict,
+        description="model string -> (input, output) USD per million tokens, over litellm's cost map",
+    )
     scripted_replies: str | None = Field(
         None, description="YAML/JSON file of replies for the 'scripted' provider"
     )
@@ -93,6 +98,8 @@ class RouterSettings(BaseModel):
                        if getattr(args, flag, None) is not None})
         if getattr(args, "vision", None):
             values["vision"] = parse_vision(args.vision)
+        if getattr(args, "price", None):
+            values["prices"] = parse_prices(args.price)
         values.update(overrides)
         from lera_flow.options import validate_flags
 
@@ -110,6 +117,34 @@ def parse_vision(items: list[str]) -> dict[str, bool]:
             raise UsageError(f"--vision {item!r}: expected MODEL=true or MODEL=false, e.g. ollama/llava=true")
         out[model] = value.lower() == "true"
     return out
+
+
+def parse_prices(items: list[str]) -> dict[str, tuple[float, float]]:
+    """``--price MODEL=IN,OUT`` flags (USD per million input and output tokens)."""
+    from lera_flow.errors import UsageError
+
+    out: dict[str, tuple[float, float]] = {}
+    for item in items:
+        model, sep, value = item.rpartition("=")
+        parts = value.split(",")
+        try:
+            prices = tuple(float(p) for p in parts)
+        except ValueError:
+            prices = ()
+        if not sep or not model or len(prices) != 2 or min(prices) < 0:
+            raise UsageError(f"--price {item!r}: expected MODEL=IN,OUT in USD per million input and output "
+                             "tokens, e.g. azure/my-gpt4o=2.5,10")
+        out[model] = (prices[0], prices[1])
+    return out
+
+
+def price_of(settings: RouterSettings, model: str, prompt_tokens: int | None,
+             completion_tokens: int | None) -> float | None:
+    """A call's cost from ``settings.prices`` (None: no price given, or tokens unknown)."""
+    price = settings.prices.get(model)
+    if price is None or prompt_tokens is None or completion_tokens is None:
+        return None
+    return (prompt_tokens * price[0] + completion_tokens * price[1]) / 1_000_000
 
 
 def azure_api_version(settings: RouterSettings) -> str | None:

@@ -89,3 +89,33 @@ def test_a_run_of_429s_counts_nothing_and_resume_completes_it(tmp_path: Path, ca
     summary = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert summary["complete"] is True and summary["missing"] == {}
     assert summary["rows"][0]["episodes"] == 2 and summary["rows"][0]["successes"] == 2
+
+
+def test_a_budget_with_an_unknown_price_is_refused(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    with ProviderFake("openai-compatible", planner) as fake:
+        assert main(run_args(tmp_path / "b", fake, "openai-compatible", "--budget", "1")) == 2
+        err = capsys.readouterr().err
+        assert fake.requests == []
+    assert "--budget 1 cannot stop a run whose cost is unknown for hosted_vllm/llava-1.6" in err
+    assert "--price hosted_vllm/llava-1.6=IN,OUT" in err and "--max-calls" in err
+
+
+def test_a_budget_with_a_given_price_stops_on_time(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    model = MODELS["openai-compatible"]
+    with ProviderFake("openai-compatible", planner) as fake:
+        # 12 + 5 tokens at $1000 per million: $0.017 a call; three calls pass $0.05
+        code = main(run_args(tmp_path / "p", fake, "openai-compatible", "--budget", "0.05",
+                             "--price", f"{model}=1000,1000"))
+        out = capsys.readouterr().out
+        calls = len(fake.requests)
+    assert code == 1 and calls == 3
+    assert "| $0.0510 |" in out  # the terminal's table shows the cost
+    summary = json.loads((tmp_path / "p" / "summary.json").read_text())
+    assert summary["missing"] == {"budget_exceeded": 1} and summary["rows"][0]["usage"]["cost_usd"] == pytest.approx(0.051)
+
+
+def test_an_unknown_price_is_named_before_the_run(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    with ProviderFake("openai-compatible", planner) as fake:
+        assert main(run_args(tmp_path / "n", fake, "openai-compatible")) == 0
+    err = capsys.readouterr().err
+    assert f"note: the cost of {MODELS['openai-compatible']} is unknown" in err

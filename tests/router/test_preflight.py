@@ -58,3 +58,15 @@ def test_run_stops_before_the_first_episode(tmp_path: Path, monkeypatch: pytest.
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "missing OPENAI_API_KEY" in err[0]
     assert not out.exists() and not (tmp_path / "cache").exists()
+
+
+def test_a_budget_needs_every_price_or_a_call_cap() -> None:
+    from lera_flow.router.preflight import check_prices
+
+    models = ["openai/gpt-4o", "azure/my-deployment"]
+    assert check_prices(models, RouterSettings(cache_mode="off")) == ["azure/my-deployment"]
+    with pytest.raises(UsageError, match="--price azure/my-deployment=IN,OUT"):
+        check_prices(models, RouterSettings(cache_mode="off", budget_usd=5))
+    assert check_prices(models, RouterSettings(cache_mode="off", budget_usd=5, max_calls=100)) == ["azure/my-deployment"]
+    priced = RouterSettings(cache_mode="off", budget_usd=5, prices={"azure/my-deployment": (2.5, 10)})
+    assert check_prices(models, priced) == []
