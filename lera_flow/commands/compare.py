@@ -1,7 +1,9 @@
 """``lera-flow compare runs/A runs/B ...``: Table-I rows of several runs side by side.
 
-For each (pipeline, model) row it shows SR/GCR/SRep per run, the difference to
-the first run that has the row, and whether the 95% intervals overlap. Before
+Rows line up by pipeline across runs whatever their model (``compare
+runs/gpt4o runs/gemini``). Each shows SR/GCR/SRep per run, the difference to
+the first run that has the row, whether the 95% intervals overlap and, for SR,
+an exact McNemar test against the first run when both ran the same episodes. Before
 that it checks that the runs are comparable (environment and its options,
 tasks, runs per task, episode counts): each mismatch is a warning, and runs of
 different environments are refused without ``--force``. Reads each run's
@@ -68,17 +70,43 @@ def _short(value: Any) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def compare_rows(named, names: dict[str, str] | None = None) -> list[dict[str, Any]]:  # type: ignore[no-untyped-def]
-    """One row per (pipeline, model, metric): each run's estimate, deltas to the first, overlaps."""
-    keys: list[tuple[str, str]] = []
+def row_keys(named) -> list[tuple[str, str | None]]:  # type: ignore[no-untyped-def]
+    """The rows to line up: by pipeline across runs whatever the model; a pipeline that one
+    run holds with several models is lined up by (pipeline, model)."""
+    several = {r.pipeline for _, s in named for r in s.rows
+               if sum(x.pipeline == r.pipeline for x in s.rows) > 1}
+    keys: list[tuple[str, str | None]] = []
     for _, summary in named:
         for row in summary.rows:
-            if (row.pipeline, row.model) not in keys:
-                keys.append((row.pipeline, row.model))
+            key = (row.pipeline, row.model if row.pipeline in several else None)
+            if key not in keys:
+                keys.append(key)
+    return keys
+
+
+def _outcomes(run_dir: str, pipeline: str, model: str) -> dict[tuple[int, int], bool]:
+    """(task, run) -> success of the row's finished episodes (those Table I counts)."""
+    from lera_flow.agent.records import NOT_TASK_RESULTS
+    from lera_flow.evaluation.store import EpisodeStore
+
+    return {(r.task, r.run): r.success for r in EpisodeStore(run_dir).load()
+            if r.pipeline == pipeline and r.model == model and r.failure not in NOT_TASK_RESULTS}
+
+
+def compare_rows(named, names: dict[str, str] | None = None) -> list[dict[str, Any]]:  # type: ignore[no-untyped-def]
+    """One row per (pipeline, metric): each run's estimate, deltas to the first, overlaps, and
+    for SR a paired test against the first run when both hold the same episodes."""
+    from lera_flow.evaluation.paired import paired_sr
+
     out = []
-    for pipeline, model in keys:
-        found = [next((r for r in s.rows if r.pipeline == pipeline and r.model == model), None) for _, s in named]
+    for pipeline, model in row_keys(named):
+        found = [next((r for r in s.rows if r.pipeline == pipeline and model in (None, r.model)), None)
+                 for _, s in named]
         first = next(r for r in found if r is not None)
+        first_dir = next(d for (d, _), r in zip(named, found) if r is first)
+        labels = list(dict.fromkeys(r.model_label for r in found if r is not None))
+        paired = [paired_sr(_outcomes(first_dir, first.pipeline, first.model), _outcomes(d, r.pipeline, r.model))
+                  for (d, _), r in zip(named, found) if r is not None and r is not first]
         for metric in ("SR", "GCR", "SRep", "SRep_attempts"):
             base = getattr(first.metrics, metric)
             values, deltas, overlaps = [], [], []
@@ -88,23 +116,32 @@ def compare_rows(named, names: dict[str, str] | None = None) -> list[dict[str, A
                 if r is not None and r is not first and est.value is not None and base.value is not None:
                     deltas.append(round(est.value - base.value, 2))
                     overlaps.append(est.overlaps(base))
-            out.append({"agent": (names or {}).get(pipeline, first.agent_label), "model": first.model_label,
-                        "metric": metric, "estimates": values, "deltas": deltas, "overlaps": overlaps})
+            out.append({"agent": (names or {}).get(pipeline, first.agent_label), "model": " vs ".join(labels),
+                        "metric": metric, "estimates": values, "deltas": deltas, "overlaps": overlaps,
+                        "paired": paired if metric == "SR" else []})
     return out
+
+
+def _paired_cell(tests: list[Any]) -> str:
+    if not tests:
+        return "-"
+    return ", ".join("n/a (other episodes)" if t is None else
+                     f"p={t.p_value:.3g} (first only {t.only_a}, other only {t.only_b}, n={t.episodes})"
+                     for t in tests)
 
 
 def compare_table(named, names: dict[str, str] | None = None) -> str:  # type: ignore[no-untyped-def]
     from lera_flow.evaluation.writers import fmt_estimate
 
     head = "| Agent | Model | Metric | " + " | ".join(Path(d).name or d for d, _ in named)
-    head += " | Δ vs first | 95% intervals overlap |"
-    lines = [head, "|---|---|---|" + "---:|" * len(named) + "---:|---|"]
+    head += " | Δ vs first | 95% intervals overlap | paired SR test (exact McNemar) |"
+    lines = [head, "|---|---|---|" + "---:|" * len(named) + "---:|---|---|"]
     for row in compare_rows(named, names):
         cells = [fmt_estimate(e) if e is not None else "-" for e in row["estimates"]]
         deltas = ", ".join(f"{d:+.2f}" for d in row["deltas"]) or "-"
         overlaps = ", ".join("?" if o is None else ("yes" if o else "NO") for o in row["overlaps"]) or "-"
         lines.append(f"| {row['agent']} | {row['model']} | {row['metric']} | " + " | ".join(cells)
-                     + f" | {deltas} | {overlaps} |")
+                     + f" | {deltas} | {overlaps} | {_paired_cell(row['paired'])} |")
     return "\n".join(lines)
 
 
@@ -125,7 +162,8 @@ def main(args: argparse.Namespace) -> int:
     for experiment in experiments:
         names.update(pipeline_names(experiment.get("resolved_pipelines", {})))
     if args.json:
-        rows = [{**r, "estimates": [e.model_dump(mode="json") if e is not None else None for e in r["estimates"]]}
+        rows = [{**r, "estimates": [e.model_dump(mode="json") if e is not None else None for e in r["estimates"]],
+                 "paired": [t.model_dump(mode="json") if t is not None else None for t in r["paired"]]}
                 for r in compare_rows(named, names)]
         print(json.dumps({"runs": dirs, "warnings": warnings, "rows": rows}, indent=2))
         return 0
