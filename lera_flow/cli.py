@@ -265,7 +265,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pipeline", default="lera", help="pipeline of a request that names none")
     p.add_argument("--model", default="reference", help="model of a request that names none")
     p.add_argument("--allow-model", dest="allow_models", action="append", default=[], metavar="GLOB",
-                   help="a model pattern a request may choose, e.g. 'openai/gpt-4o*' (repeatable; default: any)")
+                   help="a model pattern a request may choose, e.g. 'openai/gpt-4o*' (repeatable; "
+                   "default: only --model; '*' allows any)")
     p.add_argument("--max-in-flight", type=int, default=None,
                    help="replans in flight before answering 429 (default: --max-concurrency)")
     p.add_argument("--request-timeout", type=float, default=120.0, help="seconds per replan before 504")

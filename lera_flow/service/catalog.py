@@ -6,18 +6,24 @@ with status 404 and a did-you-mean. ``Catalog.describe`` loads each pipeline
 once (with the server's ``--set`` overrides) to list its stages; both are read once
 per server (restart it to offer a new pipeline file). ``Catalog.pipeline`` loads a
 pipeline for one model once and hands the same executable ``Pipeline`` to every
-request that names that pair: no request pays for YAML, templates or the schema.
+request that names that pair (the last ``MAX_LOADED`` pairs): no request pays
+for YAML, templates or the schema.
 """
 
 from __future__ import annotations
 
 import threading
+from collections import OrderedDict
 from typing import Any, Sequence
 
 from lera_flow import resources
 from lera_flow.config_models import did_you_mean
 from lera_flow.errors import LeraFlowError, PipelineError
 from lera_flow.service.models import PipelineInfo
+
+
+MAX_LOADED = 32
+"""Pipeline x model pairs kept loaded; the least recently used one goes first."""
 
 
 class Catalog:
@@ -28,7 +34,7 @@ class Catalog:
         self._lock = threading.RLock()
         self._names: list[str] | None = None
         self._described: list[PipelineInfo] | None = None
-        self._loaded: dict[tuple[str, str], Any] = {}
+        self._loaded: OrderedDict[tuple[str, str], Any] = OrderedDict()
 
     def names(self) -> list[str]:
         """The pipeline names on the search path, as found at the first request."""
@@ -56,9 +62,13 @@ class Catalog:
         self.check(name)
         with self._lock:
             key = (name, model)
-            if key not in self._loaded:
+            if key in self._loaded:
+                self._loaded.move_to_end(key)
+            else:
                 self._loaded[key] = load_pipeline(name, search_path=self.search_path, overrides=self.overrides,
                                                   default_model=model)
+                while len(self._loaded) > MAX_LOADED:  # requests choosing model strings: a bounded cache
+                    self._loaded.popitem(last=False)
             return self._loaded[key]
 
     def describe(self) -> list[PipelineInfo]:

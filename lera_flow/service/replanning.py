@@ -171,8 +171,8 @@ class Replanner:
         model = request.model or self.settings.default_model
         if model.startswith("scripted/"):
             raise UsageError(f"model {model!r} reads a file on the server; a request may not choose it")
-        allowed = self.settings.allow_models
-        if allowed and not any(fnmatch.fnmatchcase(model, pattern) for pattern in allowed):
+        allowed = self.settings.allow_models or (self.settings.default_model,)  # default: the server's own
+        if not any(fnmatch.fnmatchcase(model, pattern) for pattern in allowed):
             raise UsageError(f"model {model!r} is not served here (allowed: {', '.join(allowed)})")
         return model
 

@@ -24,7 +24,8 @@ class ServiceSettings(BaseModel):
     token: SecretStr | None = Field(None, exclude=True)
     default_pipeline: str = "lera"
     default_model: str = "reference"
-    allow_models: tuple[str, ...] = Field((), description="glob patterns a request's model must match (empty: any)")
+    allow_models: tuple[str, ...] = Field(
+        (), description="glob patterns a request's model must match (empty: only default_model; '*': any)")
     max_in_flight: int = Field(4, ge=1, le=1024, description="replans in flight before 429")
     request_timeout_s: float = Field(120.0, gt=0.0, le=3600.0, description="seconds per replan before 504")
     max_request_bytes: int = Field(8 * 1024 * 1024, ge=1024, description="largest request body before 413")

@@ -87,7 +87,8 @@ def test_a_replan_without_a_valid_plan_is_a_plan_error_with_its_stages() -> None
     router = Router(RouterSettings(cache_mode="off"),
                     providers={"scripted": ScriptedProvider(["I would rather not say."], cycle=True)})
     body = {"instruction": "x", "plan": PLAN, "failed_action": 4, "pipeline": "ra", "model": "scripted"}
-    answer = replanner(router).run(Payload(json=json.dumps(body).encode()), request_id="r2", trace={})
+    answer = replanner(router, allow_models=("scripted",)).run(Payload(json=json.dumps(body).encode()),
+                                                              request_id="r2", trace={})
     assert isinstance(answer, Failure) and isinstance(answer.error, PlanError)
     assert [s.stage for s in answer.stages] == ["replan"] and answer.stages[0].attempts >= 2  # re-asked
     with pytest.raises(UsageError, match="the hints' plan given is not a plan"):
@@ -117,3 +118,24 @@ def test_each_pipeline_and_model_is_loaded_once_per_server(monkeypatch: pytest.M
     assert not isinstance(again, Failure)
     assert loads == [("lera", "reference"), ("ra", "reference")]
     assert service.catalog.pipeline("lera", "reference") is service.catalog.pipeline("lera", "reference")
+
+
+def test_a_request_may_choose_only_the_servers_models_by_default() -> None:
+    request, _ = request_from_form({"instruction": ["x"], "plan": [PLAN]}, {})
+    service = replanner(default_model="openai/gpt-4o")
+    assert service.model(request) == "openai/gpt-4o"
+    with pytest.raises(UsageError, match="'ollama/llava' is not served here \\(allowed: openai/gpt-4o\\)"):
+        service.model(request.model_copy(update={"model": "ollama/llava"}))
+    assert replanner(allow_models=("*",)).model(request.model_copy(update={"model": "ollama/llava"})) == "ollama/llava"
+
+
+def test_the_loaded_pipelines_are_bounded(monkeypatch: pytest.MonkeyPatch) -> None:
+    from lera_flow.service import catalog as catalog_module
+
+    monkeypatch.setattr(catalog_module, "MAX_LOADED", 2)
+    catalog = Catalog(search_path=(), overrides=(), default_model="reference")
+    first = catalog.pipeline("ra", "openai/a")
+    catalog.pipeline("ra", "openai/b")
+    assert catalog.pipeline("ra", "openai/a") is first  # still loaded: used last
+    catalog.pipeline("ra", "openai/c")  # evicts openai/b, the least recently used
+    assert list(catalog._loaded) == [("ra", "openai/a"), ("ra", "openai/c")]
