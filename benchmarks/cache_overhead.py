@@ -52,7 +52,7 @@ def main() -> None:
     )
     with tempfile.TemporaryDirectory() as tmp:
         directory = Path(tmp) / "cache"
-        recorder = Router(RouterSettings(model=MODEL), ResponseCache(directory, "record"),
+        recorder = Router(RouterSettings(), ResponseCache(directory, "record"),
                           providers={"openai": CannedModel()})
         pipelines = [load_pipeline(name, default_model=MODEL) for name in args.pipelines]
         for pipeline in pipelines:
@@ -60,7 +60,7 @@ def main() -> None:
             assert result.ok, result.failure
         recorder.cache.close()  # type: ignore[union-attr]
 
-        replay = Router(RouterSettings(model=MODEL), ResponseCache(directory, "replay"))
+        replay = Router(RouterSettings(), ResponseCache(directory, "replay"))
         import diskcache
 
         bare = diskcache.Cache(str(directory))

@@ -57,7 +57,7 @@ def spec_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         "env": args.env,
         "env_options": env_options_from_args(args),
         "agent": agent_options_from_args(args),
-        "router": RouterSettings.from_args(args, model=None),
+        "router": RouterSettings.from_args(args),
         "pipelines": list(args.pipeline),
         "models": list(args.model),
         "tasks": args.tasks,

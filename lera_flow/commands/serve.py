@@ -34,7 +34,7 @@ def settings_from_args(args: argparse.Namespace, token: str | None):  # type: ig
     from lera_flow.options import validate_flags
     from lera_flow.service.settings import ServiceSettings
 
-    router = RouterSettings.from_args(args, model=args.model)
+    router = RouterSettings.from_args(args)
     values: dict[str, object] = {
         "host": args.host,
         "port": args.port,

@@ -14,19 +14,18 @@ from typing import Iterable
 from urllib.parse import urlsplit
 
 from lera_flow.errors import AuthenticationError, UsageError
-from lera_flow.router.reference import is_reference
+from lera_flow.router.provider import in_process
 from lera_flow.router.router import provider_of
 from lera_flow.router.keys import api_key_for, own_host
 from lera_flow.router.settings import RouterSettings, azure_api_version, redact_url
 
-LOCAL_PROVIDERS = frozenset({"reference", "scripted"})
 
 
 def check_model_string(model: str) -> None:
     """A model string litellm can route (``provider/name``), or one of ours."""
     if not model or model != model.strip() or any(c.isspace() for c in model):
         raise UsageError(f"--model {model!r}: a model string has no spaces, e.g. openai/gpt-4o")
-    if is_reference(model) or provider_of(model) in LOCAL_PROVIDERS:
+    if in_process(model):
         return
     head, sep, name = model.partition("/")
     if sep and (not head or not name):
@@ -57,7 +56,7 @@ def check_api_base(url: str | None) -> None:
 def check_credentials(model: str, settings: RouterSettings) -> None:
     """Raise ``AuthenticationError`` when litellm reports the provider's key missing."""
     provider = provider_of(model)
-    if provider in LOCAL_PROVIDERS or is_reference(model) or settings.api_key is not None:
+    if in_process(model) or settings.api_key is not None:
         return
     if settings.api_key_env:
         api_key_for(provider, settings, model)  # raises when the named variable is unset
@@ -109,7 +108,7 @@ def price_known(model: str, settings: RouterSettings) -> bool:
     """Whether a call's cost can be told: ``--price`` names the model, it runs in-process,
     or litellm's cost map prices it (Ollama's facts would come from its server: unknown)."""
     provider = provider_of(model)
-    if model in settings.prices or provider in LOCAL_PROVIDERS or is_reference(model):
+    if model in settings.prices or in_process(model):
         return True
     if provider in ("ollama", "ollama_chat"):
         return False

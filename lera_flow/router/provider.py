@@ -12,6 +12,15 @@ from typing import Protocol
 from lera_flow.router.request import CompletionRequest, ProviderReply
 
 
+IN_PROCESS_PROVIDERS = frozenset({"reference", "scripted"})
+"""The built-in providers answered in this process: no network, key, price or retries."""
+
+
+def in_process(model: str) -> bool:
+    """Whether ``model`` (``reference``, ``reference/...``, ``scripted/...``) is answered here."""
+    return model.partition("/")[0] in IN_PROCESS_PROVIDERS
+
+
 class Provider(Protocol):
     cacheable: bool
     local: bool

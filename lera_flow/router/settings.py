@@ -1,6 +1,6 @@
 """Router settings: the knobs of every model call, as one pydantic value.
 
-``RouterSettings`` holds the run's default model, ``api_base``, timeout,
+``RouterSettings`` holds the ``api_base`` (and the key variable, Azure's API version), timeout,
 retries and backoff, the per-provider concurrency limit, the budget and the
 cache choice. ``from_args`` reads them from the CLI's common model options.
 The API key is a ``SecretStr``: never printed, dumped or stored.
@@ -12,14 +12,15 @@ import argparse
 import os
 from urllib.parse import urlsplit, urlunsplit
 
-from pydantic import BaseModel, ConfigDict, Field, SecretStr
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, SecretStr, model_validator
 
 from lera_flow.cache.modes import CacheMode
 from lera_flow.cache.store import DEFAULT_DIRECTORY
 
 
 FLAGS: dict[str, str] = {
-    "model": "--model",
     "api_base": "--api-base",
     "api_key_env": "--api-key-env",
     "api_version": "--api-version (or AZURE_API_VERSION)",
@@ -39,7 +40,6 @@ FLAGS: dict[str, str] = {
 class RouterSettings(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
-    model: str | None = Field(None, description="the run's default model (litellm string)")
     api_base: str | None = Field(None, description="base URL of the provider's server, with or without "
                                   "its version path (normalised per provider: `lera-flow providers`)")
     api_key_env: str | None = Field(
@@ -83,17 +83,24 @@ class RouterSettings(BaseModel):
         None, description="YAML/JSON file of replies for the 'scripted' provider"
     )
 
+    @model_validator(mode="before")
+    @classmethod
+    def _no_model(cls, data: Any) -> Any:
+        """The model is the request's, never the router's: a ``model`` that older
+        ``run.json`` files and callers carry is dropped."""
+        if isinstance(data, dict) and "model" in data:
+            data = {k: v for k, v in data.items() if k != "model"}
+        return data
+
     @classmethod
     def from_args(cls, args: argparse.Namespace, **overrides: object) -> "RouterSettings":
         """Settings from the CLI's model flags; a flag left out takes the field's default."""
-        model = getattr(args, "model", None)
-        if isinstance(model, list):  # `run --model A B`: the caller picks one per job
-            model = model[0] if len(model) == 1 else None
+        overrides.pop("model", None)
         flags = {"api_base": "api_base", "api_key_env": "api_key_env", "api_version": "api_version",
                  "timeout_s": "timeout", "retries": "retries",
                  "max_concurrency": "max_concurrency", "budget_usd": "budget", "max_calls": "max_calls",
                  "cache_mode": "cache_mode", "cache_dir": "cache_dir"}
-        values: dict[str, object] = {"model": model}
+        values: dict[str, object] = {}
         values.update({field: getattr(args, flag) for field, flag in flags.items()
                        if getattr(args, flag, None) is not None})
         if getattr(args, "vision", None):

@@ -10,10 +10,9 @@ from __future__ import annotations
 
 from typing import Any, Iterable, Mapping
 
-from lera_flow.router.reference import is_reference
+from lera_flow.router.provider import in_process
 from lera_flow.router.router import provider_of
 
-IN_PROCESS = frozenset({"reference", "scripted"})
 ASKS_ITS_SERVER = frozenset({"ollama", "ollama_chat"})
 """Providers whose model facts litellm fetches from the model server itself."""
 
@@ -23,7 +22,7 @@ def sees_images(model: str, overrides: Mapping[str, bool]) -> bool | None:
     (None when litellm does not know the model)."""
     if model in overrides:
         return overrides[model]
-    if is_reference(model) or provider_of(model) in IN_PROCESS:
+    if in_process(model):
         return True
     if provider_of(model) in ASKS_ITS_SERVER:
         return None  # litellm would ask the server (localhost:11434) before the run: unknown instead

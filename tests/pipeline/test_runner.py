@@ -53,7 +53,7 @@ def vlm_reply(request) -> FakeReply:  # type: ignore[no-untyped-def]
 
 def fake_router(server: FakeOpenAIServer, cache: ResponseCache | None, **kw: object) -> Router:
     settings = RouterSettings(
-        model="openai/fake-vlm", api_base=server.url, api_key="sk-runner",  # type: ignore[arg-type]
+        api_base=server.url, api_key="sk-runner",  # type: ignore[arg-type]
         retries=0, timeout_s=5, **kw,
     )
     return Router(settings, cache)
@@ -69,7 +69,7 @@ def test_record_then_replay_without_server_is_identical(tmp_path: Path) -> None:
     assert recorded.ok and recorded.plan == EXPECTED and calls == 3
     assert [s.cache_hit for s in recorded.stages] == [False, False, False]
     replay_router = Router(
-        RouterSettings(model="openai/fake-vlm", api_base=url, retries=0), ResponseCache(tmp_path, "replay")
+        RouterSettings(api_base=url, retries=0), ResponseCache(tmp_path, "replay")
     )
     replayed = run_pipeline(pipeline, inputs(), replay_router)
     assert replayed.plan == recorded.plan
@@ -82,7 +82,7 @@ def test_record_then_replay_without_server_is_identical(tmp_path: Path) -> None:
     assert export_cassette(ResponseCache(tmp_path, "replay"), cassette) == 3
     fresh = ResponseCache(tmp_path / "fresh", "replay")
     assert import_cassette(fresh, cassette) == 3
-    from_cassette = run_pipeline(pipeline, inputs(), Router(RouterSettings(model="openai/fake-vlm"), fresh))
+    from_cassette = run_pipeline(pipeline, inputs(), Router(RouterSettings(), fresh))
     assert from_cassette.plan == recorded.plan and all(s.cache_hit for s in from_cassette.stages)
 
 
@@ -93,7 +93,7 @@ def test_replay_miss_on_one_changed_image_byte(tmp_path: Path) -> None:
     png = bytearray(example_inputs().image.png)  # type: ignore[union-attr]
     png[-20] ^= 0x01
     changed = inputs(image=Image(png=bytes(png)))
-    router = Router(RouterSettings(model="openai/fake-vlm"), ResponseCache(tmp_path, "replay"))
+    router = Router(RouterSettings(), ResponseCache(tmp_path, "replay"))
     with pytest.raises(CacheMiss) as err:
         run_pipeline(pipeline, changed, router)
     assert err.value.stage == "look" and err.value.key in str(err.value) and "'look'" in str(err.value)
@@ -108,7 +108,7 @@ def test_replay_miss_on_a_changed_template(tmp_path: Path) -> None:
     template = stages / "replan.j2"
     template.write_text(template.read_text().replace("Write a new plan", "Write a better plan"))
     edited = load_pipeline("ra", search_path=[str(tmp_path / "search")], default_model="openai/fake-vlm")
-    router = Router(RouterSettings(model="openai/fake-vlm"), ResponseCache(tmp_path / "c", "replay"))
+    router = Router(RouterSettings(), ResponseCache(tmp_path / "c", "replay"))
     with pytest.raises(CacheMiss) as err:
         run_pipeline(edited, inputs(), router)
     assert err.value.stage == "replan"
@@ -171,7 +171,7 @@ def test_records_carry_tokens_hashes_and_prompt_text(fake_openai: FakeOpenAIServ
 @pytest.mark.parametrize("name", PIPELINES)
 def test_shipped_pipeline_runs_with_reference(name: str) -> None:
     pipeline = load_pipeline(name, default_model="reference")
-    result = run_pipeline(pipeline, inputs(hints=HINTS), Router(RouterSettings(model="reference")))
+    result = run_pipeline(pipeline, inputs(hints=HINTS), Router(RouterSettings()))
     assert result.ok and result.plan == EXPECTED, result.failure
     assert [s.stage for s in result.stages] == [s.id for s in pipeline.stages]
     assert all(s.cost_usd == 0.0 for s in result.stages)
@@ -191,9 +191,9 @@ def test_shipped_pipeline_runs_with_scripted(name: str) -> None:
 
 def test_reference_answers_are_cached_with_hints_in_the_key(tmp_path: Path) -> None:
     pipeline = load_pipeline("lera", default_model="reference")
-    router = Router(RouterSettings(model="reference"), ResponseCache(tmp_path, "record"))
+    router = Router(RouterSettings(), ResponseCache(tmp_path, "record"))
     run_pipeline(pipeline, inputs(hints=HINTS), router)
-    replay = Router(RouterSettings(model="reference"), ResponseCache(tmp_path, "replay"))
+    replay = Router(RouterSettings(), ResponseCache(tmp_path, "replay"))
     assert run_pipeline(pipeline, inputs(hints=HINTS), replay).plan == EXPECTED
     other = HINTS.model_copy(update={"failure": "the block was knocked over"})
     with pytest.raises(CacheMiss):

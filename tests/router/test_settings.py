@@ -14,18 +14,18 @@ def test_from_args_reads_the_common_model_options(tmp_path) -> None:  # type: ig
          "--max-concurrency", "2", "--budget", "0.5", "--cache-mode", "replay", "--cache-dir", str(tmp_path)]
     )
     settings = RouterSettings.from_args(args)
-    assert (settings.model, settings.api_base, settings.timeout_s, settings.retries) == (
-        "openai/gpt-4o", "http://127.0.0.1:9/v1", 7.0, 1)
+    assert (settings.api_base, settings.timeout_s, settings.retries) == ("http://127.0.0.1:9/v1", 7.0, 1)
     assert (settings.max_concurrency, settings.budget_usd, settings.cache_mode) == (2, 0.5, "replay")
     router = build_router(args)
     assert router.cache is not None and router.cache.mode == "replay"
     assert router.limiter.max_concurrency == 2
 
 
-def test_run_with_several_models_leaves_the_model_to_each_job() -> None:
+def test_the_model_is_each_requests_never_the_routers() -> None:
     args = build_parser().parse_args(["run", "--model", "reference", "openai/x"])
-    assert RouterSettings.from_args(args).model is None
-    assert build_router(args, model="openai/x").settings.model == "openai/x"
+    assert "model" not in RouterSettings.model_fields
+    assert build_router(args, model="openai/x").settings == RouterSettings.from_args(args)
+    assert RouterSettings.model_validate({"model": "openai/gpt-4o", "retries": 1}).retries == 1  # older run.json
 
 
 def test_off_mode_opens_no_cache() -> None:
