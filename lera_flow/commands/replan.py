@@ -38,7 +38,9 @@ def main(args: argparse.Namespace) -> int:
     from lera_flow.router.preflight import check_run
 
     settings = RouterSettings.from_args(args)
-    check_run([args.model], settings, args.search_path)
+    for model in check_run([args.model], settings, args.search_path):
+        if settings.budget_usd is not None:  # a one-off call: the price only matters for a budget
+            print(f"lera-flow replan: note: the cost of {model} is unknown", file=sys.stderr)
     if args.failed < 1:
         raise UsageError("--failed is 1-based: the first action is 1")
     hints: Any = load_hints(args.hints) if args.hints else None
@@ -51,6 +53,13 @@ def main(args: argparse.Namespace) -> int:
     if is_reference(args.model) and hints is None:  # refused as the Python API and the service refuse it
         raise UsageError("--model reference replans from the environment's privileged state: give it as "
                          "--hints FILE (YAML or JSON with plan, facts, failure), or choose a real --model")
+    from lera_flow.pipeline.loader import load_pipeline
+    from lera_flow.router.vision import pipeline_vision
+
+    pipeline = load_pipeline(args.pipeline, search_path=tuple(args.search_path), overrides=tuple(args.overrides),
+                             default_model=args.model, action_schema=args.action_schema)
+    for line in pipeline_vision(pipeline, settings.vision)[1]:  # before the call
+        print(f"lera-flow replan: warning: {line}", file=sys.stderr)
     router = build_router(settings)
     try:
         result = replan_result(
@@ -59,12 +68,9 @@ def main(args: argparse.Namespace) -> int:
             plan=args.plan,
             executed=executed,
             failed_action=failed_text,
-            pipeline=args.pipeline,
+            pipeline=pipeline,
             model=args.model,
             objects=objects,
-            action_schema=args.action_schema,
-            search_path=args.search_path,
-            overrides=args.overrides,
             hints=hints,
             router=router,
         )

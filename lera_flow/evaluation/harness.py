@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import signal
+import sys
 import threading
 import time
 from contextlib import contextmanager
@@ -35,11 +36,11 @@ from lera_flow.evaluation.store import EPISODES_FILE, RUN_AGAIN, EpisodeStore
 from lera_flow.evaluation.suite import parse_tasks, scenario_keys
 from lera_flow.evaluation.summary import RunSummary, pipeline_names, summarize
 from lera_flow.evaluation.writers import write_summaries
+from lera_flow.router.provider import in_process
 from lera_flow.storage import check_directory, ensure_directory, remove_stale_temporaries
 
 INFRASTRUCTURE_FAILURES = frozenset({"provider_error", "budget_exceeded", "env_error"})
 """Failure categories that say the run itself had trouble (exit code 1)."""
-LOCAL_PROVIDERS = frozenset({"reference", "scripted"})
 
 
 @dataclass
@@ -122,14 +123,27 @@ def resolve_pipelines(spec: RunSpec, action_schema: str) -> tuple[dict[str, Any]
     check_search_path(spec.search_path)
     resolved: dict[str, Any] = {}
     models: set[str] = set()
+    loaded = []
     for name in spec.pipelines:
         if name == ORACLE:
             continue
         for model in spec.models:
             pipeline = load_run_pipeline(spec, name, model, action_schema)
             resolved[f"{name} @ {model}"] = describe_pipeline(pipeline, model)
+            loaded.append((f"{name} @ {model}", pipeline))
             models.update(stage.model for stage in pipeline.stages if stage.model)
-    check_run(models, spec.router, spec.search_path)
+    for model in check_run(models, spec.router, spec.search_path):
+        print(f"lera-flow run: note: the cost of {model} is unknown (reported as unknown, not 0); "
+              f"give --price {model}=IN,OUT in USD per million tokens to count it", file=sys.stderr)
+    from lera_flow.router.vision import pipeline_vision
+
+    shown: set[str] = set()
+    for key, pipeline in loaded:  # before any call: a model that may not see the frames it is sent
+        resolved[key]["vision"], warnings = pipeline_vision(pipeline, spec.router.vision)
+        for line in warnings:
+            if line not in shown:
+                shown.add(line)
+                print(f"lera-flow run: warning: {line}", file=sys.stderr)
     return resolved, models
 
 
@@ -158,7 +172,7 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
     runs = spec.runs or _runs_per_task(spec)
     keys = scenario_keys(spec.pipelines, spec.models, tasks, runs)
     resolved, models = resolve_pipelines(spec, schema)
-    remote = any(model.partition("/")[0] not in LOCAL_PROVIDERS and model != "reference" for model in models)
+    remote = not all(in_process(model) for model in models)
     config = RunConfig(spec=spec, tasks=tasks, runs=runs,
                        resolved_pipelines=resolved, provenance=provenance())
 

@@ -13,7 +13,7 @@ from typing import Any, Mapping, Sequence
 
 from pydantic import BaseModel, ConfigDict
 
-from lera_flow.agent.records import EpisodeRecord
+from lera_flow.agent.records import NOT_TASK_RESULTS, EpisodeRecord
 from lera_flow.evaluation.causes import no_answers
 from lera_flow.evaluation.metrics import MetricSet, macro_metrics, task_metrics
 from lera_flow.evaluation.suite import sort_key
@@ -189,8 +189,12 @@ class RunSummary(BaseModel):
     run: str = ""
     expected_episodes: int
     episodes: int
+    """Finished episodes: the ones Table I counts."""
     complete: bool
     rows: list[RowSummary]
+    missing: dict[str, int] = {}
+    """Episodes that ended in a failure that is not a task result (``NOT_TASK_RESULTS``),
+    by category: not counted; ``--resume`` runs them again."""
     elapsed_s: float | None = None
     bootstrap: dict[str, int] = {"resamples": BOOTSTRAP_RESAMPLES, "seed": BOOTSTRAP_SEED}
     cache_scope: str = "episode"
@@ -223,11 +227,14 @@ def summarize(
     cache_scope: str = "episode",
 ) -> RunSummary:
     """The run's Table-I rows; ``names`` labels pipelines given as paths (``pipeline_names``)."""
-    ordered = sorted(records, key=lambda r: sort_key(r.key, pipelines, models))
+    every = sorted(records, key=lambda r: sort_key(r.key, pipelines, models))
+    ordered = [r for r in every if r.failure not in NOT_TASK_RESULTS]
+    missing = Counter(r.failure for r in every if r.failure in NOT_TASK_RESULTS)
     rows: list[RowSummary] = []
     for pipeline in pipelines:
         for model in models[:1] if pipeline == "none" else models:
             group = [r for r in ordered if r.pipeline == pipeline and r.model == model]
+            spent = [r for r in every if r.pipeline == pipeline and r.model == model]
             rows.append(
                 RowSummary(
                     pipeline=pipeline,
@@ -245,16 +252,17 @@ def summarize(
                     ],
                     failures=dict(sorted(Counter(r.failure for r in group if r.failure).items())),
                     no_answers=no_answers(group),
-                    usage=usage_of(group),
+                    usage=usage_of(spent),  # what was spent, finished or not
                 )
             )
-    total = usage_of(ordered)
+    total = usage_of(every)  # every call made, finished episode or not
     return RunSummary(
         run=run,
         expected_episodes=expected_episodes,
         episodes=len(ordered),
         complete=len(ordered) >= expected_episodes,
         rows=rows,
+        missing=dict(sorted(missing.items())),
         elapsed_s=elapsed_s,
         cache_scope=cache_scope,
         model_calls=total.model_calls,

@@ -50,11 +50,12 @@ def fmt_rate(value: float | None) -> str:
     return "-" if value is None else f"{value:.0f}%"
 
 
-def table_one(summary: RunSummary) -> str:
-    """The paper's Table-I layout: one row per (pipeline, model), macro over tasks, 95% CI."""
+def table_one(summary: RunSummary, *, cost: bool = False) -> str:
+    """The paper's Table-I layout: one row per (pipeline, model), macro over tasks, 95% CI;
+    ``cost`` adds each row's cost (the terminal's table)."""
     lines = [
-        "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep ↑ | SRep (code) ↑ | SRep (paper) ↑ |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
+        "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep ↑ | SRep (code) ↑ | SRep (paper) ↑ |" + (" Cost |" if cost else ""),
+        "|---|---|---:|---:|---:|---:|---:|---:|" + ("---:|" if cost else ""),
     ]
     for row in summary.rows:
         m = row.metrics
@@ -62,6 +63,7 @@ def table_one(summary: RunSummary) -> str:
             f"| {row.agent_label} | {row.model_label} | {row.episodes} | {fmt_estimate(m.SR)} "
             f"| {fmt_estimate(m.GCR)} | {fmt_estimate(m.SRep_replanned)} | {fmt_estimate(m.SRep)} "
             f"| {fmt_estimate(m.SRep_attempts)} |"
+            + (f" {fmt_cost(row.usage)} |" if cost else "")
         )
     return "\n".join(lines)
 
@@ -114,8 +116,18 @@ def _task_table(row: RowSummary) -> str:
     return "\n".join(lines)
 
 
+def missing_text(summary: RunSummary) -> str:
+    """How many episodes Table I lacks and why, e.g. ``4 missing (4 provider_error); resume with
+    --resume``."""
+    absent = summary.expected_episodes - summary.episodes
+    why = ", ".join(f"{n} {cause}" for cause, n in summary.missing.items())
+    if absent > sum(summary.missing.values()):
+        why = ", ".join(filter(None, (why, f"{absent - sum(summary.missing.values())} not run")))
+    return f"{absent} missing ({why}); resume with --resume"
+
+
 def render_markdown(summary: RunSummary) -> str:
-    state = "complete" if summary.complete else "INCOMPLETE (resume with --resume)"
+    state = "complete" if summary.complete else f"INCOMPLETE: {missing_text(summary)}"
     parts = [
         f"# lera-flow run {summary.run}".rstrip(),
         "",

@@ -1,4 +1,4 @@
-"""Checks before the first episode or request: model strings, ``--api-base``, credentials, search path.
+"""Checks before the first episode or request: model strings, ``--api-base``, credentials, prices, search path.
 
 ``check_run(models, settings, search_path)`` raises a one-line ``UsageError``
 (or ``AuthenticationError`` for missing credentials) before anything is
@@ -14,18 +14,18 @@ from typing import Iterable
 from urllib.parse import urlsplit
 
 from lera_flow.errors import AuthenticationError, UsageError
-from lera_flow.router.reference import is_reference
+from lera_flow.router.provider import in_process
 from lera_flow.router.router import provider_of
-from lera_flow.router.settings import RouterSettings, redact_url
+from lera_flow.router.keys import api_key_for, own_host
+from lera_flow.router.settings import RouterSettings, azure_api_version, redact_url
 
-LOCAL_PROVIDERS = frozenset({"reference", "scripted"})
 
 
 def check_model_string(model: str) -> None:
     """A model string litellm can route (``provider/name``), or one of ours."""
     if not model or model != model.strip() or any(c.isspace() for c in model):
         raise UsageError(f"--model {model!r}: a model string has no spaces, e.g. openai/gpt-4o")
-    if is_reference(model) or provider_of(model) in LOCAL_PROVIDERS:
+    if in_process(model):
         return
     head, sep, name = model.partition("/")
     if sep and (not head or not name):
@@ -49,18 +49,27 @@ def check_api_base(url: str | None) -> None:
         return
     parts = urlsplit(url)
     if parts.scheme not in ("http", "https") or not parts.hostname:
-        raise UsageError(f"--api-base {redact_url(url)!r} is not an http(s) URL, e.g. http://localhost:8000/v1")
+        raise UsageError(f"--api-base {redact_url(url)!r} is not an http(s) URL, e.g. http://localhost:8000/v1 "
+                         "(`lera-flow providers` lists each provider's forms)")
 
 
 def check_credentials(model: str, settings: RouterSettings) -> None:
     """Raise ``AuthenticationError`` when litellm reports the provider's key missing."""
     provider = provider_of(model)
-    if provider in LOCAL_PROVIDERS or is_reference(model) or settings.api_key is not None:
+    if in_process(model) or settings.api_key is not None:
         return
-    if settings.api_base and provider in ("openai", "ollama", "hosted_vllm", "lm_studio"):
-        return  # a local OpenAI-compatible server: lera-flow sends a placeholder key
+    if settings.api_key_env:
+        api_key_for(provider, settings, model)  # raises when the named variable is unset
+        return
+    if settings.api_base and not own_host(provider, settings.api_base):
+        return  # another host: the provider's key is not sent (a placeholder is)
+    if settings.api_base and provider in ("ollama", "ollama_chat", "hosted_vllm", "lm_studio"):
+        return  # local servers: no key needed
     if provider == "openai" and os.environ.get("OPENAI_API_KEY"):
         return  # the key litellm would find (no need to import it to know)
+    if provider == "azure":
+        _check_azure(model, settings)
+        return
     from lera_flow.router.litellm_provider import import_litellm
 
     report = import_litellm().validate_environment(model=model)
@@ -74,6 +83,20 @@ def check_credentials(model: str, settings: RouterSettings) -> None:
         raise error
 
 
+def _check_azure(model: str, settings: RouterSettings) -> None:
+    """Azure needs an endpoint, a key and an API version; each may come from a flag or a variable."""
+    missing = [name for name, given in (
+        ("--api-base or AZURE_API_BASE", settings.api_base or os.environ.get("AZURE_API_BASE")),
+        ("AZURE_API_KEY (or --api-key-env)", os.environ.get("AZURE_API_KEY") or os.environ.get("AZURE_AD_TOKEN")),
+        ("--api-version or AZURE_API_VERSION", azure_api_version(settings)),
+    ) if not given]
+    if missing:
+        error = AuthenticationError(f"Azure OpenAI needs {', '.join(missing)}", provider="azure", model=model,
+                                    retryable=False)
+        error.exit_code = 2
+        raise error
+
+
 def check_search_path(search_path: Iterable[str]) -> None:
     for entry in [*search_path, *(p for p in os.environ.get("LERA_FLOW_PATH", "").split(os.pathsep) if p)]:
         if not os.path.isdir(entry):
@@ -81,8 +104,38 @@ def check_search_path(search_path: Iterable[str]) -> None:
             raise UsageError(f"search path entry {entry!r} {what} (--search-path / LERA_FLOW_PATH)")
 
 
-def check_run(models: Iterable[str], settings: RouterSettings, search_path: Iterable[str] = ()) -> None:
-    """Every check, in the order a user fixes them."""
+def price_known(model: str, settings: RouterSettings) -> bool:
+    """Whether a call's cost can be told: ``--price`` names the model, it runs in-process,
+    or litellm's cost map prices it (Ollama's facts would come from its server: unknown)."""
+    provider = provider_of(model)
+    if model in settings.prices or in_process(model):
+        return True
+    if provider in ("ollama", "ollama_chat"):
+        return False
+    from lera_flow.router.litellm_provider import import_litellm
+
+    try:
+        info = import_litellm().get_model_info(model)
+    except Exception:  # noqa: BLE001 - litellm raises for a model missing from its map
+        return False
+    return info.get("input_cost_per_token") is not None and info.get("output_cost_per_token") is not None
+
+
+def check_prices(models: Iterable[str], settings: RouterSettings) -> list[str]:
+    """The models whose price is unknown; a ``--budget`` they would escape is refused unless
+    ``--max-calls`` bounds the run."""
+    unknown = [m for m in sorted(set(models)) if not price_known(m, settings)]
+    if unknown and settings.budget_usd is not None and settings.max_calls is None:
+        first = unknown[0]
+        raise UsageError(f"--budget {settings.budget_usd:g} cannot stop a run whose cost is unknown for "
+                         f"{', '.join(unknown)}: give --price {first}=IN,OUT (USD per million input, output "
+                         "tokens) or bound the calls with --max-calls N")
+    return unknown
+
+
+def check_run(models: Iterable[str], settings: RouterSettings, search_path: Iterable[str] = ()) -> list[str]:
+    """Every check, in the order a user fixes them; the models whose price is unknown
+    (for the caller to name)."""
     check_search_path(search_path)
     check_api_base(settings.api_base)
     distinct = sorted(set(models))
@@ -90,3 +143,4 @@ def check_run(models: Iterable[str], settings: RouterSettings, search_path: Iter
         check_model_string(model)
     for model in distinct:
         check_credentials(model, settings)
+    return check_prices(distinct, settings)

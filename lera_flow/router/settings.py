@@ -1,6 +1,6 @@
 """Router settings: the knobs of every model call, as one pydantic value.
 
-``RouterSettings`` holds the run's default model, ``api_base``, timeout,
+``RouterSettings`` holds the ``api_base`` (and the key variable, Azure's API version), timeout,
 retries and backoff, the per-provider concurrency limit, the budget and the
 cache choice. ``from_args`` reads them from the CLI's common model options.
 The API key is a ``SecretStr``: never printed, dumped or stored.
@@ -12,7 +12,9 @@ import argparse
 import os
 from urllib.parse import urlsplit, urlunsplit
 
-from pydantic import BaseModel, ConfigDict, Field, SecretStr
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, SecretStr, model_validator
 
 from lera_flow.cache.keys import CacheScope
 from lera_flow.cache.modes import CacheMode
@@ -20,13 +22,16 @@ from lera_flow.cache.store import DEFAULT_DIRECTORY
 
 
 FLAGS: dict[str, str] = {
-    "model": "--model",
     "api_base": "--api-base",
+    "api_key_env": "--api-key-env",
+    "api_version": "--api-version (or AZURE_API_VERSION)",
     "timeout_s": "--timeout",
     "retries": "--retries",
     "max_concurrency": "--max-concurrency",
     "budget_usd": "--budget",
     "max_calls": "--max-calls",
+    "vision": "--vision",
+    "prices": "--price",
     "cache_mode": "--cache-mode (or LERA_FLOW_CACHE)",
     "cache_dir": "--cache-dir (or LERA_FLOW_CACHE_DIR)",
     "cache_scope": "--cache-scope",
@@ -37,8 +42,15 @@ FLAGS: dict[str, str] = {
 class RouterSettings(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
-    model: str | None = Field(None, description="the run's default model (litellm string)")
-    api_base: str | None = Field(None, description="base URL of an OpenAI-compatible server")
+    api_base: str | None = Field(None, description="base URL of the provider's server, with or without "
+                                  "its version path (normalised per provider: `lera-flow providers`)")
+    api_key_env: str | None = Field(
+        None, pattern=r"^[A-Za-z_][A-Za-z0-9_]*$",
+        description="variable holding the key for --api-base (a provider's own key goes only to its own host)",
+    )
+    api_version: str | None = Field(
+        None, min_length=1, description="Azure OpenAI API version, e.g. 2024-06-01; default: $AZURE_API_VERSION"
+    )
     api_key: SecretStr | None = Field(
         None, exclude=True, description="passed to litellm; default: the provider's env variable"
     )
@@ -65,26 +77,92 @@ class RouterSettings(BaseModel):
         "episode", description="episode (each call of each episode is its own sample) or prompt "
         "(equal prompts share one answer: runs are then not independent samples)",
     )
+    vision: dict[str, bool] = Field(
+        default_factory=dict,
+        description="model string -> whether it sees images, over litellm's list and the pipeline file",
+    )
+    prices: dict[str, tuple[float, float]] = Field(
+        default_factory=dict,
+        description="model string -> (input, output) USD per million tokens, over litellm's cost map",
+    )
     scripted_replies: str | None = Field(
         None, description="YAML/JSON file of replies for the 'scripted' provider"
     )
 
+    @model_validator(mode="before")
+    @classmethod
+    def _no_model(cls, data: Any) -> Any:
+        """The model is the request's, never the router's: a ``model`` that older
+        ``run.json`` files and callers carry is dropped."""
+        if isinstance(data, dict) and "model" in data:
+            data = {k: v for k, v in data.items() if k != "model"}
+        return data
+
     @classmethod
     def from_args(cls, args: argparse.Namespace, **overrides: object) -> "RouterSettings":
         """Settings from the CLI's model flags; a flag left out takes the field's default."""
-        model = getattr(args, "model", None)
-        if isinstance(model, list):  # `run --model A B`: the caller picks one per job
-            model = model[0] if len(model) == 1 else None
-        flags = {"api_base": "api_base", "timeout_s": "timeout", "retries": "retries",
+        overrides.pop("model", None)
+        flags = {"api_base": "api_base", "api_key_env": "api_key_env", "api_version": "api_version",
+                 "timeout_s": "timeout", "retries": "retries",
                  "max_concurrency": "max_concurrency", "budget_usd": "budget", "max_calls": "max_calls",
                  "cache_mode": "cache_mode", "cache_dir": "cache_dir", "cache_scope": "cache_scope"}
-        values: dict[str, object] = {"model": model}
+        values: dict[str, object] = {}
         values.update({field: getattr(args, flag) for field, flag in flags.items()
                        if getattr(args, flag, None) is not None})
+        if getattr(args, "vision", None):
+            values["vision"] = parse_vision(args.vision)
+        if getattr(args, "price", None):
+            values["prices"] = parse_prices(args.price)
         values.update(overrides)
         from lera_flow.options import validate_flags
 
         return validate_flags(values, cls, FLAGS)
+
+
+def parse_vision(items: list[str]) -> dict[str, bool]:
+    """``--vision MODEL=true|false`` flags as a mapping (a bad one is a one-line usage error)."""
+    from lera_flow.errors import UsageError
+
+    out: dict[str, bool] = {}
+    for item in items:
+        model, sep, value = item.rpartition("=")
+        if not sep or not model or value.lower() not in ("true", "false"):
+            raise UsageError(f"--vision {item!r}: expected MODEL=true or MODEL=false, e.g. ollama/llava=true")
+        out[model] = value.lower() == "true"
+    return out
+
+
+def parse_prices(items: list[str]) -> dict[str, tuple[float, float]]:
+    """``--price MODEL=IN,OUT`` flags (USD per million input and output tokens)."""
+    from lera_flow.errors import UsageError
+
+    out: dict[str, tuple[float, float]] = {}
+    for item in items:
+        model, sep, value = item.rpartition("=")
+        parts = value.split(",")
+        try:
+            prices = tuple(float(p) for p in parts)
+        except ValueError:
+            prices = ()
+        if not sep or not model or len(prices) != 2 or min(prices) < 0:
+            raise UsageError(f"--price {item!r}: expected MODEL=IN,OUT in USD per million input and output "
+                             "tokens, e.g. azure/my-gpt4o=2.5,10")
+        out[model] = (prices[0], prices[1])
+    return out
+
+
+def price_of(settings: RouterSettings, model: str, prompt_tokens: int | None,
+             completion_tokens: int | None) -> float | None:
+    """A call's cost from ``settings.prices`` (None: no price given, or tokens unknown)."""
+    price = settings.prices.get(model)
+    if price is None or prompt_tokens is None or completion_tokens is None:
+        return None
+    return (prompt_tokens * price[0] + completion_tokens * price[1]) / 1_000_000
+
+
+def azure_api_version(settings: RouterSettings) -> str | None:
+    """The Azure API version a call uses: the setting, else $AZURE_API_VERSION."""
+    return settings.api_version or os.environ.get("AZURE_API_VERSION") or None
 
 
 def redact_url(url: str | None) -> str | None:
