@@ -161,8 +161,8 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
     """Run ``spec``. ``environment`` (a test fake, or one already built) runs in this process."""
     run_dir = check_directory(spec.out or default_out())  # a folder we cannot write fails before any work
     spec = spec.model_copy(update={"out": str(run_dir)})
-    in_process = environment is not None or (spec.executor == "local" and spec.jobs == 1)
-    if environment is None and in_process:
+    runs_here = environment is not None or (spec.executor == "local" and spec.jobs == 1)
+    if environment is None and runs_here:
         from lera_flow.envs import get_entry
 
         environment = get_entry(spec.env).build(spec.env_options)  # the episodes run here: build it once
@@ -188,7 +188,7 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
         remove_stale_temporaries(run_dir)  # what a killed run left half-written
         if old is None:
             write_run_config(run_dir, config)
-        return _run(spec, run_dir, keys, environment if in_process else None, remote, pipeline_names(resolved))
+        return _run(spec, run_dir, keys, environment if runs_here else None, remote, pipeline_names(resolved))
 
 
 def _environment_facts(spec: RunSpec, environment: Environment | None) -> tuple[list[int], str, AgentOptions]:

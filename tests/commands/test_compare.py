@@ -54,9 +54,9 @@ def test_compare_two_models_lines_up_by_pipeline_with_a_paired_test(tmp_path, mo
     fake_world.install(monkeypatch)
     replanner = Runtime.replanner
 
-    def by_model(self, pipeline, model):  # type: ignore[no-untyped-def]
+    def by_model(self, pipeline, model, *calls):  # type: ignore[no-untyped-def]
         # model "openai/weak" answers like the 'bad' pipeline: every replan an invalid plan
-        return replanner(self, "bad" if model == "openai/weak" and pipeline != "none" else pipeline, model)
+        return replanner(self, "bad" if model == "openai/weak" and pipeline != "none" else pipeline, model, *calls)
 
     monkeypatch.setattr(Runtime, "replanner", by_model)
     base = ["--env", "fake", "--jobs", "1", "--runs", "6", "--cache-mode", "off", "--no-progress",
