@@ -41,6 +41,10 @@ class EnvironmentEntry:
     task_ids: Callable[[Any], list[int]] | None = None
     """``task_ids(options)``, light (no simulator); without it a run builds the
     environment in the parent process only to list its tasks."""
+    simulator_mb: float | None = None
+    """Resident memory one more instance costs a process. Set, a worker may build one
+    per episode in flight (within ``evaluation.runtime.SIMULATOR_ALLOWANCE_MB``), so
+    an episode that waited on a model call never replays; None: one per process."""
 
     def adapter(self) -> type:
         module_name, _, attr = self.factory.partition(":")

@@ -252,8 +252,8 @@ def _execute(spec: RunSpec, run_dir: Path, todo: list[EpisodeKey], environment: 
         return
     frames_dir = str(run_dir / FRAMES_DIR)
     warm = tuple({(p, m): (p, m, t, r) for p, m, t, r in todo}.values())
-    plan = RunPlan(spec=spec, frames_dir=frames_dir, warm_keys=warm, remote=remote)
     threads = threads_per_worker(spec, remote)
+    plan = RunPlan(spec=spec, frames_dir=frames_dir, warm_keys=warm, remote=remote, threads=threads)
     router = spec.router
     if spec.executor == "ray":
         from lera_flow.evaluation.executors.ray import run_on_ray

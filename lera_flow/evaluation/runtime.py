@@ -24,6 +24,10 @@ from lera_flow.pipeline.result import ReplanInputs, ReplanResult
 from lera_flow.pipeline.spec import Pipeline
 from lera_flow.router.shared_limits import RunLimits
 
+SIMULATOR_ALLOWANCE_MB = 384.0
+"""Memory a worker may spend on extra environments, one per episode in flight (see
+``EnvironmentEntry.simulator_mb``): past it, episodes share one and replay on retake."""
+
 
 def resolved_agent(spec: RunSpec, environment: Environment | None = None) -> AgentOptions:
     """The spec's agent options with the Oracle policy filled in from the environment's
@@ -53,6 +57,13 @@ def load_run_pipeline(spec: RunSpec, name: str, model: str, action_schema: str) 
                          default_model=model, action_schema=action_schema)
 
 
+def simulators(simulator_mb: float | None, episodes_at_once: int) -> int:
+    """Environments a process holds: one per episode at once, within ``SIMULATOR_ALLOWANCE_MB``."""
+    if simulator_mb is None or simulator_mb <= 0:
+        return 1
+    return max(1, min(episodes_at_once, 1 + int(SIMULATOR_ALLOWANCE_MB // simulator_mb)))
+
+
 class Runtime:
     """Builds and owns the shared parts of one process's episodes (thread-safe)."""
 
@@ -63,8 +74,12 @@ class Runtime:
         limits: RunLimits | None = None,
         environment: Environment | None = None,
         frames_dir: str | None = None,
+        episodes_at_once: int = 1,
     ) -> None:
+        """``episodes_at_once``: how many episodes this process runs concurrently (its
+        environment pool grows up to that many, within the simulator allowance)."""
         self.spec = spec
+        self.episodes_at_once = episodes_at_once
         self.limits = limits
         self.agent = resolved_agent(spec)
         self.frames_dir = frames_dir
@@ -82,7 +97,10 @@ class Runtime:
             if self._environment is None:
                 from lera_flow.envs import get_entry
 
-                self._environment = SharedEnvironment(get_entry(self.spec.env).build(self.spec.env_options))
+                entry = get_entry(self.spec.env)
+                options = self.spec.env_options
+                self._environment = SharedEnvironment(entry.build(options), spawn=lambda: entry.build(options),
+                                                      size=simulators(entry.simulator_mb, self.episodes_at_once))
             return self._environment
 
     def pipeline(self, name: str, model: str) -> Pipeline:
@@ -173,6 +191,8 @@ class RunPlan:
     """One key per pipeline x model (and the first scenario) to build before any episode."""
     remote: bool = False
     """A provider outside this process is called: import and warm litellm."""
+    threads: int = 1
+    """Episodes each worker runs at once."""
 
     def preload(self) -> list[str]:
         modules = ["lera_flow.evaluation.runtime", "lera_flow.pipeline.runner", "lera_flow.router"]
@@ -185,6 +205,6 @@ class RunPlan:
         return modules
 
     def start(self, limits: RunLimits) -> Runtime:
-        runtime = Runtime(self.spec, limits=limits, frames_dir=self.frames_dir)
+        runtime = Runtime(self.spec, limits=limits, frames_dir=self.frames_dir, episodes_at_once=self.threads)
         runtime.warm_up(self.warm_keys, remote=self.remote)
         return runtime

@@ -33,8 +33,8 @@ def sequential() -> dict:
     return out
 
 
-def test_interleaved_episodes_replay_to_the_same_records() -> None:
-    shared = SharedEnvironment(FakeEnv(drops=DROPS))
+def interleaved(shared: SharedEnvironment) -> dict:
+    """Every scenario's episode on its own thread, all of them mid-way at once."""
     results: dict = {}
     barrier = threading.Barrier(len(SCENARIOS))
 
@@ -46,7 +46,7 @@ def test_interleaved_episodes_replay_to_the_same_records() -> None:
             replan.waited = True
             plan = lease.reference_hints(inputs.failed_action, inputs.remaining_plan)  # positions the env
             del plan
-            return ReplanResult(pipeline="good", plan=shared.env.correct_plan())
+            return ReplanResult(pipeline="good", plan=lease.correct_plan())
 
         replan.waited = False
         agent = Agent(lease, replanner=replan, checker=Checker(0.1, task=task, run=run))
@@ -61,5 +61,45 @@ def test_interleaved_episodes_replay_to_the_same_records() -> None:
         t.start()
     for t in threads:
         t.join(timeout=30)
-    assert results == sequential()
+    return results
+
+
+def test_interleaved_episodes_replay_to_the_same_records() -> None:
+    shared = SharedEnvironment(FakeEnv(drops=DROPS))
+    assert interleaved(shared) == sequential()
     assert shared.replays > 0  # the environment really was taken back and replayed
+
+
+def test_a_pool_as_large_as_the_episodes_in_flight_never_replays() -> None:
+    built: list[FakeEnv] = []
+
+    def spawn() -> FakeEnv:
+        built.append(FakeEnv(drops=DROPS))
+        return built[-1]
+
+    shared = SharedEnvironment(FakeEnv(drops=DROPS), spawn=spawn, size=len(SCENARIOS))
+    assert interleaved(shared) == sequential()
+    assert shared.replays == 0
+    assert len(built) == len(SCENARIOS) - 1  # one environment per episode in flight
+
+
+def test_a_small_pool_shares_and_replays_to_the_same_records() -> None:
+    built: list[FakeEnv] = []
+
+    def spawn() -> FakeEnv:
+        built.append(FakeEnv(drops=DROPS))
+        return built[-1]
+
+    shared = SharedEnvironment(FakeEnv(drops=DROPS), spawn=spawn, size=3)
+    assert interleaved(shared) == sequential()
+    assert len(built) == 2  # never more than the pool's size
+    assert shared.replays > 0
+
+
+def test_a_finished_episode_frees_its_environment_for_the_next() -> None:
+    shared = SharedEnvironment(FakeEnv(drops=DROPS), spawn=lambda: FakeEnv(drops=DROPS), size=4)
+    for task, run in SCENARIOS[:3]:
+        lease = shared.lease()
+        lease.reset(task, run)
+        lease.finish()
+    assert len(shared.simulators) == 1
