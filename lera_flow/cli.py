@@ -261,6 +261,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="JSONL trace, one line per request ('-': stdout, 'none': off)")
     p.add_argument("--shutdown-timeout", type=float, default=30.0,
                    help="longest wait for calls in flight after SIGTERM")
+    p.add_argument("--workers", type=int, default=1,
+                   help="server processes on the one port, sharing --max-in-flight, --max-concurrency and "
+                        "the budget (default 1)")
     _add_common(p)
     _add_model_options(p)
 

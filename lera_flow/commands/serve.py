@@ -3,7 +3,8 @@
 Reads the token (``--token-file`` or ``$LERA_FLOW_TOKEN``), refuses a
 non-loopback ``--host`` without one, validates every flag into
 ``ServiceSettings`` (a bad value names its flag), prints where it listens and
-serves until SIGTERM/Ctrl-C drains it (exit 0). Needs the ``[serve]`` extra.
+serves until SIGTERM/Ctrl-C drains it (exit 0); ``--workers N`` serves from N
+processes sharing the limits (``service.workers``). Needs the ``[serve]`` extra.
 """
 
 from __future__ import annotations
@@ -71,6 +72,15 @@ def main(args: argparse.Namespace) -> int:
     token = load_token(args.token_file)
     check_exposure(args.host, token, "serve")
     settings = settings_from_args(args, token)
+    workers = getattr(args, "workers", 1)
+    if not 1 <= workers <= 64:
+        raise UsageError(f"--workers {workers}: give a number of server processes between 1 and 64")
+    details = (lambda url: f"API docs at {url}/docs; traces: {settings.trace_path or 'off'}; "
+                           f"cache: {settings.router.cache_mode}")
+    if workers > 1:
+        from lera_flow.service.workers import serve_workers
+
+        return serve_workers(settings, workers=workers, token_required=token is not None, details=details)
 
     from lera_flow.service.app import create_app
     from lera_flow.service.shutdown import serve_app
@@ -79,7 +89,5 @@ def main(args: argparse.Namespace) -> int:
 
     return serve_app(
         app, command="serve", host=settings.host, port=settings.port, gate=app.state.gate,
-        shutdown_timeout_s=settings.shutdown_timeout_s, token_required=token is not None,
-        details=lambda url: f"API docs at {url}/docs; traces: {settings.trace_path or 'off'}; "
-                            f"cache: {settings.router.cache_mode}",
+        shutdown_timeout_s=settings.shutdown_timeout_s, token_required=token is not None, details=details,
     )

@@ -86,15 +86,16 @@ def _warm_up(model: str) -> None:
         threading.Thread(target=warm_litellm, name="lera-flow-warm-up", daemon=True).start()
 
 
-def create_app(settings: ServiceSettings, *, router: Any = None) -> FastAPI:
-    """The service app; ``router`` defaults to one built from ``settings.router``."""
+def create_app(settings: ServiceSettings, *, router: Any = None, gate: Gate | None = None) -> FastAPI:
+    """The service app; ``router`` defaults to one built from ``settings.router``, ``gate``
+    to one of ``settings.max_in_flight`` (``serve --workers`` shares one across processes)."""
     from lera_flow.router.build import build_router
 
     secret = settings.secret
     own_router = router is None
     if router is None:
         router = build_router(settings.router.model_copy(update={"model": settings.default_model}))
-    gate = Gate(settings.max_in_flight)
+    gate = gate if gate is not None else Gate(settings.max_in_flight)
     bearer = BearerCheck(secret)
     catalog = Catalog(search_path=settings.search_path, overrides=settings.overrides,
                       default_model=settings.default_model)
