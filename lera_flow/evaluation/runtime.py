@@ -24,7 +24,7 @@ from lera_flow.pipeline.result import ReplanInputs, ReplanResult
 from lera_flow.pipeline.spec import Pipeline
 from lera_flow.router.shared_limits import RunLimits
 
-SIMULATOR_ALLOWANCE_MB = 384.0
+SIMULATOR_ALLOWANCE_MB = 256.0
 """Memory a worker may spend on extra environments, one per episode in flight (see
 ``EnvironmentEntry.simulator_mb``): past it, episodes share one and replay on retake."""
 

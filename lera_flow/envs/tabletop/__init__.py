@@ -55,7 +55,7 @@ ENTRY = EnvironmentEntry(
     ),
     describe_tasks=describe_tasks,
     task_ids=lambda options: [task.task_id for task in TASKS],
-    simulator_mb=72.0,  # measured: its physics client ~36 MiB and its IK client ~36 MiB
+    simulator_mb=36.0,  # measured: one more scene's physics client (the IK client is shared, robot.shared_ik)
 )
 
 

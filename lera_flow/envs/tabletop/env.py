@@ -37,6 +37,7 @@ from lera_flow.envs.tabletop.robot import (
     HOME_GRASP_POINT,
     Arm,
     InverseKinematics,
+    shared_ik,
 )
 from lera_flow.envs.tabletop.scene import BLOCK_HALF, ROBOT_URDF, TABLE_TOP, Scene, build_scene, kind_of
 from lera_flow.envs.tabletop.tasks import TASK_SPECS, TASKS, TaskSpec
@@ -239,9 +240,7 @@ class TabletopEnv(EnvironmentBase):
     def close(self) -> None:
         if self._scene is not None:
             self._scene.close()
-        if self._ik is not None:
-            self._ik.close()
-            self._ik = None
+        self._ik = None  # the process's shared solver (robot.shared_ik) stays for the next environment
         self._scene = self._arm = None
 
     # -- public extras (tests, benchmark, docs) -----------------------------
@@ -306,7 +305,7 @@ class TabletopEnv(EnvironmentBase):
         """A fresh world with ``objects`` in this environment's client, the arm at home."""
         robot_urdf = lowpoly_urdf() if self.lowpoly_robot else ROBOT_URDF
         if self._ik is None:
-            self._ik = InverseKinematics(robot_urdf)
+            self._ik = shared_ik(robot_urdf)
             self._home = tuple(self._ik.solve(HOME_GRASP_POINT, 0.0, seed=[0.0] * 6))
         scene = build_scene(objects, robot_urdf, client=self._scene.client if self._scene else None)
         arm = Arm(scene, self._ik)

@@ -14,6 +14,7 @@ Constraint frames are relative to the link's centre of mass (``getLinkState``
 from __future__ import annotations
 
 import math
+import threading
 from typing import Sequence
 
 from lera_flow.envs.tabletop.bullet import pb
@@ -212,18 +213,26 @@ class InverseKinematics:
     def __init__(self, urdf: str = ROBOT_URDF) -> None:
         self.client = pb.connect(pb.DIRECT)
         self.robot = _load_robot(self.client, urdf)
+        self._lock = threading.RLock()
+        """Environments of one process share a solver (``shared_ik``), from several threads."""
 
     def _set(self, q: Sequence[float]) -> None:
         for joint, angle in zip(ARM_JOINTS, q):
             pb.resetJointState(self.robot, joint, angle, physicsClientId=self.client)
 
     def grasp_point(self, q: Sequence[float]) -> tuple[float, float, float]:
-        self._set(q)
-        state = pb.getLinkState(self.robot, EE_LINK, computeForwardKinematics=1, physicsClientId=self.client)
+        with self._lock:
+            self._set(q)
+            state = pb.getLinkState(self.robot, EE_LINK, computeForwardKinematics=1, physicsClientId=self.client)
         point, _ = pb.multiplyTransforms(state[4], state[5], (0.0, 0.0, GRASP_OFFSET), (0, 0, 0, 1))
         return tuple(point)  # type: ignore[return-value]
 
     def solve(self, grasp_point: Sequence[float], yaw: float, seed: Sequence[float]) -> list[float]:
+        """Joint angles from ``seed`` (the answer depends on nothing else: the copy is reset first)."""
+        with self._lock:
+            return self._solve(grasp_point, yaw, seed)
+
+    def _solve(self, grasp_point: Sequence[float], yaw: float, seed: Sequence[float]) -> list[float]:
         orn = _down(yaw)
         link_pos = (grasp_point[0], grasp_point[1], grasp_point[2] + GRASP_OFFSET)
         q = list(seed)
@@ -247,6 +256,19 @@ class InverseKinematics:
     def close(self) -> None:
         if pb.isConnected(self.client):
             pb.disconnect(self.client)
+
+
+_SHARED: dict[str, InverseKinematics] = {}
+_SHARED_LOCK = threading.Lock()
+
+
+def shared_ik(urdf: str = ROBOT_URDF) -> InverseKinematics:
+    """The process's solver for ``urdf``: its private client (~36 MiB) serves every environment
+    of the process, so one more environment costs only its own scene. It lives as long as the process."""
+    with _SHARED_LOCK:
+        if urdf not in _SHARED or not pb.isConnected(_SHARED[urdf].client):
+            _SHARED[urdf] = InverseKinematics(urdf)
+        return _SHARED[urdf]
 
 
 def _load_robot(client: int, urdf: str) -> int:
