@@ -46,10 +46,12 @@ def tree_pss(root: int) -> int:
     return total
 
 
-def run_sampled(command: list[str], *, env: dict[str, str] | None = None) -> tuple[int, float, int, int, str]:
+def run_sampled(command: list[str], *, env: dict[str, str] | None = None,
+                cwd: str | None = None) -> tuple[int, float, int, int, str]:
     """Run ``command``; (exit code, wall seconds, peak tree RSS, peak tree PSS, stderr tail)."""
     started = time.perf_counter()
-    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, text=True)
+    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, text=True,
+                            cwd=cwd)
     peak_rss = peak_pss = samples = 0
     while proc.poll() is None:
         peak_rss = max(peak_rss, tree_rss(proc.pid))

@@ -2,12 +2,15 @@
 
 The loopback fake VLM sleeps L seconds per call; ``lera-flow serve`` runs as a
 child process; C client threads (``ReplanClient``, each replan with a camera
-frame) make R replans each. Two runs side by side: the limit of calls in
-flight equal to C (nothing may be refused or lost) and half of C (the extra
-calls get 429 + Retry-After and the client retries them). Prints throughput,
-p50/p99 and the goal, throughput >= 0.8 x limit / L.
+frame) make R replans each. Runs side by side: the limit of calls in flight
+equal to C (nothing may be refused or lost) and half of C (the extra calls get
+429 + Retry-After and the client retries them), each for every ``--workers``
+value, and with ``--before main`` the same from a ``git worktree`` of that
+commit (one process: it has no ``--workers``). Prints throughput, p50/p99 and
+the goal, throughput >= 0.8 x limit / L.
 
-    python benchmarks/serve_load.py [--clients 32] [--requests 200] [--latency 0.5] [--pipeline baseline]
+    python benchmarks/serve_load.py [--before main] [--workers 1 2] [--clients 32] [--requests 200]
+        [--latency 0.5] [--pipeline baseline]
 """
 
 from __future__ import annotations
@@ -21,6 +24,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from before_after import Sides  # noqa: E402
+
 from tests.fakeserver import FakeOpenAIServer, FakeReply  # noqa: E402
 from tests.servers import ServerProcess  # noqa: E402
 from tests.service.loadgen import PLAN, peak_in_flight, replan_body, run_load  # noqa: E402
@@ -28,11 +34,14 @@ from tests.service.loadgen import PLAN, peak_in_flight, replan_body, run_load  #
 TOKEN = "benchmark-token-0123456789abcdef"
 
 
-def measure(vlm: FakeOpenAIServer, args: argparse.Namespace, limit: int, frame: bytes, tmp: Path) -> bool:
+def measure(vlm: FakeOpenAIServer, args: argparse.Namespace, limit: int, frame: bytes, tmp: Path,
+            sides: Sides, side: str, workers: int) -> bool:
+    extra = ["--workers", str(workers)] if workers > 1 else []
     server = ServerProcess(
         "serve", "--model", "openai/bench-vlm", "--api-base", vlm.url, "--cache-mode", "off", "--retries", "0",
-        "--max-concurrency", str(limit), "--trace", str(tmp / f"trace-{limit}.jsonl"),
-        env={"LERA_FLOW_TOKEN": TOKEN, "OPENAI_API_KEY": "sk-benchmark-key"},
+        "--max-concurrency", str(limit), "--trace", str(tmp / f"trace-{side}-{workers}-{limit}.jsonl"), *extra,
+        env=sides.env(side, {"LERA_FLOW_TOKEN": TOKEN, "OPENAI_API_KEY": "sk-benchmark-key"}),
+        cwd=sides.cwd(side),
     ).start()
     try:
         body = replan_body(frame, args.pipeline)
@@ -45,7 +54,7 @@ def measure(vlm: FakeOpenAIServer, args: argparse.Namespace, limit: int, frame: 
         code = server.stop()
     goal = 0.8 * min(limit, args.clients) / args.latency
     where = "at the limit" if limit >= args.clients else "above the limit"
-    print(report.line(f"limit {limit} ({where})"))
+    print(report.line(f"{side}, {workers} process{'es' if workers > 1 else ''}, limit {limit} ({where})"))
     calls_per_replan = len(arrivals) / max(1, report.requests)
     print(f"    goal {goal:.1f}/s (0.8 x {min(limit, args.clients)} / {args.latency:g} s): "
           f"{report.throughput / goal:.2f} of the goal; model calls in flight at most "
@@ -61,15 +70,25 @@ def main() -> int:
     parser.add_argument("--requests", type=int, default=200, help="replans per client")
     parser.add_argument("--latency", type=float, default=0.5, help="seconds the fake VLM sleeps per call")
     parser.add_argument("--pipeline", default="baseline", help="baseline: one model call per replan, with the image")
+    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="serve --workers values")
+    parser.add_argument("--before", default=None, metavar="REF",
+                        help="also measure one process of a git worktree of REF (e.g. main), side by side")
     args = parser.parse_args()
+    sides = Sides(args.before)
     frame = (ROOT / "docs" / "frames" / "tabletop_after_drop.png").read_bytes()
     print(f"fake VLM: {args.latency:g} s per call; {args.clients} clients x {args.requests} replans "
           f"(pipeline {args.pipeline}, a {len(frame):,}-byte frame each); {os.cpu_count()} CPUs", flush=True)
     ok = True
-    with FakeOpenAIServer(FakeReply.of(f"[{PLAN}]", delay_s=args.latency)) as vlm, \
-            tempfile.TemporaryDirectory() as tmp:
-        for limit in (args.clients, max(1, args.clients // 2)):
-            ok = measure(vlm, args, limit, frame, Path(tmp)) and ok
+    runs = [("before", 1)] if args.before else []
+    runs += [("after", workers) for workers in args.workers]
+    try:
+        with FakeOpenAIServer(FakeReply.of(f"[{PLAN}]", delay_s=args.latency)) as vlm, \
+                tempfile.TemporaryDirectory() as tmp:
+            for limit in (args.clients, max(1, args.clients // 2)):
+                for side, workers in runs:
+                    ok = measure(vlm, args, limit, frame, Path(tmp), sides, side, workers) and ok
+    finally:
+        sides.close()
     return 0 if ok else 1
 
 
