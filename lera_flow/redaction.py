@@ -5,7 +5,9 @@ value of every environment variable that names a key, token or secret (the
 provider variables litellm reads among them) and anything shaped
 like a credential (``Bearer ...``, ``sk-...``, ``key=...``, URL user info).
 Provider errors pass through it when they are made, and the CLI once more
-before it prints.
+before it prints. ``mask_secrets`` masks only the known values (no patterns): the
+router applies it to what a model says, so an echoed key is never stored or served
+while ordinary words such as ``key: ...`` in a plan stay as they are.
 """
 
 from __future__ import annotations
@@ -46,4 +48,15 @@ def redact(text: str, secrets: Iterable[str | None] = ()) -> str:
         text = text.replace(value, MASK)
     for pattern, replacement in _PATTERNS:
         text = pattern.sub(replacement, text)
+    return text
+
+
+def mask_secrets(text: str, secrets: Iterable[str | None] = ()) -> str:
+    """``text`` with the given secrets and the secret environment variables' values masked."""
+    if not text:
+        return text
+    values = {s for s in secrets if s and len(s) >= _MIN_SECRET_LENGTH} | set(environment_secrets())
+    for value in sorted(values, key=len, reverse=True):
+        if value in text:
+            text = text.replace(value, MASK)
     return text

@@ -4,7 +4,8 @@
 (``reference``, ``scripted``, else litellm), consults the response cache by
 mode, enforces the budget, holds a per-provider concurrency slot per attempt,
 retries retryable failures (exponential backoff with jitter, at least the
-server's ``Retry-After``) and accounts tokens and cost. Thread-safe.
+server's ``Retry-After``) and accounts tokens and cost. What a model says has the
+known secrets masked before anything stores or returns it. Thread-safe.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from lera_flow.cache.keys import request_key
 from lera_flow.cache.modes import may_call, reads, writes
 from lera_flow.cache.store import CachedResponse, ResponseCache
 from lera_flow.errors import CacheMiss, UsageError
+from lera_flow.redaction import mask_secrets
 from lera_flow.router.accounting import Accounting, AccountingTotals
 from lera_flow.router.limits import ConcurrencyLimits
 from lera_flow.router.provider import Provider
@@ -56,6 +58,13 @@ class Router:
 
             self._providers["scripted"] = ScriptedProvider.from_file(self.settings.scripted_replies)
         self._providers.update(providers or {})
+        api_key = self.settings.api_key
+        self._secrets: tuple[str, ...] = (api_key.get_secret_value(),) if api_key is not None else ()
+
+    def mask(self, *secrets: str | None) -> None:
+        """Mask these values too in every model output (the service adds its token); the
+        configured key and the secret environment variables are always masked."""
+        self._secrets += tuple(s for s in secrets if s)
 
     # -- providers ---------------------------------------------------------
     def register(self, prefix: str, provider: Provider) -> None:
@@ -116,7 +125,8 @@ class Router:
             if reads(mode):
                 hit = cache.get(key)
                 if hit is not None:
-                    completion = _from_cache(hit, name, request.model, key, time.perf_counter() - started)
+                    completion = _from_cache(hit, name, request.model, key, time.perf_counter() - started,
+                                             text=mask_secrets(hit.text, self._secrets))
                     self.accounting.record(completion)
                     return completion
             if not may_call(mode):
@@ -124,7 +134,7 @@ class Router:
         reply, attempts = self._call(name, provider, request)
         latency = time.perf_counter() - started
         completion = Completion(
-            text=reply.text,
+            text=mask_secrets(reply.text, self._secrets),  # before the cache, a record or an answer
             provider=name,
             model=request.model,
             model_id=reply.model_id,
@@ -176,9 +186,10 @@ _STORED_FIELDS = {"text", "provider", "model", "model_id", "prompt_tokens", "com
 """What a cache value copies from a fresh ``Completion`` (the rest is per call)."""
 
 
-def _from_cache(hit: CachedResponse, provider: str, model: str, key: str, lookup_s: float) -> Completion:
+def _from_cache(hit: CachedResponse, provider: str, model: str, key: str, lookup_s: float, *,
+                text: str) -> Completion:
     return Completion(
-        text=hit.text,
+        text=text,
         provider=provider,
         model=model,
         model_id=hit.model_id,

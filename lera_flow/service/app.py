@@ -94,6 +94,7 @@ def create_app(settings: ServiceSettings, *, router: Any = None) -> FastAPI:
     own_router = router is None
     if router is None:
         router = build_router(settings.router.model_copy(update={"model": settings.default_model}))
+    router.mask(secret)  # a model that echoes the service token never hands it to a robot
     gate = Gate(settings.max_in_flight)
     bearer = BearerCheck(secret)
     catalog = Catalog(search_path=settings.search_path, overrides=settings.overrides,
