@@ -4,7 +4,8 @@ It speaks just enough of ``/v1/chat/completions`` and ``/v1/models`` for
 litellm's ``openai/<name>`` + ``api_base`` path, binds 127.0.0.1 on a free
 port, records every request (headers and JSON body) and answers each one from
 a queue of ``FakeReply`` values or a responder function: canned text, latency,
-429 with Retry-After, 5xx, a hang, a connection reset or malformed JSON.
+429 with Retry-After, 5xx, a hang, a connection reset or malformed JSON, an answer
+that drips one byte at a time, an endless chunked answer, or one that declares a huge size.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from dataclasses import dataclass, field
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any, Callable, Literal
 
-Behaviour = Literal["reply", "error", "hang", "reset", "malformed"]
+Behaviour = Literal["reply", "error", "hang", "reset", "malformed", "drip", "endless", "huge"]
 
 
 @dataclass(frozen=True)
@@ -74,6 +75,21 @@ class FakeReply:
     @classmethod
     def malformed(cls) -> "FakeReply":
         return cls(behaviour="malformed")
+
+    @classmethod
+    def drip(cls, text: str, seconds_per_byte: float = 0.2) -> "FakeReply":
+        """A good answer whose bytes arrive one at a time (every read is quick, the whole is slow)."""
+        return cls(behaviour="drip", text=text, delay_s=seconds_per_byte)
+
+    @classmethod
+    def endless(cls) -> "FakeReply":
+        """A chunked answer that never ends (it stops after 64 MiB, or when the client goes)."""
+        return cls(behaviour="endless")
+
+    @classmethod
+    def huge(cls) -> "FakeReply":
+        """An answer that declares 10 GB and then sends slowly."""
+        return cls(behaviour="huge")
 
 
 @dataclass
@@ -288,6 +304,9 @@ class _Handler(BaseHTTPRequestHandler):
             self.end_headers()
             self.wfile.write(data)
             return
+        if reply.behaviour in ("drip", "endless", "huge"):
+            self._misbehave(owner, reply, (body or {}).get("model", "fake"), n)
+            return
         if reply.behaviour == "error":
             kind = "rate_limit_error" if reply.status == 429 else "server_error"
             text = reply.text.replace("{authorization}", request.headers.get("authorization", ""))
@@ -299,3 +318,35 @@ class _Handler(BaseHTTPRequestHandler):
             return
         model = (body or {}).get("model", "fake")
         self._send_json(200, completion_body(reply.text, model, reply, n), reply.headers)
+
+    def _misbehave(self, owner: "FakeOpenAIServer", reply: FakeReply, model: str, n: int) -> None:
+        """Drip, endless or huge answers: each write is quick, the answer never is."""
+        self.close_connection = True
+        self.send_response(200)
+        self.send_header("Content-Type", "application/json")
+        try:
+            if reply.behaviour == "endless":
+                self.send_header("Transfer-Encoding", "chunked")
+                self.end_headers()
+                chunk = b"x" * 65536
+                for _ in range(1024):  # 64 MiB at most
+                    if owner._stop_hangs.is_set():
+                        break
+                    self.wfile.write(b"%x\r\n%s\r\n" % (len(chunk), chunk))
+                return
+            if reply.behaviour == "huge":
+                self.send_header("Content-Length", str(10 * 1024 ** 3))
+                self.end_headers()
+                while not owner._stop_hangs.wait(0.05):
+                    self.wfile.write(b" " * 1024)
+                return
+            data = json.dumps(completion_body(reply.text, model, reply, n)).encode()
+            self.send_header("Content-Length", str(len(data)))
+            self.end_headers()
+            for i in range(len(data)):
+                if owner._stop_hangs.wait(reply.delay_s):
+                    break
+                self.wfile.write(data[i:i + 1])
+                self.wfile.flush()
+        except OSError:
+            return  # the client went away: what a bounded client does

@@ -5,7 +5,8 @@ cost map so the import never touches the network. One attempt per call:
 retries, limits and the budget are the router's job. Hints are never sent.
 Images go out as base64 PNG data URLs in OpenAI-style content parts. An
 ``openai/<name>`` model at an ``api_base`` with no key anywhere gets a
-placeholder key (local OpenAI-compatible servers rarely check one).
+placeholder key (local OpenAI-compatible servers rarely check one). The timeout
+bounds the whole call and answers have a size limit (``router/deadline.py``).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import os
 import threading
 from typing import Any
 
-from lera_flow.errors import BadResponseError, ProviderError
+from lera_flow.errors import BadResponseError, ProviderError, ProviderTimeout
 from lera_flow.messages import ChatMessage, ImagePart
 from lera_flow.router.litellm_errors import map_litellm_error
 from lera_flow.router.request import CompletionRequest, ProviderReply
@@ -36,6 +37,10 @@ def import_litellm() -> Any:
 
                 litellm.suppress_debug_info = True
                 litellm.telemetry = False
+                if litellm.client_session is None:  # OpenAI-style calls: bounded in time and size
+                    from lera_flow.router.deadline import bounded_client
+
+                    litellm.client_session = bounded_client()
                 _LITELLM = litellm
     return _LITELLM
 
@@ -79,6 +84,17 @@ class LiteLLMProvider:
         self._settings = settings
 
     def complete(self, request: CompletionRequest, *, provider: str) -> ProviderReply:
+        from lera_flow.router.deadline import call_within
+
+        import_litellm()  # the first import takes seconds: not part of the call's time
+        timeout = self._settings.timeout_s
+        return call_within(timeout, lambda: self._complete(request, provider), lambda: ProviderTimeout(
+            f"no complete answer within {timeout:g} s (--timeout)", provider=provider, model=request.model,
+            retryable=True))
+
+    def _complete(self, request: CompletionRequest, provider: str) -> ProviderReply:
+        from lera_flow.router.deadline import refusal
+
         litellm = import_litellm()
         settings = self._settings
         secret = settings.api_key.get_secret_value() if settings.api_key else None
@@ -108,6 +124,11 @@ class LiteLLMProvider:
         except ProviderError:
             raise
         except Exception as exc:  # noqa: BLE001 - every litellm failure is mapped
+            refused = refusal()  # the bounded transport ended the answer: say why
+            if refused is not None:
+                reason, timed_out = refused
+                error = ProviderTimeout if timed_out else BadResponseError
+                raise error(reason, provider=provider, model=request.model, retryable=timed_out) from None
             raise map_litellm_error(exc, provider=provider, model=request.model, secret=secret) from None
         return self._reply(litellm, response, provider, request.model)
 
