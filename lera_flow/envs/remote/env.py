@@ -1,10 +1,11 @@
 """``RemoteEnv``: the ``Environment`` protocol spoken over HTTP to a server in another process.
 
 Each ``RemoteEnv`` holds one session (one environment instance on the server)
-and makes one call per protocol method, with a timeout on every call. Any
-failure (an error answer, a timeout, a refused or broken connection, an
-answer that does not validate) is a ``RemoteEnvError``, a ``SimulationError``:
-the agent ends that episode with ``env_error`` and the run goes on. A session
+and makes one call per protocol method; ``timeout_s`` bounds the whole call and an
+answer is read up to ``MAX_ANSWER_BYTES``. Any failure (an error answer, a timeout,
+a refused or broken connection, an answer too large or that does not validate) is a
+``RemoteEnvError``, a ``SimulationError``: the agent ends that episode with
+``env_error``, the session is deleted on the server, and the run goes on. A session
 the server no longer knows (it restarted) is replaced at the next reset.
 """
 
@@ -32,11 +33,14 @@ from lera_flow.envs.remote.protocol import (
 )
 from lera_flow.errors import ImageError, RemoteEnvError
 from lera_flow.messages import ReferenceHints
+from lera_flow.router.deadline import AnswerRefused, BoundedTransport, call_within
 from lera_flow.schemas.plan import Action, Plan
 from lera_flow.service.models import ErrorBody
 
 M = TypeVar("M", bound=BaseModel)
 CONNECT_BACKOFF_S = 0.5
+MAX_ANSWER_BYTES = 64 * 1024 * 1024
+"""The largest answer read (a camera frame in base64 is a few MB)."""
 
 
 class SessionLost(RemoteEnvError):
@@ -54,7 +58,8 @@ class RemoteEnv:
         token = os.environ.get(self.options.token_env, "") if self.options.token_env else ""
         headers = {"Authorization": f"Bearer {token}"} if token.strip() else {}
         timeout = httpx.Timeout(self.options.timeout_s, connect=self.options.connect_timeout_s)
-        self._http = httpx.Client(base_url=self.url, headers=headers, timeout=timeout)
+        self._http = httpx.Client(base_url=self.url, headers=headers, timeout=timeout,
+                                  transport=BoundedTransport(max_bytes=MAX_ANSWER_BYTES))
         self._info: EnvInfo | None = None
         self._session: str | None = None
 
@@ -119,7 +124,8 @@ class RemoteEnv:
             data = base64.b64decode(body.image.png_base64, validate=True)
             frame = decode_image(data, source="the frame it sent", label=body.image.label)
         except (binascii.Error, ValueError, ImageError) as exc:
-            raise self._lost(f"observe: {exc}") from None
+            self._end_session()
+            raise RemoteEnvError(f"observe: {exc}", url=self.url) from None
         return Observation(text=body.text, image=frame)
 
     def reference_hints(self, failed_action: Action | None, remaining_plan: Plan) -> ReferenceHints:
@@ -127,12 +133,7 @@ class RemoteEnv:
         return self._call("POST", self._path("hints"), body, answer=ReferenceHints)
 
     def close(self) -> None:
-        if self._session is not None:
-            try:
-                self._http.delete(f"/v1/sessions/{self._session}", timeout=2.0)
-            except httpx.HTTPError:
-                pass  # the server is gone; it drops idle sessions itself
-            self._session = None
+        self._end_session()
         self._http.close()
 
     # -- transport ---------------------------------------------------------------
@@ -145,40 +146,68 @@ class RemoteEnv:
             raise RemoteEnvError(f"{what} before reset: there is no session", url=self.url)
         return f"/v1/sessions/{self._session}/{what}"
 
-    def _lost(self, message: str, cls: type[RemoteEnvError] = RemoteEnvError) -> RemoteEnvError:
-        """The error for a failed call; the session is forgotten (the episode ends anyway)."""
-        self._session = None
-        return cls(message, url=self.url)
+    def _end_session(self) -> None:
+        """Delete our session on the server (best effort) and forget it: an episode that
+        ends, however it ends, holds none of the server's sessions."""
+        session, self._session = self._session, None
+        if session is not None:
+            try:
+                self._http.delete(f"/v1/sessions/{session}", timeout=2.0)
+            except httpx.HTTPError:
+                pass  # the server is gone; it drops idle sessions itself
 
     def _call(self, method: str, path: str, body: BaseModel | None = None, *, answer: type[M],
               params: dict[str, str] | None = None) -> M:
+        """One protocol call within ``timeout_s``; any failure ends the session (the episode ends anyway)."""
+        timeout = self.options.timeout_s
+        try:
+            response = call_within(timeout, lambda: self._exchange(method, path, body, params), lambda: RemoteEnvError(
+                f"{method} {path}: no answer within {timeout:g} s (--env-opt timeout_s)", url=self.url))
+            return self._answer(method, path, response, answer)
+        except SessionLost:
+            self._session = None  # the server has no such session to delete
+            raise
+        except RemoteEnvError:
+            self._end_session()
+            raise
+
+    def _exchange(self, method: str, path: str, body: BaseModel | None,
+                  params: dict[str, str] | None) -> httpx.Response:
+        """The HTTP exchange, read whole (on the thread ``call_within`` gives it; no state changes)."""
         content = body.model_dump_json() if body is not None else None
         headers = {"Content-Type": "application/json"} if body is not None else None
+        where = f"{method} {path}"
         for attempt in range(self.options.connect_retries + 1):
             try:
-                response = self._http.request(method, path, content=content, headers=headers, params=params)
-                break
+                with self._http.stream(method, path, content=content, headers=headers, params=params) as response:
+                    response.read()
+                return response
             except httpx.ConnectError as exc:
                 if attempt < self.options.connect_retries:
                     time.sleep(CONNECT_BACKOFF_S)
                     continue
-                raise self._lost(f"{method} {path}: cannot connect ({exc}); is the environment server "
-                                 "(lera-flow serve-env) running?") from None
+                raise RemoteEnvError(f"{where}: cannot connect ({exc}); is the environment server "
+                                     "(lera-flow serve-env) running?", url=self.url) from None
+            except AnswerRefused as exc:
+                raise RemoteEnvError(f"{where}: {exc}", url=self.url) from None
             except httpx.TimeoutException:
-                raise self._lost(f"{method} {path}: no answer within {self.options.timeout_s:g} s "
-                                 "(--env-opt timeout_s)") from None
+                raise RemoteEnvError(f"{where}: no answer within {self.options.timeout_s:g} s "
+                                     "(--env-opt timeout_s)", url=self.url) from None
             except httpx.TransportError as exc:
-                raise self._lost(f"{method} {path}: the connection broke mid-call ({exc})") from None
+                raise RemoteEnvError(f"{where}: the connection broke mid-call ({exc})", url=self.url) from None
+        raise AssertionError("unreachable: the last attempt returns or raises")
+
+    def _answer(self, method: str, path: str, response: httpx.Response, answer: type[M]) -> M:
         if not response.is_success:
             kind, message = _error_of(response)
             cls = SessionLost if response.status_code == 404 and "/sessions/" in path else RemoteEnvError
-            raise self._lost(f"{method} {path} answered {response.status_code} {kind}: {message}", cls)
+            raise cls(f"{method} {path} answered {response.status_code} {kind}: {message}", url=self.url)
         try:
             return answer.model_validate_json(response.content)
         except ValidationError as exc:
             first = exc.errors(include_url=False)[0]
-            raise self._lost(f"{method} {path}: the answer is not a valid {answer.__name__} "
-                             f"({'.'.join(str(p) for p in first['loc'])}: {first['msg']})") from None
+            raise RemoteEnvError(f"{method} {path}: the answer is not a valid {answer.__name__} "
+                                 f"({'.'.join(str(p) for p in first['loc'])}: {first['msg']})", url=self.url) from None
 
 
 def _error_of(response: httpx.Response) -> tuple[str, str]:

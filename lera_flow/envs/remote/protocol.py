@@ -29,7 +29,10 @@ class EnvInfo(BaseModel):
 
     protocol: int = Field(PROTOCOL_VERSION, description="protocol version; a client refuses another")
     name: str = Field(description="the environment's own name, e.g. tabletop or alfred-chaos")
-    action_schema: str = Field(description="name of the action schema its plans are written in")
+    action_schema: str = Field(
+        pattern=r"^[a-z0-9][a-z0-9_-]{0,63}$",
+        description="name of the action schema its plans are written in (a name the client ships or finds "
+                    "on its search path, never a path)")
     runs_per_task: int = Field(10, ge=1, description="runs of each task a benchmark makes by default")
     text_observations: bool = Field(False, description="models are shown observe().text (no camera)")
     oracle_policy: Literal["stop", "skip"] = Field(
@@ -51,7 +54,8 @@ class SessionCreated(BaseModel):
 
     model_config = ConfigDict(frozen=True)
 
-    session: str = Field(description="the id to put in every session path")
+    session: str = Field(pattern=r"^[A-Za-z0-9_-]{1,128}$",
+                         description="the id to put in every session path (letters, digits, _ and -)")
 
 
 class ResetRequest(BaseModel):

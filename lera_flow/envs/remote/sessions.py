@@ -4,7 +4,9 @@
 ``max_sessions``; when full, the longest-idle session past ``idle_timeout_s``
 makes room, else ``ServiceBusy``). ``Sessions.use(id)`` holds that instance's
 lock for one call; an unknown id is a 404 ``UsageError``, which tells the
-client that the server restarted or dropped it.
+client that the server restarted or dropped it. A session ended while a call
+holds it (a client that timed out deletes it) is gone at once and closed when
+that call ends.
 """
 
 from __future__ import annotations
@@ -25,6 +27,9 @@ class Session:
     env: Environment
     lock: threading.Lock = field(default_factory=threading.Lock)
     last_used: float = field(default_factory=time.monotonic)
+    ended: bool = False
+    """Dropped: no new call may use it; the last call out closes the environment."""
+    closed: bool = False
 
 
 class Sessions:
@@ -57,22 +62,47 @@ class Sessions:
             self._drop(min(idle)[1])
 
     def _drop(self, key: str) -> None:
+        """Forget a session (under ``self._lock``); close its environment now, or when its call ends."""
         session = self._sessions.pop(key, None)
         if session is not None:
-            session.env.close()
+            session.ended = True
+            self._close_if_free(session)
+
+    @staticmethod
+    def _close_if_free(session: Session) -> None:
+        """Close an ended session's environment unless a call holds it (under ``self._lock``)."""
+        if not session.closed and session.lock.acquire(blocking=False):
+            try:
+                session.env.close()
+            finally:
+                session.closed = True
+                session.lock.release()
 
     @contextmanager
     def use(self, key: str) -> Iterator[Environment]:
         session = self._sessions.get(key)
         if session is None:
-            error = UsageError(f"unknown session {key[:12]!r}: it ended, was dropped as idle, "
-                               "or the server restarted; start a new one")
-            error.http_status = 404  # type: ignore[attr-defined]
-            raise error
-        with session.lock:
-            session.last_used = time.monotonic()
-            yield session.env
-            session.last_used = time.monotonic()
+            raise self._unknown(key)
+        try:
+            with session.lock:
+                if session.ended:  # ended while this call waited for it
+                    raise self._unknown(key)
+                session.last_used = time.monotonic()
+                try:
+                    yield session.env
+                finally:
+                    session.last_used = time.monotonic()
+        finally:
+            if session.ended:  # dropped during a call: the last call out closes it
+                with self._lock:
+                    self._close_if_free(session)
+
+    @staticmethod
+    def _unknown(key: str) -> UsageError:
+        error = UsageError(f"unknown session {key[:12]!r}: it ended, was dropped as idle, "
+                           "or the server restarted; start a new one")
+        error.http_status = 404  # type: ignore[attr-defined]
+        return error
 
     def close(self, key: str) -> None:
         with self._lock:
