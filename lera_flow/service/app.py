@@ -11,6 +11,7 @@ modules. Requires the ``[serve]`` extra.
 from __future__ import annotations
 
 import asyncio
+import logging
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -22,6 +23,7 @@ from fastapi.openapi.utils import get_openapi
 from fastapi.responses import Response
 from starlette.datastructures import UploadFile
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.requests import ClientDisconnect
 
 from lera_flow import __version__
 from lera_flow.errors import RequestTimeout, UsageError
@@ -43,7 +45,8 @@ from lera_flow.service.settings import ServiceSettings
 from lera_flow.service.shutdown import DrainMiddleware
 from lera_flow.service.traces import TraceLog, TraceMiddleware
 
-ERROR_STATUSES = (401, 402, 404, 409, 413, 415, 422, 429, 500, 502, 503, 504)
+log = logging.getLogger("lera_flow.service")
+ERROR_STATUSES = (401, 402, 404, 408, 409, 413, 415, 422, 429, 500, 502, 503, 504)
 DESCRIPTION = (
     "LERa replanning for robots: send the failed action, the plan and the camera frame(s); "
     "get the new plan, each stage's output, usage, cost and whether the cache answered. "
@@ -74,6 +77,13 @@ async def read_payload(request: Request, max_files: int) -> Payload:
         error.http_status = 415  # type: ignore[attr-defined]
         raise error
     return Payload(json=await request.body())
+
+
+def body_timeout(seconds: float) -> UsageError:
+    """408 for a body that did not arrive in time (a slow or stalled upload)."""
+    error = UsageError(f"the request body did not arrive within {seconds:g} s; send it whole and at once")
+    error.http_status = 408  # type: ignore[attr-defined]
+    return error
 
 
 def _warm_up(model: str) -> None:
@@ -139,13 +149,17 @@ def create_app(settings: ServiceSettings, *, router: Any = None) -> FastAPI:
         }}},
     )
     async def replan(request: Request) -> Response:
+        try:  # the whole body first, within its own timeout: a stalled upload takes no slot
+            payload = await asyncio.wait_for(read_payload(request, max_files=settings.max_images + 1),
+                                             settings.body_timeout_s)
+        except asyncio.TimeoutError:
+            raise body_timeout(settings.body_timeout_s) from None
+        except ClientDisconnect:
+            log.warning("lera-flow serve: request %s: the client went away before its body arrived",
+                        request.state.request_id)
+            return Response(status_code=400)  # nobody reads it
         gate.admit()
         started = time.perf_counter()
-        try:
-            payload = await read_payload(request, max_files=settings.max_images + 1)
-        except BaseException:
-            gate.release()
-            raise
         future = executor.submit(replanner.run, payload, request_id=request.state.request_id,
                                  trace=request.state.trace)
         future.add_done_callback(lambda _: gate.release(time.perf_counter() - started))

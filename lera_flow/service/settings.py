@@ -2,7 +2,7 @@
 
 Where it listens, the token (a ``SecretStr``: never dumped), the defaults a
 request may leave out (pipeline, model), the protections (calls in flight,
-request timeout, body size, images per request and pixels per image, the
+request and body timeouts, body size, images per request and pixels per image, the
 models a request may choose) and the router settings shared by every request.
 """
 
@@ -27,6 +27,9 @@ class ServiceSettings(BaseModel):
     allow_models: tuple[str, ...] = Field((), description="glob patterns a request's model must match (empty: any)")
     max_in_flight: int = Field(4, ge=1, le=1024, description="replans in flight before 429")
     request_timeout_s: float = Field(120.0, gt=0.0, le=3600.0, description="seconds per replan before 504")
+    body_timeout_s: float = Field(
+        30.0, gt=0.0, le=3600.0, description="seconds a request body may take to arrive before 408 (it is read "
+        "before the request takes a slot, so stalled uploads lock nobody out)")
     max_request_bytes: int = Field(8 * 1024 * 1024, ge=1024, description="largest request body before 413")
     max_images: int = Field(8, ge=1, le=64, description="images per request")
     max_image_pixels: int = Field(MAX_PIXELS, ge=1, le=MAX_PIXELS, description="width x height per image")
