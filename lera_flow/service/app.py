@@ -26,10 +26,10 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.requests import ClientDisconnect
 
 from lera_flow import __version__
-from lera_flow.errors import RequestTimeout, UsageError
+from lera_flow.errors import RequestTimeout, ServiceUnavailable, UsageError
 from lera_flow.service.auth import BearerCheck
 from lera_flow.service.catalog import Catalog
-from lera_flow.service.limits import BodyLimit, Gate
+from lera_flow.service.limits import DRAIN_RETRY_AFTER_S, BodyLimit, Gate
 from lera_flow.service.models import (
     ErrorBody,
     Health,
@@ -94,6 +94,27 @@ def _warm_up(model: str) -> None:
 
     if not (is_reference(model) or model.startswith("scripted")):
         threading.Thread(target=warm_litellm, name="lera-flow-warm-up", daemon=True).start()
+
+
+async def _outcome(waiting: "asyncio.Future[Any]", timeout_s: float, gate: Gate) -> Any:
+    """The replan's outcome; 504 past ``timeout_s``, 503 once a shutdown gives up on it."""
+    async def abandoned() -> None:
+        while not gate.abandoned:
+            await asyncio.sleep(0.1)
+
+    watcher = asyncio.ensure_future(abandoned())
+    try:
+        await asyncio.wait({waiting, watcher}, timeout=timeout_s, return_when=asyncio.FIRST_COMPLETED)
+    finally:
+        watcher.cancel()
+    if waiting.done():
+        return waiting.result()
+    waiting.add_done_callback(lambda done: done.cancelled() or done.exception())  # retrieve it later
+    if gate.abandoned:
+        raise ServiceUnavailable("the service stopped before this replan ended (its --shutdown-timeout passed)",
+                                 retry_after_s=DRAIN_RETRY_AFTER_S)
+    raise RequestTimeout(f"no new plan within {timeout_s:g} s (the server's --request-timeout); the call "
+                         "goes on and its slot stays taken until it ends", retry_after_s=None)
 
 
 def create_app(settings: ServiceSettings, *, router: Any = None) -> FastAPI:
@@ -163,14 +184,7 @@ def create_app(settings: ServiceSettings, *, router: Any = None) -> FastAPI:
         future = executor.submit(replanner.run, payload, request_id=request.state.request_id,
                                  trace=request.state.trace)
         future.add_done_callback(lambda _: gate.release(time.perf_counter() - started))
-        waiting = asyncio.wrap_future(future)
-        try:
-            outcome = await asyncio.wait_for(asyncio.shield(waiting), settings.request_timeout_s)
-        except asyncio.TimeoutError:
-            waiting.add_done_callback(lambda done: done.cancelled() or done.exception())  # retrieve it later
-            raise RequestTimeout(f"no new plan within {settings.request_timeout_s:g} s (the server's "
-                                 "--request-timeout); the call goes on and its slot stays taken until it ends",
-                                 retry_after_s=None) from None
+        outcome = await _outcome(asyncio.wrap_future(future), settings.request_timeout_s, gate)
         if isinstance(outcome, Failure):
             return error_response(outcome.error, request, secret=secret, stages=outcome.stages)
         return Response(outcome.model_dump_json(), media_type="application/json")

@@ -2,7 +2,8 @@
 
 ``Gate`` counts replans in flight against the limit and refuses the next one
 with ``ServiceBusy`` and a ``Retry-After`` from recent latencies (their median), or with
-``ServiceUnavailable`` once the server drains for shutdown. ``BodyLimit`` is
+``ServiceUnavailable`` once the server drains for shutdown (and, once the drain
+gives up on them, for the calls still in flight). ``BodyLimit`` is
 ASGI middleware that refuses a body over the limit, by its ``Content-Length``
 or while it streams in.
 """
@@ -35,6 +36,7 @@ class Gate:
         self._in_flight = 0
         self._latencies: deque[float] = deque(maxlen=LATENCY_WINDOW)
         self._draining = False
+        self._abandoned = False
         self._last_seen = time.monotonic()
 
     @property
@@ -78,6 +80,14 @@ class Gate:
     def start_draining(self) -> None:
         with self._lock:
             self._draining = True
+
+    @property
+    def abandoned(self) -> bool:
+        """The drain gave up on the calls still in flight (their requests get 503 now)."""
+        return self._abandoned
+
+    def abandon(self) -> None:
+        self._abandoned = True
 
     def wait_quiet(self, *, quiet_s: float, timeout_s: float, poll_s: float = 0.05) -> bool:
         """Block until nothing is in flight and no request arrived for ``quiet_s`` (True),

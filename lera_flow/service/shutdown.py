@@ -3,13 +3,15 @@
 The first SIGTERM (or Ctrl-C) sets the ``Gate`` draining: ``DrainMiddleware``
 answers every new request 503 with ``Retry-After`` and ``Connection: close``,
 calls in flight run to the end, and once nothing is in flight and no request
-came for a moment, ``DrainingServer`` stops uvicorn (exit code 0). A second
-signal stops at once. ``serve_app`` binds the socket, says where it listens
-and runs the server until then.
+came for a moment, ``DrainingServer`` stops uvicorn (exit code 0). Calls still
+in flight after ``--shutdown-timeout`` are abandoned: the process exits without
+waiting for their threads. A second signal stops at once. ``serve_app`` binds the
+socket, says where it listens and runs the server until then.
 """
 
 from __future__ import annotations
 
+import os
 import signal
 import socket
 import sys
@@ -25,6 +27,8 @@ from lera_flow.service.limits import DRAIN_RETRY_AFTER_S, Gate, Receive, Scope, 
 
 QUIET_S = 0.5
 """How long no request may arrive before a draining server closes its socket."""
+ABANDON_S = 0.3
+"""How long the routes of abandoned calls get to answer 503 before the server stops."""
 
 
 class DrainMiddleware:
@@ -85,7 +89,7 @@ def serve_app(
     url = f"http://{f'[{bound_host}]' if ':' in bound_host else bound_host}:{bound_port}"
     config = uvicorn.Config(
         app, log_level="warning", access_log=False, lifespan="on",
-        timeout_graceful_shutdown=max(1, int(shutdown_timeout_s)),
+        timeout_graceful_shutdown=1,  # the drain has already waited its --shutdown-timeout
     )
     server = DrainingServer(config, gate=gate, shutdown_timeout_s=shutdown_timeout_s)
     access = "bearer token required" if token_required else "no token (loopback only)"
@@ -95,6 +99,9 @@ def serve_app(
     finally:
         sock.close()
     print(f"lera-flow {command}: stopped", file=sys.stderr, flush=True)
+    if gate.in_flight:  # abandoned calls: their threads would hold the exit until each call ends
+        sys.stdout.flush()
+        os._exit(0)
     return 0
 
 
@@ -108,8 +115,7 @@ class DrainingServer(uvicorn.Server):
 
     def handle_exit(self, sig: int, frame: FrameType | None) -> None:
         if self.gate.draining:  # a second signal: stop now
-            self.should_exit = True
-            self.force_exit = True
+            self._give_up(f"a second {signal.Signals(sig).name}: stopping now")
             return
         name = signal.Signals(sig).name
         print(f"lera-flow: {name}: finishing the calls in flight, refusing new ones (503)", file=sys.stderr,
@@ -118,7 +124,15 @@ class DrainingServer(uvicorn.Server):
         threading.Thread(target=self._exit_when_quiet, name="lera-flow-drain", daemon=True).start()
 
     def _exit_when_quiet(self) -> None:
-        if not self.gate.wait_quiet(quiet_s=QUIET_S, timeout_s=self.shutdown_timeout_s):
-            print(f"lera-flow: calls still in flight after {self.shutdown_timeout_s:g} s; stopping anyway",
-                  file=sys.stderr, flush=True)
-        self.should_exit = True
+        if self.gate.wait_quiet(quiet_s=QUIET_S, timeout_s=self.shutdown_timeout_s):
+            self.should_exit = True
+        elif not self.gate.abandoned:
+            self._give_up(f"calls still in flight after {self.shutdown_timeout_s:g} s; stopping anyway")
+
+    def _give_up(self, why: str) -> None:
+        """Answer the calls in flight 503 (their routes watch the gate), then stop."""
+        print(f"lera-flow: {why}", file=sys.stderr, flush=True)
+        self.gate.abandon()
+        stop = threading.Timer(ABANDON_S, lambda: setattr(self, "should_exit", True))
+        stop.daemon = True
+        stop.start()
