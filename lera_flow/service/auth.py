@@ -37,10 +37,10 @@ def load_token(token_file: str | None, environ: Mapping[str, str] | None = None)
         if not token:
             return None
         where = f"${TOKEN_VARIABLE}"
-    if len(token) < MIN_TOKEN_CHARS or any(c.isspace() for c in token):
-        raise UsageError(
-            f"{where}: a token needs at least {MIN_TOKEN_CHARS} characters and no spaces; make one with "
-            f"{MAKE_A_TOKEN}"
+    if len(token) < MIN_TOKEN_CHARS or any(c.isspace() or not c.isprintable() for c in token):
+        raise UsageError(  # NUL and other control characters too: --token-file /proc/self/environ is no token
+            f"{where}: a token needs at least {MIN_TOKEN_CHARS} characters and no spaces or control characters; "
+            f"make one with {MAKE_A_TOKEN}"
         )
     return token
 

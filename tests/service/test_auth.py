@@ -28,6 +28,25 @@ def test_a_short_or_unreadable_token_is_a_usage_error(tmp_path: Path) -> None:
         load_token(str(tmp_path / "missing"), {})
 
 
+@pytest.mark.parametrize("text", ["PATH=/usr/bin\0HOME=/root\0LERA_FLOW_TOKEN=x", "token-with-a-bell-\a-in-it",
+                                  "token-with-an-escape-\x1b[31m", "token-with-a-delete-\x7f-in-it"])
+def test_a_token_with_control_characters_is_refused(tmp_path: Path, text: str) -> None:
+    path = tmp_path / "token"
+    path.write_text(text)
+    with pytest.raises(UsageError, match="no spaces or control characters"):
+        load_token(str(path), {})
+    with pytest.raises(UsageError, match="no spaces or control characters"):
+        load_token(None, {"LERA_FLOW_TOKEN": text})
+
+
+def test_proc_self_environ_is_no_token() -> None:
+    environ = Path("/proc/self/environ")
+    if not environ.exists() or len(environ.read_bytes().strip()) < 16:
+        pytest.skip("no /proc/self/environ to read here")
+    with pytest.raises(UsageError, match="control characters"):
+        load_token(str(environ), {})
+
+
 @pytest.mark.parametrize("host, loopback", [
     ("127.0.0.1", True), ("127.0.0.2", True), ("localhost", True), ("::1", True), ("[::1]", True),
     ("0.0.0.0", False), ("::", False), ("192.168.1.20", False), ("robot.local", False),
