@@ -7,7 +7,8 @@ request's sample unless the scope is ``prompt``), consults the response cache
 by mode, makes one provider call per identity in flight (the others wait for
 its answer), enforces the budget, holds a per-provider concurrency slot per attempt,
 retries retryable failures (exponential backoff with jitter, at least the
-server's ``Retry-After``) and accounts tokens and cost. Thread-safe.
+server's ``Retry-After``) and accounts tokens and cost. What a model says has the
+known secrets masked before anything stores or returns it. Thread-safe.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from lera_flow.cache.modes import may_call, reads, writes
 from lera_flow.cache.store import CachedResponse, ResponseCache
 from lera_flow.errors import CacheMiss, ProviderError, UsageError
 from lera_flow.messages import ReferenceHints
+from lera_flow.redaction import mask_secrets
 from lera_flow.router.accounting import Accounting, AccountingTotals
 from lera_flow.router.address import call_address
 from lera_flow.router.limits import ConcurrencyLimits
@@ -61,6 +63,13 @@ class Router:
 
             self._providers["scripted"] = ScriptedProvider.from_file(self.settings.scripted_replies)
         self._providers.update(providers or {})
+        api_key = self.settings.api_key
+        self._secrets: tuple[str, ...] = (api_key.get_secret_value(),) if api_key is not None else ()
+
+    def mask(self, *secrets: str | None) -> None:
+        """Mask these values too in every model output (the service adds its token); the
+        configured key and the secret environment variables are always masked."""
+        self._secrets += tuple(s for s in secrets if s)
 
     # -- providers ---------------------------------------------------------
     def register(self, prefix: str, provider: Provider) -> None:
@@ -147,7 +156,8 @@ class Router:
         if hit is None:
             return None
         shared = request.sample is not None and not request.sample.same_episode(hit.recorded_for)
-        completion = _from_cache(hit, key, time.perf_counter() - started, shared)
+        completion = _from_cache(hit, key, time.perf_counter() - started, shared,
+                                 text=mask_secrets(hit.text, self._secrets))
         self.accounting.record(completion)
         return completion
 
@@ -163,7 +173,7 @@ class Router:
         latency = time.perf_counter() - started
         usage, notes = checked_usage(reply)
         completion = Completion(
-            text=reply.text,
+            text=mask_secrets(reply.text, self._secrets),  # before the cache, a record or an answer
             provider=name,
             model=request.model,
             model_id=reply.model_id,
@@ -235,9 +245,9 @@ def checked_usage(reply: ProviderReply) -> tuple[dict[str, Any], tuple[str, ...]
     return usage, tuple(notes)
 
 
-def _from_cache(hit: CachedResponse, key: str, lookup_s: float, shared: bool) -> Completion:
+def _from_cache(hit: CachedResponse, key: str, lookup_s: float, shared: bool, *, text: str) -> Completion:
     return Completion(
-        text=hit.text,
+        text=text,
         provider=hit.provider,
         model=hit.model,
         model_id=hit.model_id,
