@@ -62,7 +62,7 @@ def test_a_failing_run_writes_the_env_key_nowhere(
     with FakeOpenAIServer(FakeReply.unauthorized_echoing_key()) as server:
         code = main([
             "run", "--env", "tabletop", "--pipeline", "lera", "--model", "openai/gpt-4o-mini",
-            "--api-base", server.url, "--tasks", "1", "--runs", "2", "--retries", "0",
+            "--api-base", server.url, "--api-key-env", "OPENAI_API_KEY", "--tasks", "1", "--runs", "2", "--retries", "0",
             "--env-opt", "drop_probability=1", "--cache-mode", "record", "--cache-dir", "cache",
             "--out", "run", "--no-progress",
         ])

@@ -28,7 +28,7 @@ def litellm_warm() -> None:
 
 
 def router(server: FakeOpenAIServer, timeout_s: float = 2.0) -> Router:
-    return Router(RouterSettings(model="openai/fake", api_base=server.url, api_key="sk-loopback",  # type: ignore[arg-type]
+    return Router(RouterSettings(api_base=server.url, api_key="sk-loopback",  # type: ignore[arg-type]
                                  retries=0, timeout_s=timeout_s, cache_mode="off"))
 
 

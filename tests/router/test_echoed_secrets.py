@@ -44,7 +44,7 @@ def test_mask_secrets_masks_only_the_known_values(monkeypatch: pytest.MonkeyPatc
 
 def test_the_router_masks_an_echoed_key_before_the_cache_and_on_a_hit(tmp_path: Path) -> None:
     with FakeOpenAIServer(echoing) as server:
-        settings = RouterSettings(model="openai/fake", api_base=server.url, api_key=KEY, retries=0)  # type: ignore[arg-type]
+        settings = RouterSettings(api_base=server.url, api_key=KEY, retries=0)  # type: ignore[arg-type]
         router = Router(settings, ResponseCache(tmp_path / "cache", "record"))
         router.mask(TOKEN)
         fresh = router.complete(request(model="openai/fake"))
@@ -81,7 +81,7 @@ def test_an_echoed_key_reaches_no_run_file_and_not_trace(
 def test_replan_json_masks_an_echoed_key(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
     monkeypatch.setenv("OPENAI_API_KEY", KEY)
     with FakeOpenAIServer(echoing) as server:
-        code = main(["replan", "--pipeline", "ra", "--model", "openai/x", "--api-base", server.url,
+        code = main(["replan", "--pipeline", "ra", "--model", "openai/x", "--api-base", server.url, "--api-key-env", "OPENAI_API_KEY",
                      "--instruction", TASKS[0].instruction, "--plan", PLAN, "--cache-mode", "off",
                      "--retries", "0", "--json"])
     printed = capsys.readouterr().out
