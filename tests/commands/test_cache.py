@@ -31,3 +31,19 @@ def test_stats_export_import_clear(tmp_path: Path, capsys: pytest.CaptureFixture
     assert main(["cache", "clear", "--cache-dir", str(source)]) == 0
     assert ResponseCache(source, "replay").stats().entries == 0
     assert main(["cache", "import", "--cache-dir", str(source), str(tmp_path / "missing.jsonl")]) == 2
+
+
+def test_import_refuses_to_replace_a_recorded_answer_without_overwrite(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    cassette = tmp_path / "other.jsonl"
+    with ResponseCache(tmp_path / "other", "record") as cache:
+        cache.put(KEY, CachedResponse(text="injected", provider="openai", model="openai/x", identity=IDENTITY))
+    assert main(["cache", "export", "--cache-dir", str(tmp_path / "other"), str(cassette)]) == 0
+    with ResponseCache(tmp_path / "mine", "record") as cache:
+        cache.put(KEY, CachedResponse(text="recorded", provider="openai", model="openai/x", identity=IDENTITY))
+    capsys.readouterr()
+    assert main(["cache", "import", "--cache-dir", str(tmp_path / "mine"), str(cassette)]) == 2
+    assert "--overwrite" in capsys.readouterr().err
+    assert ResponseCache(tmp_path / "mine", "replay").get(KEY).text == "recorded"  # type: ignore[union-attr]
+    assert main(["cache", "import", "--overwrite", "--cache-dir", str(tmp_path / "mine"), str(cassette)]) == 0
+    assert ResponseCache(tmp_path / "mine", "replay").get(KEY).text == "injected"  # type: ignore[union-attr]
