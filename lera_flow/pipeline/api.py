@@ -2,7 +2,7 @@
 
 ``replan(instruction=..., image=..., plan=..., failed_action=..., model=...)``
 loads the pipeline, builds a router (or uses the one given), runs the
-pipeline once and returns the new ``Plan``; it raises ``PlanError`` or a
+pipeline once and returns the new ``Plan``; it raises ``PlanError``, ``NoAnswer`` or a
 ``ProviderError`` instead of returning a failure. ``replan_result`` returns
 the whole ``ReplanResult`` (stage records included) and never raises those.
 """
@@ -267,7 +267,7 @@ def replan(
     retries: int = 3,
     router: Any = None,
 ) -> Plan:
-    """A new plan after ``failed_action`` failed; raises ``PlanError``/``ProviderError``.
+    """A new plan after ``failed_action`` failed; raises ``PlanError``/``NoAnswer``/``ProviderError``.
 
     ``image`` is an ``Image``, PNG/JPEG bytes or a file path; ``plan`` a
     ``Plan``, a sequence of ``Action``s or text like ``"locate('cyan block'),

@@ -215,3 +215,15 @@ def test_an_env_error_episode_record_is_a_failure_of_its_own_kind() -> None:
     record = episode(FailingEnv(ok=2), 1, 0)
     assert record.failure == "env_error" and record.end_reason == "env_error" and not record.success
     assert len(record.steps) == 2 and record.failure_message == "the server went away"
+
+
+def test_a_replan_without_an_answer_ends_the_episode_with_its_kind() -> None:
+    env = FakeEnv(drops={(1, 0): {0}})
+
+    def refusing(inputs: ReplanInputs) -> ReplanResult:
+        return ReplanResult(pipeline="fake", failure=ReplanFailure(
+            kind="refusal", message="the model refused to answer (stage look, m)", error="NoAnswer", stage="look"))
+
+    out = agent(env, refusing).run(1, 0)
+    assert out.end_reason == "refusal" and len(out.replans) == 1
+    assert out.failure_message.startswith("the model refused")

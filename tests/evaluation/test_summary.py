@@ -51,3 +51,31 @@ def test_a_pipeline_given_as_a_path_is_labelled_by_the_name_in_its_file() -> Non
     assert names == {"my/pipelines/critic.yaml": "critic", "lera": "lera"}
     assert agent_label("my/pipelines/critic.yaml", names) == "critic"
     assert agent_label("none", names) == "Oracle (no replanning)"
+
+
+def test_replans_without_an_answer_are_counted_per_kind_and_said_in_words(tmp_path, monkeypatch) -> None:
+    from lera_flow.evaluation.causes import no_answer_sentence
+    from lera_flow.evaluation.harness import execute_run
+    from lera_flow.pipeline.result import ReplanFailure
+
+    fake_world.install(monkeypatch)
+    outcome = execute_run(fake_world.spec(tmp_path / "r", pipelines=["good"], runs=3))
+    kinds = iter(["refusal", "refusal", "blocked"] * 10)
+    records, expected = [], {"refusal": 0, "blocked": 0}
+    for record in outcome.records:
+        if record.replans:
+            kind = next(kinds)
+            expected[kind] += 1
+            failed = record.replans[0].model_copy(update={"new_plan": None, "result": record.replans[0].result.model_copy(
+                update={"plan": None, "failure": ReplanFailure(kind=kind, message="no", error="NoAnswer")})})
+            record = record.model_copy(update={"replans": (failed,), "failure": kind, "end_reason": kind})
+        records.append(record)
+    assert expected["blocked"] >= 1
+    row = summarize(records, pipelines=["good"], models=["reference"], expected_episodes=len(records)).rows[0]
+    assert row.no_answers == {k: n for k, n in expected.items() if n}
+    assert row.failures["refusal"] == expected["refusal"]
+    sentence = no_answer_sentence(row.no_answers)
+    assert sentence.startswith(f"{expected['refusal']} replans refused by the model")
+    assert sentence.endswith(f"{expected['blocked']} replan{'s' if expected['blocked'] > 1 else ''} blocked by the provider")
+    assert sentence in render_markdown(summarize(records, pipelines=["good"], models=["reference"],
+                                                 expected_episodes=len(records)))
