@@ -98,11 +98,6 @@ def line_marker(line: str) -> bool:
     return _has_marker(line)
 
 
-def without_label(segment: str) -> str:
-    """``segment`` without a leading label such as ``New plan:`` (unless it is a list marker)."""
-    return _without_label(segment)
-
-
 def _number(line: str) -> int | None:
     if not _has_marker(line):
         return None

@@ -16,7 +16,7 @@ import re
 from typing import Callable, Sequence
 
 from lera_flow.errors import PlanError
-from lera_flow.schemas.blocks import Entry, line_marker, without_label
+from lera_flow.schemas.blocks import Entry, line_marker
 from lera_flow.schemas.scan import Item
 
 _CONDITIONAL_RE = re.compile(
@@ -94,8 +94,7 @@ def _action_line(line: str, items: list[Item], offset: int) -> bool:
         rest.append(line[cursor : max(cursor, item.start - offset)])
         cursor = max(cursor, item.end - offset)
     rest.append(line[cursor:])
-    outside = without_label(" ".join(rest))
-    return _SENTENCE_RE.search(outside) is None
+    return _SENTENCE_RE.search(" ".join(rest)) is None  # a heading of three words or more reads as a sentence
 
 
 def _quote_end(text: str, first: Item) -> int:

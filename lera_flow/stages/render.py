@@ -107,10 +107,12 @@ def render_reask(spec: StageSpec, error: str, previous: str) -> ChatMessage:
 
 def template_hash(spec: StageSpec) -> str:
     """sha256 over the spec's canonical JSON and its template source text. The output
-    cap is left out: it shapes what is kept of an answer, not the request."""
+    cap, the reading (``parse``) and ``reask_on`` are left out: they shape what is made
+    of an answer, not the request."""
     tpl = compiled(spec)
     canonical = json.dumps(
-        spec.model_dump(mode="json", exclude={"max_output_chars"}), sort_keys=True, separators=(",", ":"), ensure_ascii=False
+        spec.model_dump(mode="json", exclude={"max_output_chars", "parse", "reask_on"}),
+        sort_keys=True, separators=(",", ":"), ensure_ascii=False,
     )
     digest = hashlib.sha256(canonical.encode("utf-8"))
     digest.update(b"\x00")

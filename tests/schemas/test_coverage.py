@@ -87,6 +87,12 @@ def test_the_old_plan_and_actions_inside_sentences_may_be_left_out() -> None:
     assert parse_plan(text, TABLETOP, OBJECTS)[0] == Action.of("locate", "cyan block")
 
 
+def test_a_heading_sentence_that_quotes_the_failed_call_is_prose() -> None:
+    text = ("Since place('red bowl') failed, the robot has to start over with the block:\n"
+            "[locate('cyan block'), pick('cyan block'), locate('red bowl'), place('red bowl'), done()]")
+    assert len(parse_plan(text, TABLETOP, OBJECTS)) == 5
+
+
 # -- names-only arguments of multi-argument steps -------------------------------
 
 EAI_OBJECTS = {"food_cheese": "food_cheese (50)", "freezer": "freezer (60)", "kitchen": "kitchen (11)",
