@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from lera_flow.errors import (
-    BudgetExceeded, CacheMiss, ImageError, PipelineError, PlanError, ProviderTimeout, ProviderUnavailable,
+    BudgetExceeded, CacheMiss, ImageError, NoAnswer, PipelineError, PlanError, ProviderTimeout, ProviderUnavailable,
     RequestTimeout, ServiceBusy, UsageError, error_from_name,
 )
 from lera_flow.service.errors import error_body, http_status, retry_after_header
@@ -16,6 +16,7 @@ from lera_flow.service.errors import error_body, http_status, retry_after_header
     (UsageError("bad"), 422),
     (PipelineError("broken file"), 500),
     (PlanError("no plan", step=1), 502),
+    (NoAnswer("refusal", detail="stop_reason: refusal", stage="look", model="anthropic/claude-x"), 502),
     (ProviderUnavailable("down", provider="openai", model="m", retryable=True), 502),
     (ProviderTimeout("slow", provider="openai", model="m"), 504),
     (BudgetExceeded("spent", provider="openai", model="m"), 402),
@@ -49,3 +50,10 @@ def test_retry_after_is_whole_seconds_at_least_one() -> None:
     assert retry_after_header(0.2) == [("retry-after", "1")]
     assert retry_after_header(2.1) == [("retry-after", "3")]
     assert retry_after_header(None) == []
+
+
+def test_a_refusal_crosses_the_wire_as_itself() -> None:
+    body = error_body(NoAnswer("blocked", detail="finishReason: SAFETY", stage="look", model="gemini/x"),
+                      request_id="r2").error
+    again = error_from_name(body.type, body.message, body.attributes)
+    assert isinstance(again, NoAnswer) and again.outcome == "blocked" and "finishReason: SAFETY" in str(again)
