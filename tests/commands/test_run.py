@@ -71,3 +71,16 @@ def test_run_json_is_the_summary_the_paths_and_the_causes(tmp_path, monkeypatch,
     assert payload["new_episodes"] == 12
     assert [row["agent_label"] for row in payload["summary"]["rows"]] == ["Oracle (no replanning)", "flaky"]
     assert payload["failure_causes"][0]["cause"].startswith("ProviderUnavailable: openai (x): 500")
+
+
+def test_refused_replans_are_said_in_words_and_counted_in_json(tmp_path, monkeypatch, capsys) -> None:
+    fake_world.install(monkeypatch)
+    assert main(argv(tmp_path / "r", "refusing")) == 0  # the model's behaviour, not an infrastructure failure
+    out = capsys.readouterr().out
+    replans = sum(1 for line in (tmp_path / "r" / "episodes.jsonl").read_text().splitlines() if '"refusal"' in line)
+    assert replans > 0 and f"{replans} replans refused by the model" in out
+    assert main(argv(tmp_path / "r", "refusing", extra=("--json", "--resume"))) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["no_answers"] == {"refusal": replans}
+    assert payload["summary"]["rows"][0]["no_answers"] == {"refusal": replans}
+    assert payload["summary"]["rows"][0]["failures"]["refusal"] == replans

@@ -3,7 +3,7 @@
 ``install(monkeypatch)`` makes environment ``fake`` build the given ``FakeEnv``
 instance and replaces the runtime's replanner with one that returns the fake
 env's correct plan (pipeline ``good``), an invalid plan (``bad``) or a
-provider error (``flaky``), with stage records that look like a real
+provider error (``flaky``), a refusal (``refusing``), with stage records that look like a real
 pipeline's. Only valid in this process: pass ``jobs=1`` / ``--jobs 1``.
 """
 
@@ -43,6 +43,10 @@ def _replanner(self: Runtime, pipeline: str, model: str):  # type: ignore[no-unt
                                 failure=ReplanFailure(kind="provider_error", error="ProviderUnavailable",
                                                       stage="look", model=model,
                                                       message="openai (x): 500 [a retry may help]"))
+        if pipeline == "refusing":
+            return ReplanResult(pipeline="refusing", stages=(look,),
+                                failure=ReplanFailure(kind="refusal", error="NoAnswer", stage="look", model=model,
+                                                      message="the model refused to answer (stage look, x)"))
         if pipeline == "bad":
             return ReplanResult(pipeline="bad", stages=(look, _stage("replan", "plan?", "pick(unicorn)")),
                                 failure=ReplanFailure(kind="invalid_plan", error="PlanError", stage="replan",
