@@ -131,6 +131,22 @@ def test_workers_exit_when_the_parent_dies(tmp_path) -> None:
         kill_all(children)
 
 
+def test_a_local_ray_started_by_a_run_dies_with_it_on_kill_9(tmp_path) -> None:
+    """Ray's agents (DashboardAgent, RuntimeEnvAgent) would otherwise linger 60 s after a kill -9."""
+    out = tmp_path / "run"
+    proc = _start(out, "--executor", "ray")
+    children = _wait_for_lines(proc, out, 2)
+    os.kill(proc.pid, signal.SIGKILL)  # only the parent
+    proc.wait(timeout=30)
+    try:
+        left = wait_gone(children, 15.0)
+        names = sorted(Path(f"/proc/{pid}/cmdline").read_bytes()[:40] for pid in left
+                       if Path(f"/proc/{pid}/cmdline").exists())
+        assert not left, f"still running after kill -9 of the run: {names}"
+    finally:
+        kill_all(children)
+
+
 def test_sigkill_then_resume_on_ray_equals_an_uninterrupted_run(tmp_path) -> None:
     killed = tmp_path / "killed"
     proc = _start(killed, "--executor", "ray")

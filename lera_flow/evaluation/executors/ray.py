@@ -6,7 +6,9 @@ holds the run's semaphore and budget ledger, so ``--max-concurrency`` and
 ``--budget``/``max_calls`` hold across the cluster. Records come back to this
 process, which writes them as the local executor's do, so resume and
 summaries are the same. Ctrl-C kills the actors and, for a local instance,
-shuts Ray down. Ray is an optional extra: ``pip install 'lera-flow[ray]'``.
+shuts Ray down; a local instance has no dashboard, and its agents are killed as
+soon as this process ends (``ray_reaper.py``), so a ``kill -9`` leaves none behind.
+Ray is an optional extra: ``pip install 'lera-flow[ray]'``.
 """
 
 from __future__ import annotations
@@ -164,6 +166,8 @@ def run_on_ray(
         actors = [worker_class.remote(plan, limits_actor, router.max_concurrency, router.budget_usd,
                                       router.max_calls) for _ in range(jobs)]
         ray.get([actor.ready.remote() for actor in actors])  # each has built and warmed its runtime
+        if started_here and not address:
+            _reap_local_agents(ray)
         if on_ready is not None:
             on_ready()
         pending: dict[Any, int] = {}  # episode future -> index of the actor running it
@@ -189,3 +193,15 @@ def run_on_ray(
             ray.kill(actor, no_restart=True)
         if started_here:  # about 1.5 s: let it run while the driver writes the summaries and the report
             threading.Thread(target=ray.shutdown, name=SHUTDOWN_THREAD).start()
+
+
+def _reap_local_agents(ray: Any) -> None:
+    """The local instance's agents die with this process (Ray's would linger 60 s after a kill -9)."""
+    from lera_flow.evaluation.executors.ray_reaper import reap_agents_with_us
+
+    try:
+        node = ray._private.worker._global_node
+        raylet = node.all_processes[ray._private.ray_constants.PROCESS_TYPE_RAYLET][0].process.pid
+    except (AttributeError, KeyError, IndexError):  # another Ray layout: its own fate sharing only
+        return
+    reap_agents_with_us(raylet)
