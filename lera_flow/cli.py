@@ -108,7 +108,8 @@ def _add_model_options(p: argparse.ArgumentParser) -> None:
                ROUTER, "cache_dir")
     p.add_argument("--api-base", default=None, help="base URL of an OpenAI-compatible server, e.g. "
                    "http://localhost:8000/v1 (default: the provider's own)")
-    from_model(p.add_argument("--timeout", type=float, help="seconds per model call attempt"), ROUTER, "timeout_s")
+    from_model(p.add_argument("--timeout", type=float, help="seconds one model call attempt may take in all "
+                              "(an answer that drips is cut off too)"), ROUTER, "timeout_s")
     from_model(p.add_argument("--retries", type=int, help="retries per model call (429, 5xx, timeouts)"),
                ROUTER, "retries")
     from_model(p.add_argument("--max-concurrency", type=int, help="model calls in flight over the whole run"),
