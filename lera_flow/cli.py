@@ -116,7 +116,8 @@ def _add_model_options(p: argparse.ArgumentParser) -> None:
                    "is sent only to that provider's host (default: no key to other hosts)")
     p.add_argument("--api-version", default=None,
                    help="Azure OpenAI API version, e.g. 2024-06-01 (default: $AZURE_API_VERSION)")
-    from_model(p.add_argument("--timeout", type=float, help="seconds per model call attempt"), ROUTER, "timeout_s")
+    from_model(p.add_argument("--timeout", type=float, help="seconds one model call attempt may take in all "
+                              "(an answer that drips is cut off too)"), ROUTER, "timeout_s")
     from_model(p.add_argument("--retries", type=int, help="retries per model call (429, 5xx, timeouts)"),
                ROUTER, "retries")
     from_model(p.add_argument("--max-concurrency", type=int, help="model calls in flight over the whole run"),
