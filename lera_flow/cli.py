@@ -197,7 +197,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--image", help="camera image file (PNG or JPEG), for pipelines that look")
     p.add_argument("--plan", required=True, help="the current plan, e.g. \"locate('a'), pick('a')\"")
     p.add_argument("--executed", default="", help="actions already executed (default: those before --failed)")
-    p.add_argument("--failed", type=int, default=1, help="1-based index of the failed action in --plan")
+    p.add_argument("--failed-action", "--failed", dest="failed", type=int, default=1,
+                   help="1-based index of the failed action in --plan (the service's failed_action)")
     p.add_argument("--objects", default=None,
                    help="comma-separated object vocabulary (default: the names quoted in --plan)")
     p.add_argument("--action-schema", default=None, help="action schema of the plan (default: the pipeline's)")

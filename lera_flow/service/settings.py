@@ -26,7 +26,9 @@ class ServiceSettings(BaseModel):
     default_model: str = "reference"
     allow_models: tuple[str, ...] = Field(
         (), description="glob patterns a request's model must match (empty: only default_model; '*': any)")
-    max_in_flight: int = Field(4, ge=1, le=1024, description="replans in flight before 429")
+    max_in_flight: int = Field(
+        default_factory=lambda: RouterSettings.model_fields["max_concurrency"].get_default(), ge=1, le=1024,
+        description="replans in flight before 429; default: the router's calls in flight (--max-concurrency)")
     request_timeout_s: float = Field(120.0, gt=0.0, le=3600.0, description="seconds per replan before 504")
     max_request_bytes: int = Field(8 * 1024 * 1024, ge=1024, description="largest request body before 413")
     max_images: int = Field(8, ge=1, le=64, description="images per request")

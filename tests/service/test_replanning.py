@@ -139,3 +139,7 @@ def test_the_loaded_pipelines_are_bounded(monkeypatch: pytest.MonkeyPatch) -> No
     assert catalog.pipeline("ra", "openai/a") is first  # still loaded: used last
     catalog.pipeline("ra", "openai/c")  # evicts openai/b, the least recently used
     assert list(catalog._loaded) == [("ra", "openai/a"), ("ra", "openai/c")]
+
+
+def test_calls_in_flight_default_once() -> None:
+    assert ServiceSettings().max_in_flight == RouterSettings().max_concurrency
