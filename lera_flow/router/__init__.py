@@ -6,6 +6,7 @@ imported when a real provider is called.
 """
 
 from lera_flow.router.accounting import Accounting, AccountingTotals, ModelTotals
+from lera_flow.router import registry
 from lera_flow.router.build import build_router
 from lera_flow.router.limits import ConcurrencyLimits
 from lera_flow.router.reference import REFERENCE_LABEL, ReferenceProvider, is_reference
@@ -30,4 +31,5 @@ __all__ = [
     "build_router",
     "is_reference",
     "provider_of",
+    "registry",
 ]

@@ -15,6 +15,7 @@ from urllib.parse import urlsplit
 
 from lera_flow.errors import AuthenticationError, UsageError
 from lera_flow.router.provider import in_process
+from lera_flow.router.registry import is_registered
 from lera_flow.router.router import provider_of
 from lera_flow.router.keys import api_key_for, own_host
 from lera_flow.router.settings import RouterSettings, azure_api_version, redact_url
@@ -25,7 +26,7 @@ def check_model_string(model: str) -> None:
     """A model string litellm can route (``provider/name``), or one of ours."""
     if not model or model != model.strip() or any(c.isspace() for c in model):
         raise UsageError(f"--model {model!r}: a model string has no spaces, e.g. openai/gpt-4o")
-    if in_process(model):
+    if in_process(model) or is_registered(provider_of(model)):
         return
     head, sep, name = model.partition("/")
     if sep and (not head or not name):
@@ -56,7 +57,7 @@ def check_api_base(url: str | None) -> None:
 def check_credentials(model: str, settings: RouterSettings) -> None:
     """Raise ``AuthenticationError`` when litellm reports the provider's key missing."""
     provider = provider_of(model)
-    if in_process(model) or settings.api_key is not None:
+    if in_process(model) or settings.api_key is not None or is_registered(provider):
         return
     if settings.api_key_env:
         api_key_for(provider, settings, model)  # raises when the named variable is unset

@@ -21,6 +21,11 @@ def is_reference(model: str | None) -> bool:
     return model is not None and (model == "reference" or model.startswith("reference/"))
 
 
+def make_reference(settings: object = None) -> "ReferenceProvider":
+    """The ``lera_flow.providers`` entry of ``reference``."""
+    return ReferenceProvider()
+
+
 class ReferenceProvider:
     """Answers from the request's privileged context; refuses (``UsageError``) without one."""
 

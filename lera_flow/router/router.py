@@ -1,7 +1,8 @@
 """The router: the one seam through which every model call of a pipeline goes.
 
-``Router.complete(request)`` picks the provider from the model string
-(``reference``, ``scripted``, else litellm), consults the response cache by
+``Router.complete(request)`` picks the provider from the model string (one
+registered by name, ``lera_flow.providers`` entry points and ``reference``
+among them; ``scripted``; else litellm), consults the response cache by
 mode, enforces the budget, holds a per-provider concurrency slot per attempt,
 retries retryable failures (exponential backoff with jitter, at least the
 server's ``Retry-After``) and accounts tokens and cost. Thread-safe.
@@ -20,7 +21,7 @@ from lera_flow.errors import CacheMiss, ProviderError, UsageError
 from lera_flow.router.accounting import Accounting, AccountingTotals
 from lera_flow.router.limits import ConcurrencyLimits
 from lera_flow.router.provider import Provider
-from lera_flow.router.reference import ReferenceProvider
+from lera_flow.router.registry import provider_factory
 from lera_flow.router.request import Completion, CompletionRequest, ProviderReply
 from lera_flow.router.settings import RouterSettings
 
@@ -49,7 +50,7 @@ class Router:
         self.cache = cache
         self.limiter = limiter or ConcurrencyLimits(self.settings.max_concurrency)
         self.accounting = accounting or Accounting(self.settings.budget_usd, self.settings.max_calls)
-        self._providers: dict[str, Provider] = {"reference": ReferenceProvider()}
+        self._providers: dict[str, Provider] = {}
         self._litellm: Provider | None = None
         if self.settings.scripted_replies:
             from lera_flow.router.scripted import ScriptedProvider
@@ -78,6 +79,10 @@ class Router:
 
             provider = ScriptedProvider.from_file(rest)
             self._providers[model] = provider
+            return name, provider
+        factory = provider_factory(name)  # built-in or third-party, by entry point
+        if factory is not None:
+            provider = self._providers.setdefault(name, factory(self.settings))
             return name, provider
         if self._litellm is None:
             from lera_flow.router.litellm_provider import LiteLLMProvider
