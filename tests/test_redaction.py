@@ -56,13 +56,15 @@ def test_provider_errors_are_redacted_when_made(monkeypatch: pytest.MonkeyPatch)
 def test_a_failing_run_writes_the_env_key_nowhere(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capfd: pytest.CaptureFixture[str]
 ) -> None:
-    """The README's way: the key in OPENAI_API_KEY; the provider echoes the Authorization header."""
+    """The key in OPENAI_API_KEY, sent to this server because --api-key-env names it (a
+    provider's own key never goes to another host unasked); the server echoes it back."""
     monkeypatch.setenv("OPENAI_API_KEY", ENV_KEY)
     monkeypatch.chdir(tmp_path)
     with FakeOpenAIServer(FakeReply.unauthorized_echoing_key()) as server:
         code = main([
             "run", "--env", "tabletop", "--pipeline", "lera", "--model", "openai/gpt-4o-mini",
-            "--api-base", server.url, "--tasks", "1", "--runs", "2", "--retries", "0",
+            "--api-base", server.url, "--api-key-env", "OPENAI_API_KEY",  # named: it may go to this host
+            "--tasks", "1", "--runs", "2", "--retries", "0",
             "--env-opt", "drop_probability=1", "--cache-mode", "record", "--cache-dir", "cache",
             "--out", "run", "--no-progress",
         ])

@@ -38,7 +38,8 @@ def test_api_key_is_nowhere_on_disk_or_in_logs(
     with FakeOpenAIServer(vlm_reply) as server:
         server.enqueue(FakeReply.rate_limited(0.05), FakeReply.server_error(500))  # errors get logged too
         settings = RouterSettings(
-            model="openai/fake-vlm", api_base=server.url, api_key=key, retries=3,  # type: ignore[arg-type]
+            api_base=server.url, api_key=key, retries=3,  # type: ignore[arg-type]
+            api_key_env="OPENAI_API_KEY" if via == "env" else None,  # named: it may go to this host
             backoff_initial_s=0.01, backoff_max_s=0.02,
         )
         recorded = run_pipeline(pipeline, example_inputs(), Router(settings, ResponseCache(cache_dir, "record")))

@@ -61,6 +61,8 @@ class Recording:
         ]
         if self.needs_server:
             args += ["--api-base", api_base]
+            if mode != "replay":  # the fake key goes to the loopback server only when named
+                args += ["--api-key-env", "OPENAI_API_KEY"]
         for path in search_path:
             args += ["--search-path", path]
         return args
