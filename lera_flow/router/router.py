@@ -1,7 +1,8 @@
 """The router: the one seam through which every model call of a pipeline goes.
 
-``Router.complete(request)`` picks the provider from the model string
-(``reference``, ``scripted``, else litellm), computes the call's identity
+``Router.complete(request)`` picks the provider from the model string (one
+registered by name, ``lera_flow.providers`` entry points and ``reference``
+among them; ``scripted``; else litellm), computes the call's identity
 (``cache.keys.CallIdentity``: the address from ``router.address``, the
 request's sample unless the scope is ``prompt``), consults the response cache
 by mode, makes one provider call per identity in flight (the others wait for
@@ -27,7 +28,7 @@ from lera_flow.router.accounting import Accounting, AccountingTotals
 from lera_flow.router.address import call_address
 from lera_flow.router.limits import ConcurrencyLimits
 from lera_flow.router.provider import Provider
-from lera_flow.router.reference import ReferenceProvider
+from lera_flow.router.registry import provider_factory
 from lera_flow.router.request import Completion, CompletionRequest, ProviderReply
 from lera_flow.router.settings import RouterSettings
 
@@ -56,7 +57,7 @@ class Router:
         self.cache = cache
         self.limiter = limiter or ConcurrencyLimits(self.settings.max_concurrency)
         self.accounting = accounting or Accounting(self.settings.budget_usd, self.settings.max_calls)
-        self._providers: dict[str, Provider] = {"reference": ReferenceProvider()}
+        self._providers: dict[str, Provider] = {}
         self._litellm: Provider | None = None
         if self.settings.scripted_replies:
             from lera_flow.router.scripted import ScriptedProvider
@@ -92,6 +93,10 @@ class Router:
 
             provider = ScriptedProvider.from_file(rest)
             self._providers[model] = provider
+            return name, provider
+        factory = provider_factory(name)  # built-in or third-party, by entry point
+        if factory is not None:
+            provider = self._providers.setdefault(name, factory(self.settings))
             return name, provider
         if self._litellm is None:
             from lera_flow.router.litellm_provider import LiteLLMProvider
