@@ -170,6 +170,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--stage", required=True, help="stage id in the pipeline")
     p.add_argument("--example", action="store_true", help="fill the inputs with a built-in example")
     p.add_argument("--env", default="tabletop", help="environment whose example is used")
+    _add_overrides(p)
     _add_common(p)
 
     p = command("replan", "one replan for a real robot: instruction, image and plan in, new plan out",

@@ -2,7 +2,8 @@
 
 A key covers provider, model, messages (each image replaced by the sha256 of
 its bytes), decoding settings, the stage template hash and the action-schema
-hash, plus the privileged hints for the ``reference`` provider. It never covers
+hash, the sample's draw index when a stage draws several answers, plus the
+privileged hints for the ``reference`` provider. It never covers
 API keys, ``api_base`` (a local server's port changes between runs) or headers:
 those are not inputs of ``CompletionRequest`` at all.
 """
@@ -52,6 +53,7 @@ def request_key(
     template_hash: str,
     schema_hash: str,
     hints: ReferenceHints | None = None,
+    draw: int = 0,
 ) -> str:
     """The cache key of one call (a 64-character hex sha256)."""
     payload: dict[str, Any] = {
@@ -63,6 +65,8 @@ def request_key(
         "template": template_hash,
         "schema": schema_hash,
     }
+    if draw:  # a stage's second, third... sample (the first keeps the key it always had)
+        payload["draw"] = draw
     if hints is not None:
         payload["hints"] = [list(hints.plan), list(hints.facts), hints.failure]
     return hashlib.sha256(canonical_json(payload).encode()).hexdigest()

@@ -46,7 +46,7 @@ def main(args: argparse.Namespace) -> int:
     from lera_flow.pipeline.loader import load_pipeline
     from lera_flow.stages.render import render_stage
 
-    pipeline = load_pipeline(args.pipeline, search_path=args.search_path)
+    pipeline = load_pipeline(args.pipeline, search_path=args.search_path, overrides=getattr(args, "overrides", ()))
     ids = [s.id for s in pipeline.stages]
     if args.stage not in ids:
         hint = did_you_mean(args.stage, ids)
@@ -68,5 +68,7 @@ def main(args: argparse.Namespace) -> int:
     messages = render_stage(stage.spec, variables, stage_id=stage.id)
     print(f"# pipeline {pipeline.name}, stage {stage.id} (spec {stage.spec.name}), "
           f"model {stage.model or '(the run model)'}, {len(messages)} message(s)")
+    if stage.vote is not None:
+        print(f"# sent {stage.samples} times (samples: {stage.samples}, each its own call); vote: {stage.vote}")
     print(format_messages(messages))
     return 0

@@ -21,6 +21,19 @@ def describe_decoding(decoding: Decoding) -> str:
     return " ".join(f"{k}={v}" for k, v in settings.items())
 
 
+def side_by_side(pipeline: Pipeline) -> list[list[str]]:
+    """Groups of stages at the same depth of the graph (each after all it reads): the
+    runner calls the stages of a group at once."""
+    depth: dict[str, int] = {}
+    for stage in pipeline.stages:  # dependency order
+        reads = [r.name for r in map(parse_ref, stage.node.inputs.values()) if r is not None and r.source == "stage"]
+        depth[stage.id] = 1 + max((depth[r] for r in reads), default=0)
+    groups: dict[int, list[str]] = {}
+    for stage_id, level in depth.items():
+        groups.setdefault(level, []).append(stage_id)
+    return [g for _, g in sorted(groups.items()) if len(g) > 1]
+
+
 def describe(pipeline: Pipeline) -> str:
     """The text ``show`` prints for ``pipeline``."""
     spec = pipeline.spec
@@ -33,6 +46,8 @@ def describe(pipeline: Pipeline) -> str:
     if pipeline.uses_frame_history:
         frames = spec.frames
         lines.append(f"  frames:        the last {frames.count}, {frames.stride} apart (one per executed action)")
+    for group in side_by_side(pipeline):
+        lines.append(f"  side by side: {', '.join(group)} (neither reads the other)")
     lines.append("")
     for number, stage in enumerate(pipeline.stages, start=1):
         source = display_path(stage.spec.source) if stage.spec.source else "?"
@@ -41,6 +56,8 @@ def describe(pipeline: Pipeline) -> str:
         output = stage.spec.output + (f", {stage.reasks} re-ask(s) on parse errors" if stage.spec.output == "plan" else "")
         lines.append(f"     output:   {output}")
         lines.append(f"     decoding: {describe_decoding(stage.decoding)}")
+        if stage.vote is not None:
+            lines.append(f"     samples:  {stage.samples} (each its own call), vote: {stage.vote}")
         lines.append("     inputs:")
         width = max((len(slot) for slot in stage.spec.inputs), default=0)
         for slot, slot_spec in stage.spec.inputs.items():

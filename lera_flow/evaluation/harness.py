@@ -104,6 +104,8 @@ def describe_pipeline(pipeline: Any, model: str | None = None) -> dict[str, Any]
         "reasks": stage.reasks,
         "max_output_chars": stage.max_output_chars,
         "template_hash": stage.template_hash,
+        # only when set, so that run.json of runs without votes reads as before (--resume)
+        **({"samples": stage.samples, "vote": stage.vote} if stage.vote is not None else {}),
     } for stage in pipeline.stages]
     return {
         "name": pipeline.name,

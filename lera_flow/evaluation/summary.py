@@ -79,9 +79,20 @@ class Usage(BaseModel):
     episode_time_p95_s: float | None = None
     """One episode's wall time: mean and 95th percentile (None without episodes)."""
 
+    votes: int = 0
+    """Calls of a voting stage (``samples: N``): each drew several answers and chose one."""
+    samples: int = 0
+    """Answers drawn by those calls (each one counted in ``model_calls`` as well)."""
+    vote_overruled: int = 0
+    """Votes whose plan is not the first draw's answer."""
+
     @property
     def cache_hit_rate(self) -> float | None:
         return 100.0 * self.cache_hits / self.model_calls if self.model_calls else None
+
+    @property
+    def samples_per_vote(self) -> float | None:
+        return self.samples / self.votes if self.votes else None
 
 
 def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
@@ -90,11 +101,15 @@ def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
     any_tokens = False
     cost = 0.0
     any_cost = False
-    replans = 0
+    replans = votes = samples = overruled = 0
     for record in records:
         replans += len(record.replans)
         for rep in record.replans:
             for stage in rep.result.stages:
+                if stage.vote is not None:
+                    votes += 1
+                    samples += len(stage.samples)
+                    overruled += stage.vote.overruled_first
                 calls += stage.attempts
                 hits += stage.attempts if stage.cache_hit else 0
                 if stage.prompt_tokens is None and stage.completion_tokens is None:
@@ -117,6 +132,9 @@ def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
         tokens_unknown_calls=tokens_unknown,
         cost_usd=cost if any_cost else None,
         cost_unknown_calls=cost_unknown,
+        votes=votes,
+        samples=samples,
+        vote_overruled=overruled,
         wall_time_s=sum(r.wall_time_s for r in records),
         episode_time_mean_s=sum(r.wall_time_s for r in records) / len(records) if records else None,
         episode_time_p95_s=percentile([r.wall_time_s for r in records], 95) if records else None,

@@ -121,9 +121,24 @@ def render_markdown(summary: RunSummary) -> str:
         "",
         _usage_table(summary),
     ]
+    if any(row.usage.votes for row in summary.rows):
+        parts += ["", "## Votes", "", vote_table(summary)]
     for row in summary.rows:
         parts += ["", f"## Per task: {row.agent_label} / {row.model_label}", "", _task_table(row)]
     return "\n".join(parts) + "\n"
+
+
+def vote_table(summary: RunSummary) -> str:
+    """Rows whose pipeline votes (``samples: N``): answers per vote, and how often the
+    vote chose another plan than the first answer."""
+    lines = ["| Agent | Model | Votes | Samples per vote | Overruled the first answer |",
+             "|---|---|---:|---:|---:|"]
+    for row in summary.rows:
+        u = row.usage
+        if u.votes:
+            lines.append(f"| {row.agent_label} | {row.model_label} | {u.votes} | {u.samples_per_vote:.1f} | "
+                         f"{u.vote_overruled} ({100.0 * u.vote_overruled / u.votes:.0f}%) |")
+    return "\n".join(lines)
 
 
 CSV_FIELDS = (

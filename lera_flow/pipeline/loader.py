@@ -186,13 +186,14 @@ class _Validator:
                 expected=f"{missing[0]}: input.<name> or <stage>.output "
                 f"({spec.inputs[missing[0]].kind})",
             )
-        if node.reasks is not None and spec.output != "plan":
-            raise self.error(
-                f"stage {stage_id!r}: 'reasks' only applies to stages whose output is a plan",
-                ("stages", stage_id, "reasks"),
-                at="key",
-                got=f"spec {spec.name!r} outputs {spec.output}",
-            )
+        for field in ("reasks", "samples", "vote"):
+            if getattr(node, field) is not None and spec.output != "plan":
+                raise self.error(
+                    f"stage {stage_id!r}: {field!r} only applies to stages whose output is a plan",
+                    ("stages", stage_id, field),
+                    at="key",
+                    got=f"spec {spec.name!r} outputs {spec.output}",
+                )
         return reads
 
     def _check_ref(self, wire: str, where: tuple, stage_id: str) -> Ref:
@@ -309,6 +310,8 @@ class _Validator:
             max_output_chars=node.max_output_chars or spec.max_output_chars,
             model=model,
             template_hash=template_hash(spec),
+            samples=node.samples or 1,
+            vote=node.vote or ("majority" if (node.samples or 1) > 1 else None),
         )
 
 

@@ -47,6 +47,51 @@ class ReplanInputs(BaseModel):
 FailureKind = Literal["invalid_plan", "provider_error", "budget_exceeded"]
 
 
+class SampleRecord(BaseModel):
+    """One of a voting stage's answers: its text, how it parsed, whether it is valid."""
+
+    model_config = ConfigDict(frozen=True)
+
+    draw: int
+    """0-based: the order in which the samples were asked for (ties go to the lower)."""
+    raw_output: str = ""
+    raw_output_chars: int | None = None
+    attempts: int = 1
+    parse_errors: tuple[str, ...] = ()
+    plan: Plan | None = None
+    """The parsed plan (None: it did not parse, after its re-asks)."""
+    violations: tuple[str, ...] = ()
+    """What the action schema's validator refuses in ``plan``, from the believed state."""
+    latency_s: float = 0.0
+    prompt_tokens: int | None = None
+    completion_tokens: int | None = None
+    cost_usd: float | None = None
+    cache_hit: bool = False
+
+    @property
+    def valid(self) -> bool:
+        return self.plan is not None and not self.violations
+
+
+class VoteRecord(BaseModel):
+    """How a voting stage chose its plan among its samples."""
+
+    model_config = ConfigDict(frozen=True)
+
+    rule: str
+    """``majority``, ``first_valid`` or ``majority_valid``."""
+    chosen: int | None = None
+    """The draw whose plan goes on (None: no sample parsed)."""
+    agreeing: int = 0
+    """Samples whose plan equals the chosen one (the chosen one included)."""
+    parsed: int = 0
+    valid: int = 0
+    fallback: bool = False
+    """No sample was valid: a ``*_valid`` rule chose among every parsed plan instead."""
+    overruled_first: bool = False
+    """The chosen plan is not the first draw's answer (another plan, or the first did not parse)."""
+
+
 class StageRecord(BaseModel):
     """One stage's call(s): what was sent (by hash), what came back, what it cost."""
 
@@ -71,6 +116,10 @@ class StageRecord(BaseModel):
     cost_usd: float | None = None
     """None means unknown (not free)."""
     cache_hit: bool = False
+    samples: tuple[SampleRecord, ...] = ()
+    """Every answer of a stage that drew several (``samples: N``); the totals above
+    (attempts, tokens, cost, latency) add them all up."""
+    vote: VoteRecord | None = None
 
 
 class ReplanFailure(BaseModel):

@@ -3,9 +3,12 @@
 ``run_pipeline`` gathers each stage's variables (``input.*`` from the
 ``ReplanInputs`` and the action schema, ``<stage>.output`` from earlier
 stages), renders the stage, asks the router, parses ``plan`` outputs with the
-action schema and re-asks with the parse error. It never knows what a stage
-does. Invalid plans and provider failures come back as a ``ReplanResult``
-failure; ``CacheMiss`` and config errors propagate.
+action schema and re-asks with the parse error. A stage with ``samples: N``
+draws N answers (each its own call) and a vote (``lera_flow.pipeline.voting``)
+picks the plan; stages that do not read each other run side by side
+(``lera_flow.pipeline.schedule``). It never knows what a stage does. Invalid
+plans and provider failures come back as a ``ReplanResult`` failure;
+``CacheMiss`` and config errors propagate.
 """
 
 from __future__ import annotations
@@ -15,9 +18,13 @@ from typing import Any, Sequence
 from lera_flow.cache.keys import messages_digest
 from lera_flow.errors import BudgetExceeded, PipelineError, PlanError, ProviderError
 from lera_flow.messages import ChatMessage, ImagePart
-from lera_flow.pipeline.result import ReplanFailure, ReplanInputs, ReplanResult, StageRecord
+from lera_flow.pipeline.result import (
+    ReplanFailure, ReplanInputs, ReplanResult, SampleRecord, StageRecord, VoteRecord,
+)
+from lera_flow.pipeline.schedule import Raised, run_all, run_graph
 from lera_flow.pipeline.spec import Pipeline, ResolvedStage
-from lera_flow.pipeline.wiring import agent_values, stage_variables
+from lera_flow.pipeline.voting import believed_prefix, choose, violations_after
+from lera_flow.pipeline.wiring import agent_values, parse_ref, stage_variables
 from lera_flow.router.request import Completion, CompletionRequest
 from lera_flow.schemas.plan import Plan
 
@@ -44,8 +51,9 @@ def _reask_messages(stage: ResolvedStage, error: PlanError, previous: str) -> tu
 class _StageCall:
     """Accumulates one stage's attempts into a ``StageRecord``."""
 
-    def __init__(self, stage: ResolvedStage, model: str, messages: tuple[ChatMessage, ...]) -> None:
+    def __init__(self, stage: ResolvedStage, model: str, messages: tuple[ChatMessage, ...], draw: int = 0) -> None:
         self.stage = stage
+        self.draw = draw
         self.model = model
         self.first_messages = messages
         self.completions: list[Completion] = []
@@ -84,6 +92,145 @@ class _StageCall:
             cache_hit=bool(done) and all(c.cache_hit for c in done),
         )
 
+    def sample(self, plan: Plan | None, violations: tuple[str, ...]) -> SampleRecord:
+        whole = self.record()
+        return SampleRecord(
+            draw=self.draw, plan=plan, violations=violations,
+            **whole.model_dump(include={"raw_output", "raw_output_chars", "attempts", "parse_errors", "latency_s",
+                                        "prompt_tokens", "completion_tokens", "cost_usd", "cache_hit"}),
+        )
+
+
+class _Outcome:
+    """One stage's end: its record, and its output or the error that stopped it."""
+
+    def __init__(self, record: StageRecord, value: Any = None, error: Exception | None = None) -> None:
+        self.record = record
+        self.value = value
+        self.error = error
+
+
+def _width(router: Any, model: str) -> int:
+    fan_out = getattr(router, "fan_out", None)
+    return int(fan_out(model)) if fan_out is not None else 1
+
+
+def _attempts(
+    call: _StageCall, pipeline: Pipeline, inputs: ReplanInputs, router: Any
+) -> tuple[Any, Exception | None]:
+    """Ask for one answer and re-ask on parse errors: (text or plan, None) or (None, the
+    ``ProviderError``/``PlanError`` that ended it)."""
+    from lera_flow.schemas.parser import parse_plan
+
+    stage, messages = call.stage, call.first_messages
+    decoding = stage.decoding
+    if call.draw and decoding.seed is not None:  # a seeded provider would repeat the first answer
+        decoding = decoding.model_copy(update={"seed": decoding.seed + call.draw})
+    while True:
+        request = CompletionRequest(
+            stage=stage.id,
+            stage_spec=stage.spec.name,
+            output=stage.spec.output,
+            model=call.model,
+            messages=messages,
+            decoding=decoding,
+            template_hash=stage.template_hash,
+            schema_hash=pipeline.schema_hash,
+            draw=call.draw,
+            privileged=inputs.privileged,
+        )
+        try:
+            completion = router.complete(request)
+        except ProviderError as exc:
+            return None, exc
+        text = call.answer(completion)
+        if stage.spec.output != "plan":
+            return text, None
+        try:
+            return parse_plan(text, pipeline.action_schema, inputs.objects), None
+        except PlanError as exc:
+            call.parse_errors.append(str(exc))
+            if len(call.parse_errors) > stage.reasks:
+                return None, exc
+            messages = messages + _reask_messages(stage, exc, text)
+
+
+def _run_stage(
+    stage: ResolvedStage, pipeline: Pipeline, inputs: ReplanInputs, router: Any,
+    agent: dict[str, Any], outputs: dict[str, Any],
+) -> _Outcome:
+    from lera_flow.stages.render import render_stage
+
+    stage_model = stage.model
+    if not stage_model:
+        raise PipelineError(f"stage {stage.id!r} has no model and the run gives none (--model)")
+    messages = render_stage(stage.spec, stage_variables(stage, agent, outputs), stage_id=stage.id)
+    if stage.vote is None:
+        call = _StageCall(stage, stage_model, messages)
+        value, error = _attempts(call, pipeline, inputs, router)
+        return _Outcome(call.record(), value, error)
+    calls = [_StageCall(stage, stage_model, messages, draw=i) for i in range(stage.samples)]
+    answers = run_all([lambda c=c: _attempts(c, pipeline, inputs, router) for c in calls],  # type: ignore[misc]
+                      _width(router, stage_model))
+    return _voted(stage, calls, answers, pipeline, inputs)
+
+
+def _voted(
+    stage: ResolvedStage, calls: list[_StageCall], answers: list[tuple[Any, Exception | None]],
+    pipeline: Pipeline, inputs: ReplanInputs,
+) -> _Outcome:
+    """The stage's record with every sample and the vote; a provider failure of any
+    sample fails the stage (the first one, in draw order)."""
+    prefix = believed_prefix(inputs.executed_actions, inputs.failed_action)
+    plans = [value if error is None else None for value, error in answers]
+    checked = [violations_after(p, prefix, pipeline.action_schema) if p is not None else () for p in plans]
+    samples = tuple(c.sample(p, v) for c, p, v in zip(calls, plans, checked))
+    chosen, fallback = choose(stage.vote, plans, [p is not None and not v for p, v in zip(plans, checked)])  # type: ignore[arg-type]
+    plan = plans[chosen] if chosen is not None else None
+    vote = VoteRecord(
+        rule=stage.vote or "majority", chosen=chosen,
+        agreeing=sum(p == plan for p in plans) if plan is not None else 0,
+        parsed=sum(p is not None for p in plans), valid=sum(s.valid for s in samples),
+        fallback=fallback, overruled_first=chosen is not None and plans[0] != plan,
+    )
+    record = _combined(calls[0].record(), samples, vote)
+    provider_error = next((e for _, e in answers if isinstance(e, ProviderError)), None)
+    if provider_error is not None:
+        return _Outcome(record, None, provider_error)
+    if plan is None:
+        first = answers[0][1]
+        return _Outcome(record, None, PlanError(
+            f"none of the {len(calls)} samples gave a plan; the first: {getattr(first, 'reason', first)}"))
+    return _Outcome(record, plan)
+
+
+def _combined(first: StageRecord, samples: tuple[SampleRecord, ...], vote: VoteRecord) -> StageRecord:
+    """One record for the stage: the chosen sample's text, every sample's cost added up."""
+    shown = samples[vote.chosen] if vote.chosen is not None else samples[0]
+
+    def total(field: str) -> Any:
+        values = [getattr(s, field) for s in samples]
+        return None if None in values else sum(values)
+
+    return first.model_copy(update={
+        "raw_output": shown.raw_output,
+        "raw_output_chars": shown.raw_output_chars,
+        "attempts": sum(s.attempts for s in samples),
+        "parse_errors": tuple(f"sample {s.draw + 1}: {e}" for s in samples for e in s.parse_errors),
+        "latency_s": max(s.latency_s for s in samples),
+        "prompt_tokens": total("prompt_tokens"),
+        "completion_tokens": total("completion_tokens"),
+        "cost_usd": total("cost_usd"),
+        "cache_hit": all(s.cache_hit for s in samples),
+        "samples": samples,
+        "vote": vote,
+    })
+
+
+def _reads(stage: ResolvedStage) -> list[str]:
+    refs = (parse_ref(wire) for wire in stage.node.inputs.values())
+    return [ref.name for ref in refs if ref is not None and ref.source == "stage"]
+
 
 def run_pipeline(
     pipeline: Pipeline,
@@ -97,63 +244,41 @@ def run_pipeline(
     The pipeline is already resolved (``load_pipeline``): each stage's model,
     template and hash, and the action schema, are fixed. ``raise_errors=True``
     raises the ``PlanError``/``ProviderError`` instead of returning a result with
-    a ``failure`` (for callers that want exceptions).
+    a ``failure`` (for callers that want exceptions). Stages that do not read each
+    other run at once (as many as the router lets calls of their models run); the
+    result is the one the stages would give run one by one in pipeline order.
     """
-    from lera_flow.schemas.parser import parse_plan
-    from lera_flow.stages.render import render_stage
-
     from lera_flow.schemas.calls import render_calls
 
     schema = pipeline.action_schema
     calls = render_calls(schema, inputs.objects) if schema.list_calls else None
     agent = agent_values(inputs, **pipeline.schema_texts, action_calls=calls)
     outputs: dict[str, Any] = {}
-    records: list[StageRecord] = []
+    by_id = {stage.id: stage for stage in pipeline.stages}
+    reads = {stage.id: _reads(stage) for stage in pipeline.stages}
+    order = [s.id for s in pipeline.stages]
+    # two stages may run at once unless each stage reads the one just before it
+    branches = any(before not in reads[after] for before, after in zip(order, order[1:]))
+    width = max((_width(router, s.model) for s in pipeline.stages if s.model), default=1) if branches else 1
 
-    for stage in pipeline.stages:
-        stage_model = stage.model
-        if not stage_model:
-            raise PipelineError(f"stage {stage.id!r} has no model and the run gives none (--model)")
-        messages = render_stage(
-            stage.spec, stage_variables(stage, agent, outputs), stage_id=stage.id
-        )
-        call = _StageCall(stage, stage_model, messages)
-        while True:
-            request = CompletionRequest(
-                stage=stage.id,
-                stage_spec=stage.spec.name,
-                output=stage.spec.output,
-                model=stage_model,
-                messages=messages,
-                decoding=stage.decoding,
-                template_hash=stage.template_hash,
-                schema_hash=pipeline.schema_hash,
-                privileged=inputs.privileged,
-            )
-            try:
-                completion = router.complete(request)
-            except ProviderError as exc:
-                if raise_errors:
-                    raise
-                records.append(call.record())
-                kind = "budget_exceeded" if isinstance(exc, BudgetExceeded) else "provider_error"
-                return _failed(pipeline, records, kind, exc, stage.id, stage_model)
-            text = call.answer(completion)
-            if stage.spec.output != "plan":
-                outputs[stage.id] = text
-                break
-            try:
-                outputs[stage.id] = parse_plan(text, pipeline.action_schema, inputs.objects)
-                break
-            except PlanError as exc:
-                call.parse_errors.append(str(exc))
-                if len(call.parse_errors) > stage.reasks:
-                    if raise_errors:
-                        raise
-                    records.append(call.record())
-                    return _failed(pipeline, records, "invalid_plan", exc, stage.id, stage_model)
-                messages = messages + _reask_messages(stage, exc, text)
-        records.append(call.record())
+    def run(stage_id: str) -> _Outcome:
+        outcome = _run_stage(by_id[stage_id], pipeline, inputs, router, agent, outputs)
+        if outcome.error is None:
+            outputs[stage_id] = outcome.value
+        return outcome
+
+    ran = run_graph(order, reads, run, lambda o: o.error is not None, width)
+    records = [o.record for _, o in ran if not isinstance(o, Raised)]
+    last_id, last = ran[-1]
+    if isinstance(last, Raised):
+        raise last.error
+    if last.error is not None:
+        if raise_errors:
+            raise last.error
+        error = last.error
+        kind = ("budget_exceeded" if isinstance(error, BudgetExceeded)
+                else "provider_error" if isinstance(error, ProviderError) else "invalid_plan")
+        return _failed(pipeline, records, kind, error, last_id, by_id[last_id].model or "")
 
     plan = outputs.get(pipeline.output_stage)
     if not isinstance(plan, Plan):

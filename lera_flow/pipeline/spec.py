@@ -14,6 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from lera_flow.stages.spec import InputKind, StageSpec
 from lera_flow.messages import Decoding
+from lera_flow.pipeline.voting import VoteRule
 
 T = TypeVar("T")
 
@@ -88,6 +89,16 @@ class StageNode(BaseModel):
     inputs: dict[str, str] = Field(
         default_factory=dict, description="slot -> 'input.<name>' or '<stage>.output'"
     )
+    samples: int | None = Field(
+        None, ge=1, le=32,
+        description="answers to draw for this plan stage (each its own call); a vote picks one (default 1)",
+    )
+    vote: VoteRule | None = Field(
+        None,
+        description="how the plan is chosen among the samples: majority (most frequent plan, ties to the "
+        "first drawn), first_valid (first that the action schema's validator accepts), majority_valid "
+        "(majority among the valid ones); default majority",
+    )
 
 
 class PipelineSpec(BaseModel):
@@ -120,6 +131,10 @@ class ResolvedStage(BaseModel):
     given; None only when the pipeline was loaded without a default (``validate``)."""
     template_hash: str = ""
     """sha256 of the spec and its template text (part of every cache key)."""
+    samples: int = 1
+    """Answers drawn per call of this stage (plan stages only)."""
+    vote: VoteRule | None = None
+    """How one plan is chosen among the samples; None: one answer, no vote."""
 
 
 class Pipeline(BaseModel):

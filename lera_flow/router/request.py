@@ -30,6 +30,9 @@ class CompletionRequest(BaseModel):
     decoding: Decoding = Decoding()
     template_hash: str = ""
     schema_hash: str = ""
+    draw: int = Field(0, ge=0)
+    """Which of a stage's samples this call is (0: the first or only answer). Samples
+    are distinct calls: a draw other than 0 is part of the cache key."""
     privileged: PrivilegedContext | None = Field(None, exclude=True)
     """The environment's privileged truth, opaque: the router hands it only to a
     provider marked ``privileged`` and strips it for every other one."""

@@ -85,6 +85,13 @@ class Router:
             self._litellm = LiteLLMProvider(self.settings)
         return name, self._litellm
 
+    def fan_out(self, model: str) -> int:
+        """How many calls to ``model`` are worth starting at once (samples, independent
+        stages): 1 for a local provider, which answers in order in the calling thread;
+        else the calls-in-flight limit, which each call still waits for."""
+        _, provider = self.provider_for(model)
+        return 1 if getattr(provider, "local", False) else self.limiter.max_concurrency
+
     @property
     def totals(self) -> AccountingTotals:
         """Tokens, cost, calls and cache hits so far."""
@@ -112,6 +119,7 @@ class Router:
                 template_hash=request.template_hash,
                 schema_hash=request.schema_hash,
                 hints=hints,
+                draw=request.draw,
             )
             if reads(mode):
                 hit = cache.get(key)

@@ -21,6 +21,9 @@ SHIPPED = {
     "era-plus": (["explain", "replan"], False),
     "ra-plus": (["replan"], False),
     "baseline-plus": (["replan"], True),
+    "ra-vote": (["replan"], False),
+    "lera-vote": (["look", "explain", "replan"], True),
+    "lera-two-looks": (["look", "look_plus", "explain", "replan"], True),
 }
 
 
@@ -207,3 +210,63 @@ def test_a_pipeline_file_finds_stage_specs_next_to_it(tmp_path: Path) -> None:
     path = tmp_path / "pipelines" / "p.yaml"
     path.write_text("name: x\nstages:\n  m: {uses: mine, inputs: {instruction: input.instruction}}\noutput: m.output\n")
     assert load_pipeline(path).stages[0].spec.name == "mine"
+
+
+VOTE_PIPELINE = """\
+name: voting
+stages:
+  look:
+    uses: look_plus
+    inputs: {image: input.image, instruction: input.instruction, failed_action: input.failed_action}
+  replan:
+    uses: replan_plus
+    samples: 5
+    vote: {vote}
+    inputs: {scene: look.output, instruction: input.instruction, plan: input.remaining_plan,
+             available_actions: input.available_actions, examples: input.examples}
+output: replan.output
+"""
+
+
+def test_samples_and_vote_resolve_and_default_to_majority(tmp_path: Path) -> None:
+    stage = load_pipeline(_write(tmp_path, VOTE_PIPELINE.replace("{vote}", "first_valid"))).stages[-1]
+    assert (stage.samples, stage.vote) == (5, "first_valid")
+    path = _write(tmp_path, VOTE_PIPELINE.replace("    vote: {vote}\n", ""))
+    assert load_pipeline(path).stages[-1].vote == "majority"
+    one = load_pipeline(path, overrides=["stages.replan.samples=1"]).stages[-1]
+    assert (one.samples, one.vote) == (1, None)
+    plain = load_pipeline("ra").stages[-1]
+    assert (plain.samples, plain.vote) == (1, None)
+
+
+def test_a_bad_vote_points_at_its_line_and_column(tmp_path: Path) -> None:
+    path = _write(tmp_path, VOTE_PIPELINE.replace("{vote}", "majorty"))
+    with pytest.raises(PipelineError) as info:
+        load_pipeline(path)
+    assert str(info.value).startswith(f"{path}:9:11")
+    assert "majority" in str(info.value)
+
+
+@pytest.mark.parametrize("value, needle", [("0", "greater than or equal to 1"), ("many", "integer"),
+                                          ("33", "less than or equal to 32")])
+def test_a_bad_samples_value_points_at_its_line_and_column(tmp_path: Path, value: str, needle: str) -> None:
+    path = _write(tmp_path, VOTE_PIPELINE.replace("{vote}", "majority").replace("samples: 5", f"samples: {value}"))
+    with pytest.raises(PipelineError) as info:
+        load_pipeline(path)
+    assert str(info.value).startswith(f"{path}:8:14") and needle in str(info.value)
+
+
+def test_samples_on_a_text_stage_is_refused_where_it_is_written(tmp_path: Path) -> None:
+    text = VOTE_PIPELINE.replace("{vote}", "majority").replace(
+        "    inputs: {image", "    samples: 3\n    inputs: {image")
+    path = _write(tmp_path, text)
+    with pytest.raises(PipelineError) as info:
+        load_pipeline(path)
+    assert str(info.value).startswith(f"{path}:5:5") and "'samples' only applies" in str(info.value)
+
+
+def test_a_bad_vote_from_set_names_the_override() -> None:
+    with pytest.raises(PipelineError) as info:
+        load_pipeline("ra-vote", overrides=["stages.replan.vote=best"])
+    assert "--set stages.replan.vote=best" in str(info.value)
+    assert load_pipeline("ra-vote", overrides=["stages.replan.vote=majority_valid"]).stages[-1].vote == "majority_valid"

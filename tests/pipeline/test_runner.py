@@ -181,12 +181,14 @@ def test_shipped_pipeline_runs_with_reference(name: str) -> None:
 def test_shipped_pipeline_runs_with_scripted(name: str) -> None:
     pipeline = load_pipeline(name, default_model="scripted")
     scripted = ScriptedProvider(
-        {"look": ["The cyan block is on the table."], "explain": ["Pick it again, then place it."],
+        {"look": ["The cyan block is on the table."], "look_plus": ["The gripper is empty."],
+         "explain": ["Pick it again, then place it."],
          "replan": [f"New plan: {GOOD_PLAN}"], "replan_with_image": [GOOD_PLAN]},
+        cycle=True,  # a voting stage asks for several answers
     )
     result = run_pipeline(pipeline, inputs(), Router(providers={"scripted": scripted}))
     assert result.ok and result.plan == EXPECTED, result.failure
-    assert len(scripted.requests) == len(pipeline.stages)
+    assert len(scripted.requests) == sum(s.samples for s in pipeline.stages)
 
 
 def test_reference_answers_are_cached_with_hints_in_the_key(tmp_path: Path) -> None:
