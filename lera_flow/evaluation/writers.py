@@ -120,6 +120,8 @@ def render_markdown(summary: RunSummary) -> str:
         "## Usage",
         "",
         _usage_table(summary),
+        "",
+        summary.calls_line + ".",
     ]
     if any(row.usage.votes for row in summary.rows):
         parts += ["", "## Votes", "", vote_table(summary)]

@@ -116,9 +116,15 @@ class StageRecord(BaseModel):
     cost_usd: float | None = None
     """None means unknown (not free)."""
     cache_hit: bool = False
+    cache_hits: int | None = None
+    """Calls answered from the cache (None in records written before it was counted)."""
+    shared_hits: int = 0
+    """Of those, answers recorded for another episode (the shared ``prompt`` scope)."""
+    notes: tuple[str, ...] = ()
+    """What the router changed in an answer (e.g. a negative token count dropped)."""
     samples: tuple[SampleRecord, ...] = ()
     """Every answer of a stage that drew several (``samples: N``); the totals above
-    (attempts, tokens, cost, latency) add them all up."""
+    (attempts, tokens, cost, cache hits) add them all up."""
     vote: VoteRecord | None = None
 
 

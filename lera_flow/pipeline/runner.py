@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from typing import Any, Sequence
 
-from lera_flow.cache.keys import messages_digest
+from lera_flow.cache.keys import EpisodeCalls, SampleIdentity, messages_digest
 from lera_flow.errors import BudgetExceeded, PipelineError, PlanError, ProviderError
 from lera_flow.messages import ChatMessage, ImagePart
 from lera_flow.pipeline.result import (
@@ -51,9 +51,13 @@ def _reask_messages(stage: ResolvedStage, error: PlanError, previous: str) -> tu
 class _StageCall:
     """Accumulates one stage's attempts into a ``StageRecord``."""
 
-    def __init__(self, stage: ResolvedStage, model: str, messages: tuple[ChatMessage, ...], draw: int = 0) -> None:
+    def __init__(self, stage: ResolvedStage, model: str, messages: tuple[ChatMessage, ...], draw: int = 0,
+                 sample: SampleIdentity | None = None) -> None:
         self.stage = stage
         self.draw = draw
+        self.sample = sample
+        """A voting stage's draw keeps one sample identity for all its attempts (its
+        re-asks differ by their messages), named before the draws run side by side."""
         self.model = model
         self.first_messages = messages
         self.completions: list[Completion] = []
@@ -90,9 +94,12 @@ class _StageCall:
             completion_tokens=None if not done or None in completion else sum(completion),  # type: ignore[arg-type]
             cost_usd=None if not done or None in costs else sum(costs),  # type: ignore[arg-type]
             cache_hit=bool(done) and all(c.cache_hit for c in done),
+            cache_hits=sum(c.cache_hit for c in done),
+            shared_hits=sum(c.shared_hit for c in done),
+            notes=tuple(note for c in done for note in c.notes),
         )
 
-    def sample(self, plan: Plan | None, violations: tuple[str, ...]) -> SampleRecord:
+    def sample_record(self, plan: Plan | None, violations: tuple[str, ...]) -> SampleRecord:
         whole = self.record()
         return SampleRecord(
             draw=self.draw, plan=plan, violations=violations,
@@ -116,7 +123,7 @@ def _width(router: Any, model: str) -> int:
 
 
 def _attempts(
-    call: _StageCall, pipeline: Pipeline, inputs: ReplanInputs, router: Any
+    call: _StageCall, pipeline: Pipeline, inputs: ReplanInputs, router: Any, episode: EpisodeCalls | None
 ) -> tuple[Any, Exception | None]:
     """Ask for one answer and re-ask on parse errors: (text or plan, None) or (None, the
     ``ProviderError``/``PlanError`` that ended it)."""
@@ -138,6 +145,7 @@ def _attempts(
             schema_hash=pipeline.schema_hash,
             draw=call.draw,
             privileged=inputs.privileged,
+            sample=call.sample if call.sample is not None or episode is None else episode.next(stage.id),
         )
         try:
             completion = router.complete(request)
@@ -157,7 +165,7 @@ def _attempts(
 
 def _run_stage(
     stage: ResolvedStage, pipeline: Pipeline, inputs: ReplanInputs, router: Any,
-    agent: dict[str, Any], outputs: dict[str, Any],
+    agent: dict[str, Any], outputs: dict[str, Any], episode: EpisodeCalls | None = None,
 ) -> _Outcome:
     from lera_flow.stages.render import render_stage
 
@@ -167,10 +175,12 @@ def _run_stage(
     messages = render_stage(stage.spec, stage_variables(stage, agent, outputs), stage_id=stage.id)
     if stage.vote is None:
         call = _StageCall(stage, stage_model, messages)
-        value, error = _attempts(call, pipeline, inputs, router)
+        value, error = _attempts(call, pipeline, inputs, router, episode)
         return _Outcome(call.record(), value, error)
-    calls = [_StageCall(stage, stage_model, messages, draw=i) for i in range(stage.samples)]
-    answers = run_all([lambda c=c: _attempts(c, pipeline, inputs, router) for c in calls],  # type: ignore[misc]
+    calls = [_StageCall(stage, stage_model, messages, draw=i,
+                        sample=episode.next(stage.id) if episode is not None else None)  # in draw order
+             for i in range(stage.samples)]
+    answers = run_all([lambda c=c: _attempts(c, pipeline, inputs, router, None) for c in calls],  # type: ignore[misc]
                       _width(router, stage_model))
     return _voted(stage, calls, answers, pipeline, inputs)
 
@@ -184,7 +194,7 @@ def _voted(
     prefix = believed_prefix(inputs.executed_actions, inputs.failed_action)
     plans = [value if error is None else None for value, error in answers]
     checked = [violations_after(p, prefix, pipeline.action_schema) if p is not None else () for p in plans]
-    samples = tuple(c.sample(p, v) for c, p, v in zip(calls, plans, checked))
+    samples = tuple(c.sample_record(p, v) for c, p, v in zip(calls, plans, checked))
     chosen, fallback = choose(stage.vote, plans, [p is not None and not v for p, v in zip(plans, checked)])  # type: ignore[arg-type]
     plan = plans[chosen] if chosen is not None else None
     vote = VoteRecord(
@@ -193,7 +203,7 @@ def _voted(
         parsed=sum(p is not None for p in plans), valid=sum(s.valid for s in samples),
         fallback=fallback, overruled_first=chosen is not None and plans[0] != plan,
     )
-    record = _combined(calls[0].record(), samples, vote)
+    record = _combined(calls, samples, vote)
     provider_error = next((e for _, e in answers if isinstance(e, ProviderError)), None)
     if provider_error is not None:
         return _Outcome(record, None, provider_error)
@@ -204,7 +214,7 @@ def _voted(
     return _Outcome(record, plan)
 
 
-def _combined(first: StageRecord, samples: tuple[SampleRecord, ...], vote: VoteRecord) -> StageRecord:
+def _combined(calls: list[_StageCall], samples: tuple[SampleRecord, ...], vote: VoteRecord) -> StageRecord:
     """One record for the stage: the chosen sample's text, every sample's cost added up."""
     shown = samples[vote.chosen] if vote.chosen is not None else samples[0]
 
@@ -212,7 +222,7 @@ def _combined(first: StageRecord, samples: tuple[SampleRecord, ...], vote: VoteR
         values = [getattr(s, field) for s in samples]
         return None if None in values else sum(values)
 
-    return first.model_copy(update={
+    return calls[0].record().model_copy(update={
         "raw_output": shown.raw_output,
         "raw_output_chars": shown.raw_output_chars,
         "attempts": sum(s.attempts for s in samples),
@@ -222,6 +232,9 @@ def _combined(first: StageRecord, samples: tuple[SampleRecord, ...], vote: VoteR
         "completion_tokens": total("completion_tokens"),
         "cost_usd": total("cost_usd"),
         "cache_hit": all(s.cache_hit for s in samples),
+        "cache_hits": sum(c.record().cache_hits or 0 for c in calls),
+        "shared_hits": sum(c.record().shared_hits for c in calls),
+        "notes": tuple(note for c in calls for note in c.record().notes),
         "samples": samples,
         "vote": vote,
     })
@@ -238,15 +251,18 @@ def run_pipeline(
     router: Any,
     *,
     raise_errors: bool = False,
+    episode: EpisodeCalls | None = None,
 ) -> ReplanResult:
     """Run every stage of ``pipeline`` on ``inputs`` and return the new plan (or why not).
 
     The pipeline is already resolved (``load_pipeline``): each stage's model,
     template and hash, and the action schema, are fixed. ``raise_errors=True``
     raises the ``PlanError``/``ProviderError`` instead of returning a result with
-    a ``failure`` (for callers that want exceptions). Stages that do not read each
-    other run at once (as many as the router lets calls of their models run); the
-    result is the one the stages would give run one by one in pipeline order.
+    a ``failure`` (for callers that want exceptions). ``episode`` counts the episode's
+    calls per stage, so each request names its sample (the cache key's sample identity).
+    Stages that do not read each other run at once (as many as the router lets calls
+    of their models run); the result is the one the stages would give run one by one
+    in pipeline order.
     """
     from lera_flow.schemas.calls import render_calls
 
@@ -262,7 +278,7 @@ def run_pipeline(
     width = max((_width(router, s.model) for s in pipeline.stages if s.model), default=1) if branches else 1
 
     def run(stage_id: str) -> _Outcome:
-        outcome = _run_stage(by_id[stage_id], pipeline, inputs, router, agent, outputs)
+        outcome = _run_stage(by_id[stage_id], pipeline, inputs, router, agent, outputs, episode)
         if outcome.error is None:
             outputs[stage_id] = outcome.value
         return outcome

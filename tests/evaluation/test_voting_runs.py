@@ -76,21 +76,21 @@ def test_a_recorded_voting_run_replays_every_sample(tmp_path: Path) -> None:
     cache = tmp_path / "cache"
     with FakeOpenAIServer(StochasticReplanner(seed=1)) as server:
         assert main(run_args(tmp_path / "rec", server.url, "ra-vote", "--cache-mode", "record",
-                             "--cache-dir", str(cache), runs=1)) in (0, 1)
-        assert len(server.chat_requests) == 5
+                             "--cache-dir", str(cache), "--max-concurrency", "8", runs=3)) in (0, 1)
+        assert len(server.chat_requests) == 15  # 3 runs x 5 samples, each its own sample identity
         dead_url = server.url  # nothing listens there once the server stops: a live call would fail
     assert main(run_args(tmp_path / "rep", dead_url, "ra-vote", "--cache-mode", "replay",
-                         "--cache-dir", str(cache), runs=1)) in (0, 1)
+                         "--cache-dir", str(cache), "--max-concurrency", "8", runs=3)) in (0, 1)
 
     def without_hits(value):  # type: ignore[no-untyped-def]
         if isinstance(value, dict):
-            return {k: without_hits(v) for k, v in value.items() if k != "cache_hit"}
+            return {k: without_hits(v) for k, v in value.items() if k not in ("cache_hit", "cache_hits")}
         if isinstance(value, list):
             return [without_hits(v) for v in value]
         return value
 
     recorded, replayed = comparable_episodes(tmp_path / "rec"), comparable_episodes(tmp_path / "rep")
     assert without_hits(recorded) == without_hits(replayed)
-    samples = replayed[0]["replans"][0]["result"]["stages"][0]["samples"]
-    assert len(samples) == 5 and all(s["cache_hit"] for s in samples)
-    assert len({s["raw_output"] for s in samples}) > 1  # five draws, not one answer five times
+    samples = [s for r in replayed for s in r["replans"][0]["result"]["stages"][0]["samples"]]
+    assert len(samples) == 15 and all(s["cache_hit"] for s in samples)
+    assert len({s["raw_output"] for s in samples}) > 1  # fifteen draws, not one answer fifteen times

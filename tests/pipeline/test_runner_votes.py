@@ -110,9 +110,11 @@ def test_record_then_replay_of_a_vote_is_identical_sample_by_sample(tmp_path: Pa
     with FakeOpenAIServer(cycling(STILL_HOLDING, GOOD_PLAN, STALE_PICK, GOOD_PLAN, WRONG_BLOCK)) as server:
         recorded = run_pipeline(pipeline, inputs(), fake_router(server, ResponseCache(tmp_path, "record")))
         assert len(server.chat_requests) == 5  # five distinct calls, though the prompt is the same
+        url = server.url  # the address is part of a call's identity; nothing listens there after
     cache = ResponseCache(tmp_path, "replay")
     assert len({s.raw_output for s in recorded.stages[-1].samples}) == 4
-    replayed = run_pipeline(pipeline, inputs(), Router(RouterSettings(model="openai/fake-vlm", retries=0), cache))
+    replayed = run_pipeline(pipeline, inputs(), Router(RouterSettings(model="openai/fake-vlm", api_base=url,
+                                                                      retries=0), cache))
     assert all(s.cache_hit for s in replayed.stages[-1].samples)
 
     def answers(result):  # type: ignore[no-untyped-def]
@@ -155,3 +157,22 @@ def test_a_provider_failure_of_one_sample_fails_the_stage() -> None:
     result = run_pipeline(pipeline, inputs(), Router(providers={"scripted": scripted}))
     assert result.failure is not None and result.failure.kind == "provider_error"
     assert len(scripted.requests) == 3 and result.stages[-1].vote is not None
+
+
+def test_each_draw_names_its_sample_in_draw_order_whatever_finishes_first() -> None:
+    from lera_flow.cache.keys import EpisodeCalls
+
+    pipeline = load_pipeline("ra-vote", default_model="openai/fake-vlm", overrides=["stages.replan.reasks=1"])
+    with FakeOpenAIServer(cycling("garbage", GOOD_PLAN, GOOD_PLAN, delay_s=0.05)) as server:
+        router = fake_router(server, None, max_concurrency=8)
+        requests = []
+        complete = router.complete
+        router.complete = lambda request: (requests.append(request), complete(request))[1]  # type: ignore[method-assign]
+        run_pipeline(pipeline, inputs(), router, episode=EpisodeCalls("tabletop", 1, 0))
+    by_draw: dict[int, set[int]] = {}
+    for request in requests:
+        assert request.sample is not None
+        by_draw.setdefault(request.draw, set()).add(request.sample.ordinal)
+    # one ordinal per draw, 0..4 in draw order; a draw's re-ask keeps it (its messages differ)
+    assert by_draw == {d: {d} for d in range(5)}
+    assert len(requests) > 5
