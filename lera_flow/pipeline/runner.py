@@ -218,9 +218,9 @@ def _combined(calls: list[_StageCall], samples: tuple[SampleRecord, ...], vote: 
     """One record for the stage: the chosen sample's text, every sample's cost added up."""
     shown = samples[vote.chosen] if vote.chosen is not None else samples[0]
 
-    def total(field: str) -> Any:
-        values = [getattr(s, field) for s in samples]
-        return None if None in values else sum(values)
+    def total(field: str) -> Any:  # over the samples that made a call (a refused one made none)
+        values = [getattr(s, field) for s in samples if s.attempts]
+        return None if not values or None in values else sum(values)
 
     return calls[0].record().model_copy(update={
         "raw_output": shown.raw_output,

@@ -49,3 +49,12 @@ def test_every_component_changes_the_key() -> None:
 def test_messages_digest_tracks_content() -> None:
     assert messages_digest(request().messages) == messages_digest(request().messages)
     assert messages_digest(request().messages) != messages_digest(request(text="x").messages)
+
+
+def test_a_draw_is_its_own_call_and_the_first_keeps_its_key() -> None:
+    parts = dict(provider="openai", model="openai/m", messages=request().messages, decoding={},
+                 template_hash="t", schema_hash="s")
+    first = request_key(**parts)
+    assert request_key(**parts, draw=0) == first  # a stage without samples keeps its keys
+    draws = {request_key(**parts, draw=d) for d in range(1, 6)}
+    assert len(draws) == 5 and first not in draws

@@ -176,3 +176,14 @@ def test_each_draw_names_its_sample_in_draw_order_whatever_finishes_first() -> N
     # one ordinal per draw, 0..4 in draw order; a draw's re-ask keeps it (its messages differ)
     assert by_draw == {d: {d} for d in range(5)}
     assert len(requests) > 5
+
+
+def test_max_calls_stops_the_samples_past_it() -> None:
+    pipeline = load_pipeline("ra-vote", default_model="openai/fake-vlm")
+    with FakeOpenAIServer(cycling(GOOD_PLAN)) as server:
+        result = run_pipeline(pipeline, inputs(), fake_router(server, None, max_calls=3))
+        assert len(server.chat_requests) == 3
+    assert result.failure is not None and result.failure.kind == "budget_exceeded"
+    record = result.stages[-1]
+    assert record.attempts == 3 and sum(s.plan is not None for s in record.samples) == 3
+    assert record.prompt_tokens == 3 * 11  # the two refused samples made no call: not unknown
