@@ -207,10 +207,12 @@ def _voted(
     provider_error = next((e for _, e in answers if isinstance(e, ProviderError)), None)
     if provider_error is not None:
         return _Outcome(record, None, provider_error)
-    if plan is None:
+    if plan is None:  # the replan ends as the first draw alone would have ended it
         first = answers[0][1]
-        return _Outcome(record, None, PlanError(
-            f"none of the {len(calls)} samples gave a plan; the first: {getattr(first, 'reason', first)}"))
+        if isinstance(first, PlanError):
+            first = PlanError(f"none of the {len(calls)} samples gave a plan; the first: {first.reason}",
+                              step=first.step, text=first.text)
+        return _Outcome(record, None, first)
     return _Outcome(record, plan)
 
 
