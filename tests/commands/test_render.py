@@ -58,3 +58,13 @@ def test_render_example_for_virtualhome_uses_its_schema_and_schematic(capsys) ->
     assert "schematic, not a camera image" in out
     assert "microwave (297)" in out or "dishwasher (431)" in out or "freezer (289)" in out
     assert "robot may drop" not in out  # no tabletop facts leak into a household prompt
+
+
+def test_render_applies_overrides_and_says_how_often_a_voting_stage_is_sent(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["render", "ra-vote", "--stage", "replan", "--example", "--set", "stages.replan.samples=3"]) == 0
+    out = capsys.readouterr().out
+    assert "# sent 3 times (samples: 3, each its own call); vote: majority" in out
+    assert main(["render", "ra", "--stage", "replan", "--example"]) == 0
+    assert "# sent" not in capsys.readouterr().out
+    assert main(["render", "ra-vote", "--stage", "replan", "--example", "--set", "stages.replan.vote=best"]) == 2
+    assert "--set stages.replan.vote=best" in capsys.readouterr().err

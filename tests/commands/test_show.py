@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from lera_flow.cli import main
@@ -39,3 +41,16 @@ def test_show_json_gives_stages_in_order_with_models_and_wiring(capsys: pytest.C
     assert [s["id"] for s in shown["stages"]] == ["look", "explain", "replan"]
     assert {s["model"] for s in shown["stages"]} == {"openai/gpt-4o"}
     assert shown["stages"][0]["inputs"]["image"] == "input.image"
+
+
+def test_show_names_samples_votes_and_stages_that_run_side_by_side(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["show", "ra-vote", "--set", "stages.replan.vote=first_valid", "--set", "stages.replan.samples=3"]) == 0
+    out = capsys.readouterr().out
+    assert "samples:  3 (each its own call), vote: first_valid" in out
+    assert "side by side" not in out
+    assert main(["show", "lera-two-looks"]) == 0
+    out = capsys.readouterr().out
+    assert "side by side: look, look_plus (neither reads the other)" in out and "samples:" not in out
+    assert main(["show", "lera-vote", "--json"]) == 0
+    replan = [s for s in json.loads(capsys.readouterr().out)["stages"] if s["id"] == "replan"][0]
+    assert (replan["samples"], replan["vote"]) == (5, "majority_valid")
