@@ -3,12 +3,14 @@
 ``run_pipeline`` gathers each stage's variables (``input.*`` from the
 ``ReplanInputs`` and the action schema, ``<stage>.output`` from earlier
 stages), renders the stage, asks the router, parses ``plan`` outputs with the
-action schema and re-asks with the parse error. A stage with ``samples: N``
-draws N answers (each its own call) and a vote (``lera_flow.pipeline.voting``)
-picks the plan; stages that do not read each other run side by side
-(``lera_flow.pipeline.schedule``). It never knows what a stage does. Invalid
-plans and provider failures come back as a ``ReplanResult`` failure;
-``CacheMiss`` and config errors propagate.
+action schema (tolerantly, or strictly as the official runner does) and re-asks
+with the parse error. An answer that is a refusal, a block or empty ends the run
+at whichever stage meets it (``lera_flow.pipeline.answers``; a stage may re-ask
+instead). A stage with ``samples: N`` draws N answers (each its own call) and a
+vote (``lera_flow.pipeline.voting``) picks the plan; stages that do not read
+each other run side by side (``lera_flow.pipeline.schedule``). It never knows
+what a stage does. Invalid plans, such answers and provider failures come back
+as a ``ReplanResult`` failure; ``CacheMiss`` and config errors propagate.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 from lera_flow.cache.keys import EpisodeCalls, SampleIdentity, messages_digest
-from lera_flow.errors import BudgetExceeded, PipelineError, PlanError, ProviderError
+from lera_flow.errors import BudgetExceeded, NoAnswer, PipelineError, PlanError, ProviderError
 from lera_flow.messages import ChatMessage, ImagePart
 from lera_flow.pipeline.result import (
     ReplanFailure, ReplanInputs, ReplanResult, SampleRecord, StageRecord, VoteRecord,
@@ -52,18 +54,28 @@ class _StageCall:
     """Accumulates one stage's attempts into a ``StageRecord``."""
 
     def __init__(self, stage: ResolvedStage, model: str, messages: tuple[ChatMessage, ...], draw: int = 0,
-                 sample: SampleIdentity | None = None) -> None:
+                 episode: EpisodeCalls | None = None) -> None:
         self.stage = stage
         self.draw = draw
-        self.sample = sample
-        """A voting stage's draw keeps one sample identity for all its attempts (its
-        re-asks differ by their messages), named before the draws run side by side."""
+        self.episode = episode
         self.model = model
         self.first_messages = messages
         self.completions: list[Completion] = []
         self.parse_errors: list[str] = []
+        self.outcomes: list[str] = []
         self.last_text = ""
         self.last_full_chars: int | None = None
+
+    def next_sample(self) -> SampleIdentity | None:
+        """This attempt's sample identity. The draws of a voting stage count their calls
+        apart (one counter per draw, in the draw's own thread), so the ordinals do not
+        depend on which draw's call came first; the draw index tells them apart."""
+        if self.episode is None:
+            return None
+        if self.stage.vote is None:
+            return self.episode.next(self.stage.id)
+        counted = self.episode.next(f"{self.stage.id}#draw{self.draw}")
+        return counted.model_copy(update={"stage": self.stage.id})
 
     def answer(self, completion: Completion) -> str:
         """Take one answer; the text to use, cut to the stage's cap."""
@@ -89,6 +101,7 @@ class _StageCall:
             raw_output_chars=self.last_full_chars,
             attempts=len(done),
             parse_errors=tuple(self.parse_errors),
+            outcomes=tuple(self.outcomes),
             latency_s=sum(c.latency_s for c in done),
             prompt_tokens=None if not done or None in prompt else sum(prompt),  # type: ignore[arg-type]
             completion_tokens=None if not done or None in completion else sum(completion),  # type: ignore[arg-type]
@@ -103,7 +116,8 @@ class _StageCall:
         whole = self.record()
         return SampleRecord(
             draw=self.draw, plan=plan, violations=violations,
-            **whole.model_dump(include={"raw_output", "raw_output_chars", "attempts", "parse_errors", "latency_s",
+            **whole.model_dump(include={"raw_output", "raw_output_chars", "attempts", "parse_errors", "outcomes",
+                                        "latency_s",
                                         "prompt_tokens", "completion_tokens", "cost_usd", "cache_hit"}),
         )
 
@@ -123,11 +137,13 @@ def _width(router: Any, model: str) -> int:
 
 
 def _attempts(
-    call: _StageCall, pipeline: Pipeline, inputs: ReplanInputs, router: Any, episode: EpisodeCalls | None
+    call: _StageCall, pipeline: Pipeline, inputs: ReplanInputs, router: Any
 ) -> tuple[Any, Exception | None]:
-    """Ask for one answer and re-ask on parse errors: (text or plan, None) or (None, the
-    ``ProviderError``/``PlanError`` that ended it)."""
-    from lera_flow.schemas.parser import parse_plan
+    """Ask for one answer and re-ask on parse errors (or on the outcomes the stage re-asks
+    on): (text or plan, None) or (None, the ``ProviderError``, ``NoAnswer`` or ``PlanError``
+    that ended it)."""
+    from lera_flow.pipeline.answers import answer_outcome
+    from lera_flow.schemas.parser import read_plan
 
     stage, messages = call.stage, call.first_messages
     decoding = stage.decoding
@@ -145,17 +161,23 @@ def _attempts(
             schema_hash=pipeline.schema_hash,
             draw=call.draw,
             privileged=inputs.privileged,
-            sample=call.sample if call.sample is not None or episode is None else episode.next(stage.id),
+            sample=call.next_sample(),
         )
         try:
             completion = router.complete(request)
         except ProviderError as exc:
             return None, exc
         text = call.answer(completion)
+        outcome, detail = answer_outcome(completion)
+        if outcome != "answer":
+            call.outcomes.append(f"{outcome}: {detail}" if detail else outcome)
+            if outcome in stage.reask_on and len(call.outcomes) <= stage.outcome_reasks:
+                continue  # the same prompt again, as the stage asks
+            return None, NoAnswer(outcome, detail=detail, stage=stage.id, model=call.model)
         if stage.spec.output != "plan":
             return text, None
         try:
-            return parse_plan(text, pipeline.action_schema, inputs.objects), None
+            return read_plan(text, pipeline.action_schema, inputs.objects, stage.parse), None
         except PlanError as exc:
             call.parse_errors.append(str(exc))
             if len(call.parse_errors) > stage.reasks:
@@ -174,13 +196,11 @@ def _run_stage(
         raise PipelineError(f"stage {stage.id!r} has no model and the run gives none (--model)")
     messages = render_stage(stage.spec, stage_variables(stage, agent, outputs), stage_id=stage.id)
     if stage.vote is None:
-        call = _StageCall(stage, stage_model, messages)
-        value, error = _attempts(call, pipeline, inputs, router, episode)
+        call = _StageCall(stage, stage_model, messages, episode=episode)
+        value, error = _attempts(call, pipeline, inputs, router)
         return _Outcome(call.record(), value, error)
-    calls = [_StageCall(stage, stage_model, messages, draw=i,
-                        sample=episode.next(stage.id) if episode is not None else None)  # in draw order
-             for i in range(stage.samples)]
-    answers = run_all([lambda c=c: _attempts(c, pipeline, inputs, router, None) for c in calls],  # type: ignore[misc]
+    calls = [_StageCall(stage, stage_model, messages, draw=i, episode=episode) for i in range(stage.samples)]
+    answers = run_all([lambda c=c: _attempts(c, pipeline, inputs, router) for c in calls],  # type: ignore[misc]
                       _width(router, stage_model))
     return _voted(stage, calls, answers, pipeline, inputs)
 
@@ -229,6 +249,7 @@ def _combined(calls: list[_StageCall], samples: tuple[SampleRecord, ...], vote: 
         "raw_output_chars": shown.raw_output_chars,
         "attempts": sum(s.attempts for s in samples),
         "parse_errors": tuple(f"sample {s.draw + 1}: {e}" for s in samples for e in s.parse_errors),
+        "outcomes": tuple(f"sample {s.draw + 1}: {o}" for s in samples for o in s.outcomes),
         "latency_s": max(s.latency_s for s in samples),
         "prompt_tokens": total("prompt_tokens"),
         "completion_tokens": total("completion_tokens"),
@@ -294,7 +315,8 @@ def run_pipeline(
         if raise_errors:
             raise last.error
         error = last.error
-        kind = ("budget_exceeded" if isinstance(error, BudgetExceeded)
+        kind = (error.outcome if isinstance(error, NoAnswer)
+                else "budget_exceeded" if isinstance(error, BudgetExceeded)
                 else "provider_error" if isinstance(error, ProviderError) else "invalid_plan")
         return _failed(pipeline, records, kind, error, last_id, by_id[last_id].model or "")
 

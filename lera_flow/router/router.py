@@ -179,6 +179,8 @@ class Router:
             latency_s=latency,
             cache_key=identity.key() if identity is not None else None,
             attempts=attempts,
+            outcome=reply.outcome,
+            outcome_detail=reply.outcome_detail,
             notes=notes,
         )
         if cache is not None and identity is not None and writes(cache.mode):
@@ -189,8 +191,6 @@ class Router:
                     stage=request.stage,
                     latency_s=round(latency, 6),
                     created_at=CachedResponse.now(),
-                    outcome=getattr(reply, "outcome", "answer"),
-                    outcome_detail=getattr(reply, "outcome_detail", ""),
                     identity=identity,
                     recorded_for=request.sample,
                 ),
@@ -223,7 +223,7 @@ class Router:
 
 
 _STORED_FIELDS = {"text", "provider", "model", "model_id", "prompt_tokens", "completion_tokens", "cost_usd",
-                  "notes"}
+                  "outcome", "outcome_detail", "notes"}
 """What a cache value copies from a fresh ``Completion`` (the rest is per call)."""
 
 
@@ -253,6 +253,8 @@ def _from_cache(hit: CachedResponse, key: str, lookup_s: float, shared: bool) ->
         cache_hit=True,
         cache_key=key,
         attempts=0,
+        outcome=hit.outcome,
+        outcome_detail=hit.outcome_detail,
         shared_hit=shared,
         notes=hit.notes,
     )

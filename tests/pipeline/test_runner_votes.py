@@ -62,15 +62,15 @@ def test_first_valid_and_majority_valid_skip_plans_the_validator_refuses() -> No
 
 
 def test_zero_parseable_answers_end_the_replan_as_one_bad_answer_does() -> None:
-    pipeline, _, router = scripted_vote("I cannot help", "sorry", "no", reasks=1)
-    router = Router(providers={"scripted": ScriptedProvider(["I cannot help", "sorry"], cycle=True)})
+    pipeline, _, router = scripted_vote("x", "y", "z", reasks=1)
+    router = Router(providers={"scripted": ScriptedProvider(["[jump('cyan block')]", "dance()"], cycle=True)})
     result = run_pipeline(pipeline, inputs(), router)
     assert not result.ok and result.failure is not None and result.failure.kind == "invalid_plan"
     assert result.failure.error == "PlanError" and "none of the 3 samples" in result.failure.message
     record = result.stages[-1]
     assert record.attempts == 3 * 2 and all(s.attempts == 2 and len(s.parse_errors) == 2 for s in record.samples)
     assert record.vote is not None and record.vote.chosen is None and record.vote.parsed == 0
-    router = Router(providers={"scripted": ScriptedProvider(["no"], cycle=True)})
+    router = Router(providers={"scripted": ScriptedProvider(["[jump('cyan block')]"], cycle=True)})
     with pytest.raises(PlanError):
         run_pipeline(pipeline, inputs(), router, raise_errors=True)
 
@@ -169,12 +169,13 @@ def test_each_draw_names_its_sample_in_draw_order_whatever_finishes_first() -> N
         complete = router.complete
         router.complete = lambda request: (requests.append(request), complete(request))[1]  # type: ignore[method-assign]
         run_pipeline(pipeline, inputs(), router, episode=EpisodeCalls("tabletop", 1, 0))
-    by_draw: dict[int, set[int]] = {}
+    by_draw: dict[int, list[int]] = {}
     for request in requests:
-        assert request.sample is not None
-        by_draw.setdefault(request.draw, set()).add(request.sample.ordinal)
-    # one ordinal per draw, 0..4 in draw order; a draw's re-ask keeps it (its messages differ)
-    assert by_draw == {d: {d} for d in range(5)}
+        assert request.sample is not None and request.sample.stage == "replan"
+        by_draw.setdefault(request.draw, []).append(request.sample.ordinal)
+    # each draw counts its own calls (a re-ask is the next one), whichever draw's call came first
+    assert sorted(by_draw) == [0, 1, 2, 3, 4]
+    assert all(ordinals == list(range(len(ordinals))) for ordinals in by_draw.values())
     assert len(requests) > 5
 
 
@@ -187,3 +188,15 @@ def test_max_calls_stops_the_samples_past_it() -> None:
     record = result.stages[-1]
     assert record.attempts == 3 and sum(s.plan is not None for s in record.samples) == 3
     assert record.prompt_tokens == 3 * 11  # the two refused samples made no call: not unknown
+
+
+def test_refusals_from_every_sample_end_the_replan_as_one_refusal_does() -> None:
+    refusal = "I'm sorry, but I can't help with that."
+    pipeline, _, router = scripted_vote(refusal, refusal, refusal)
+    result = run_pipeline(pipeline, inputs(), router)
+    assert result.failure is not None and result.failure.kind == "refusal"
+    record = result.stages[-1]
+    assert all(s.outcomes and s.plan is None for s in record.samples) and len(record.outcomes) == 3
+    pipeline, _, router = scripted_vote(refusal, GOOD_PLAN, GOOD_PLAN)
+    voted = run_pipeline(pipeline, inputs(), router)
+    assert voted.ok and voted.stages[-1].vote.overruled_first  # type: ignore[union-attr]
