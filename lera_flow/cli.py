@@ -107,15 +107,30 @@ def _add_model_options(p: argparse.ArgumentParser) -> None:
     ), ROUTER, "cache_mode")
     from_model(p.add_argument("--cache-dir", help="folder of the response cache (also LERA_FLOW_CACHE_DIR)"),
                ROUTER, "cache_dir")
-    p.add_argument("--api-base", default=None, help="base URL of an OpenAI-compatible server, e.g. "
-                   "http://localhost:8000/v1 (default: the provider's own)")
+    p.add_argument("--api-base", default=None, help="base URL of the provider's server, with or without its "
+                   "version path: http://host:8000/v1 (OpenAI-style), http://host:11434 (Ollama), "
+                   "https://NAME.openai.azure.com (Azure); `lera-flow providers` lists every form "
+                   "(default: the provider's own)")
+    p.add_argument("--api-key-env", default=None, metavar="VAR",
+                   help="variable holding the key for --api-base; a provider's own key (OPENAI_API_KEY, ...) "
+                   "is sent only to that provider's host (default: no key to other hosts)")
+    p.add_argument("--api-version", default=None,
+                   help="Azure OpenAI API version, e.g. 2024-06-01 (default: $AZURE_API_VERSION)")
     from_model(p.add_argument("--timeout", type=float, help="seconds per model call attempt"), ROUTER, "timeout_s")
     from_model(p.add_argument("--retries", type=int, help="retries per model call (429, 5xx, timeouts)"),
                ROUTER, "retries")
     from_model(p.add_argument("--max-concurrency", type=int, help="model calls in flight over the whole run"),
                ROUTER, "max_concurrency")
+    p.add_argument("--vision", action="append", default=[], metavar="MODEL=true|false",
+                   help="whether MODEL sees images, over litellm's list (repeatable; also vision: in a "
+                   "pipeline file); a stage sending images to a model not known to see them is named "
+                   "before the first call")
     p.add_argument("--budget", type=float, default=None,
-                   help="stop new calls once this known cost in USD is spent (default: no budget)")
+                   help="stop new calls once this cost in USD is spent; refused when a model's price is "
+                   "unknown, unless --price or --max-calls bounds the run (default: no budget)")
+    p.add_argument("--price", action="append", default=[], metavar="MODEL=IN,OUT",
+                   help="USD per million input and output tokens of MODEL, e.g. azure/my-gpt4o=2.5,10, "
+                   "for models litellm has no price for (repeatable)")
     p.add_argument("--max-calls", type=int, default=None,
                    help="stop new calls after this many provider calls (default: no limit)")
     _add_overrides(p)
@@ -193,7 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--hints",
         default=None,
         metavar="FILE",
-        help="privileged state for --model reference (YAML/JSON: plan, facts, failure)",
+        help="privileged state, required by --model reference (YAML/JSON: plan, facts, failure)",
     )
     _add_common(p)
     _add_model_options(p)
@@ -256,17 +271,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pipeline", default="lera", help="pipeline of a request that names none")
     p.add_argument("--model", default="reference", help="model of a request that names none")
     p.add_argument("--allow-model", dest="allow_models", action="append", default=[], metavar="GLOB",
-                   help="a model pattern a request may choose, e.g. 'openai/gpt-4o*' (repeatable; default: any)")
+                   help="a model pattern a request may choose, e.g. 'openai/gpt-4o*' (repeatable; "
+                   "default: only --model; '*' allows any)")
     p.add_argument("--max-in-flight", type=int, default=None,
                    help="replans in flight before answering 429 (default: --max-concurrency)")
     p.add_argument("--request-timeout", type=float, default=120.0, help="seconds per replan before 504")
     p.add_argument("--max-request-mb", type=float, default=8.0, help="largest request body before 413")
     p.add_argument("--max-images", type=int, default=8, help="images per request")
     p.add_argument("--max-image-pixels", type=int, default=None, help="width x height per image (default 4096x4096)")
-    p.add_argument("--trace", default="lera-flow-serve.trace.jsonl", metavar="FILE",
-                   help="JSONL trace, one line per request ('-': stdout, 'none': off)")
+    p.add_argument("--trace", default=None, metavar="FILE",
+                   help="JSONL trace, one line per request ('-': stdout, 'none': off; "
+                        "default: $XDG_STATE_HOME/lera-flow/serve.trace.jsonl, ~/.local/state/... when unset)")
     p.add_argument("--shutdown-timeout", type=float, default=30.0,
                    help="longest wait for calls in flight after SIGTERM")
+    p.add_argument("--workers", type=int, default=1,
+                   help="server processes on the one port, sharing --max-in-flight, --max-concurrency and "
+                        "the budget (default 1)")
     _add_common(p)
     _add_model_options(p)
 
@@ -301,6 +321,10 @@ def build_parser() -> argparse.ArgumentParser:
                 "lera-flow tasks", "lera-flow tasks --env virtualhome", "lera-flow tasks --json | head")
     _add_env_options(p)
     _add_json(p, "the tasks")
+
+    p = command("providers", "list the provider families: model strings, --api-base forms, keys, vision, cost",
+                "lera-flow providers", "lera-flow providers --json")
+    _add_json(p, "the table")
 
     p = command("envs", "list the environments, their options and the agent options",
                 "lera-flow envs", "lera-flow envs --json")

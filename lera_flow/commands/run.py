@@ -57,7 +57,7 @@ def spec_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         "env": args.env,
         "env_options": env_options_from_args(args),
         "agent": agent_options_from_args(args),
-        "router": RouterSettings.from_args(args, model=None),
+        "router": RouterSettings.from_args(args),
         "pipelines": list(args.pipeline),
         "models": list(args.model),
         "tasks": args.tasks,
@@ -78,7 +78,7 @@ def spec_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 def main(args: argparse.Namespace) -> int:
     from lera_flow.evaluation.harness import default_out, execute_run
-    from lera_flow.evaluation.writers import SREP_NOTE, table_one
+    from lera_flow.evaluation.writers import SREP_LINE, SREP_NOTE, missing_text, table_one
 
     spec = spec_from_args(args)
     spec = spec.model_copy(update={"out": spec.out or default_out()})
@@ -108,21 +108,24 @@ def main(args: argparse.Namespace) -> int:
                    "no_answers": unanswered}
         print(json.dumps(payload, indent=2))
         return 1 if failures else 0
-    print(table_one(summary))
+    print(table_one(summary, cost=True))
+    print(SREP_LINE)
     print()
     print(SREP_NOTE)
     print()
     print(
-        f"{summary.episodes}/{summary.expected_episodes} episodes "
+        f"{summary.episodes}/{summary.expected_episodes} episodes counted "
         f"({outcome.new_episodes} run now) in {summary.elapsed_s or 0.0:.1f} s; "
         f"summaries: {outcome.run_dir}/summary.md"
     )
     print(summary.calls_line)
     if unanswered:
         print(no_answer_sentence(unanswered) + " (each ends its replan; see summary.md)")
+    if not summary.complete:
+        print(f"INCOMPLETE: {missing_text(summary)}")
     if failures:
         print(f"{plural(failures, 'episode')} ended in provider errors, environment errors or a spent "
-              "budget (exit code 1):")
+              "budget, not counted in the table (exit code 1):")
         for count, cause in causes:
             print(f"  {count} × {cause}")
     print(f"report: {outcome.report}")

@@ -3,7 +3,8 @@
 Reads the token (``--token-file`` or ``$LERA_FLOW_TOKEN``), refuses a
 non-loopback ``--host`` without one, validates every flag into
 ``ServiceSettings`` (a bad value names its flag), prints where it listens and
-serves until SIGTERM/Ctrl-C drains it (exit 0). Needs the ``[serve]`` extra.
+serves until SIGTERM/Ctrl-C drains it (exit 0); ``--workers N`` serves from N
+processes sharing the limits (``service.workers``). Needs the ``[serve]`` extra.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ def settings_from_args(args: argparse.Namespace, token: str | None):  # type: ig
     from lera_flow.options import validate_flags
     from lera_flow.service.settings import ServiceSettings
 
-    router = RouterSettings.from_args(args, model=args.model)
+    router = RouterSettings.from_args(args)
     values: dict[str, object] = {
         "host": args.host,
         "port": args.port,
@@ -46,12 +47,13 @@ def settings_from_args(args: argparse.Namespace, token: str | None):  # type: ig
         "request_timeout_s": args.request_timeout,
         "max_request_bytes": _megabytes(args.max_request_mb),
         "max_images": args.max_images,
-        "trace_path": None if args.trace == "none" else args.trace,
         "shutdown_timeout_s": args.shutdown_timeout,
         "search_path": tuple(args.search_path),
         "overrides": tuple(args.overrides),
         "router": router,
     }
+    if args.trace is not None:  # else the settings' default: a file in the state directory
+        values["trace_path"] = None if args.trace == "none" else args.trace
     if args.max_image_pixels is not None:
         values["max_image_pixels"] = args.max_image_pixels
     return validate_flags(values, ServiceSettings, FLAGS)
@@ -71,6 +73,15 @@ def main(args: argparse.Namespace) -> int:
     token = load_token(args.token_file)
     check_exposure(args.host, token, "serve")
     settings = settings_from_args(args, token)
+    workers = getattr(args, "workers", 1)
+    if not 1 <= workers <= 64:
+        raise UsageError(f"--workers {workers}: give a number of server processes between 1 and 64")
+    details = (lambda url: f"API docs at {url}/docs; traces: {settings.trace_path or 'off'}; "
+                           f"cache: {settings.router.cache_mode}")
+    if workers > 1:
+        from lera_flow.service.workers import serve_workers
+
+        return serve_workers(settings, workers=workers, token_required=token is not None, details=details)
 
     from lera_flow.service.app import create_app
     from lera_flow.service.shutdown import serve_app
@@ -79,7 +90,5 @@ def main(args: argparse.Namespace) -> int:
 
     return serve_app(
         app, command="serve", host=settings.host, port=settings.port, gate=app.state.gate,
-        shutdown_timeout_s=settings.shutdown_timeout_s, token_required=token is not None,
-        details=lambda url: f"API docs at {url}/docs; traces: {settings.trace_path or 'off'}; "
-                            f"cache: {settings.router.cache_mode}",
+        shutdown_timeout_s=settings.shutdown_timeout_s, token_required=token is not None, details=details,
     )

@@ -50,19 +50,29 @@ def fmt_rate(value: float | None) -> str:
     return "-" if value is None else f"{value:.0f}%"
 
 
-def table_one(summary: RunSummary) -> str:
-    """The paper's Table-I layout: one row per (pipeline, model), macro over tasks, 95% CI."""
+def table_one(summary: RunSummary, *, cost: bool = False) -> str:
+    """The paper's Table-I layout: one row per (pipeline, model), macro over tasks, 95% CI;
+    ``cost`` adds each row's cost (the terminal's table)."""
     lines = [
-        "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep (code) ↑ | SRep (paper) ↑ |",
-        "|---|---|---:|---:|---:|---:|---:|",
+        "| Agent | Model | Episodes | SR ↑ | GCR ↑ | SRep ↑ | SRep (code) ↑ | SRep (paper) ↑ |" + (" Cost |" if cost else ""),
+        "|---|---|---:|---:|---:|---:|---:|---:|" + ("---:|" if cost else ""),
     ]
     for row in summary.rows:
         m = row.metrics
         lines.append(
             f"| {row.agent_label} | {row.model_label} | {row.episodes} | {fmt_estimate(m.SR)} "
-            f"| {fmt_estimate(m.GCR)} | {fmt_estimate(m.SRep)} | {fmt_estimate(m.SRep_attempts)} |"
+            f"| {fmt_estimate(m.GCR)} | {fmt_estimate(m.SRep_replanned)} | {fmt_estimate(m.SRep)} "
+            f"| {fmt_estimate(m.SRep_attempts)} |"
+            + (f" {fmt_cost(row.usage)} |" if cost else "")
         )
     return "\n".join(lines)
+
+
+SREP_LINE = (
+    "SRep: tasks (VirtualHome: categories) without a replan are n/a and left out of the average; "
+    "SRep (code) is the official figure, which counts them as 0."
+)
+"""The line under the table: why SRep and SRep (code) differ."""
 
 
 SREP_NOTE = (
@@ -95,18 +105,29 @@ def _seconds(value: float | None) -> str:
 
 
 def _task_table(row: RowSummary) -> str:
-    lines = ["| Task | Episodes | SR | GCR | SRep (code) | SRep (paper) |", "|---:|---:|---:|---:|---:|---:|"]
+    lines = ["| Task | Episodes | SR | GCR | SRep | SRep (code) | SRep (paper) |", "|---:|---:|---:|---:|---:|---:|---:|"]
     for t in row.tasks:
         m = t.metrics
+        srep = "n/a" if m.SRep_replanned.value is None else fmt_value(m.SRep_replanned.value)
         lines.append(
             f"| {t.task} | {m.episodes} | {fmt_value(m.SR.value)} | {fmt_value(m.GCR.value)} "
-            f"| {fmt_value(m.SRep.value)} | {fmt_value(m.SRep_attempts.value)} |"
+            f"| {srep} | {fmt_value(m.SRep.value)} | {fmt_value(m.SRep_attempts.value)} |"
         )
     return "\n".join(lines)
 
 
+def missing_text(summary: RunSummary) -> str:
+    """How many episodes Table I lacks and why, e.g. ``4 missing (4 provider_error); resume with
+    --resume``."""
+    absent = summary.expected_episodes - summary.episodes
+    why = ", ".join(f"{n} {cause}" for cause, n in summary.missing.items())
+    if absent > sum(summary.missing.values()):
+        why = ", ".join(filter(None, (why, f"{absent - sum(summary.missing.values())} not run")))
+    return f"{absent} missing ({why}); resume with --resume"
+
+
 def render_markdown(summary: RunSummary) -> str:
-    state = "complete" if summary.complete else "INCOMPLETE (resume with --resume)"
+    state = "complete" if summary.complete else f"INCOMPLETE: {missing_text(summary)}"
     parts = [
         f"# lera-flow run {summary.run}".rstrip(),
         "",
@@ -115,6 +136,8 @@ def render_markdown(summary: RunSummary) -> str:
         f"[95% bootstrap interval, {summary.bootstrap['resamples']} task-stratified resamples].",
         "",
         table_one(summary),
+        "",
+        SREP_LINE,
         "",
         SREP_NOTE,
         "",
@@ -152,13 +175,13 @@ CSV_FIELDS = (
     "pipeline", "model", "task", "episodes", "replanned",
     "SR", "SR_low", "SR_high", "GCR", "GCR_low", "GCR_high", "SRep", "SRep_low", "SRep_high",
     "SRep_attempts", "SRep_attempts_low", "SRep_attempts_high", "replans", "model_calls", "cache_hits", "prompt_tokens", "completion_tokens", "cost_usd",
-    "cost_unknown_calls", "wall_time_s",
+    "cost_unknown_calls", "wall_time_s", "SRep_replanned", "SRep_replanned_low", "SRep_replanned_high",
 )
 
 
 def _metric_cells(m: MetricSet) -> dict[str, object]:
     cells: dict[str, object] = {"episodes": m.episodes, "replanned": m.replanned}
-    for name in ("SR", "GCR", "SRep", "SRep_attempts"):
+    for name in ("SR", "GCR", "SRep", "SRep_attempts", "SRep_replanned"):
         est: Estimate = getattr(m, name)
         cells[name], cells[f"{name}_low"], cells[f"{name}_high"] = est.value, est.low, est.high
     return cells

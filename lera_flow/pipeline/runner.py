@@ -65,6 +65,8 @@ class _StageCall:
         self.outcomes: list[str] = []
         self.last_text = ""
         self.last_full_chars: int | None = None
+        self.failed_attempts = 0
+        """HTTP attempts of a call that ended in a provider error."""
 
     def next_sample(self) -> SampleIdentity | None:
         """This attempt's sample identity. The draws of a voting stage count their calls
@@ -100,6 +102,7 @@ class _StageCall:
             raw_output=self.last_text,
             raw_output_chars=self.last_full_chars,
             attempts=len(done),
+            provider_attempts=sum(c.attempts for c in done) + self.failed_attempts,
             parse_errors=tuple(self.parse_errors),
             outcomes=tuple(self.outcomes),
             latency_s=sum(c.latency_s for c in done),
@@ -166,6 +169,7 @@ def _attempts(
         try:
             completion = router.complete(request)
         except ProviderError as exc:
+            call.failed_attempts = int(getattr(exc, "attempts", 0))
             return None, exc
         text = call.answer(completion)
         outcome, detail = answer_outcome(completion)
@@ -256,6 +260,7 @@ def _combined(calls: list[_StageCall], samples: tuple[SampleRecord, ...], vote: 
         "cost_usd": total("cost_usd"),
         "cache_hit": all(s.cache_hit for s in samples),
         "cache_hits": sum(c.record().cache_hits or 0 for c in calls),
+        "provider_attempts": sum(c.record().provider_attempts for c in calls),
         "shared_hits": sum(c.record().shared_hits for c in calls),
         "notes": tuple(note for c in calls for note in c.record().notes),
         "samples": samples,

@@ -125,6 +125,10 @@ class PipelineSpec(BaseModel):
     )
     stages: dict[str, StageNode]
     output: str = Field(description="'<stage>.output' of the stage whose plan is the result")
+    vision: dict[str, bool] = Field(
+        default_factory=dict,
+        description="model string -> whether it sees images, over litellm's list (e.g. ollama/llava: true)",
+    )
 
 
 class ResolvedStage(BaseModel):
@@ -152,6 +156,11 @@ class ResolvedStage(BaseModel):
     """Answers drawn per call of this stage (plan stages only)."""
     vote: VoteRule | None = None
     """How one plan is chosen among the samples; None: one answer, no vote."""
+
+    @property
+    def sends_images(self) -> bool:
+        """Whether the stage's spec takes an image input (its model must see images)."""
+        return any(i.kind in ("image", "images") for i in self.spec.inputs.values())
 
 
 class Pipeline(BaseModel):

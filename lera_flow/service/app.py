@@ -11,6 +11,7 @@ modules. Requires the ``[serve]`` extra.
 from __future__ import annotations
 
 import asyncio
+import logging
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -22,12 +23,13 @@ from fastapi.openapi.utils import get_openapi
 from fastapi.responses import Response
 from starlette.datastructures import UploadFile
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.requests import ClientDisconnect
 
 from lera_flow import __version__
-from lera_flow.errors import RequestTimeout, UsageError
+from lera_flow.errors import RequestTimeout, ServiceUnavailable, UsageError
 from lera_flow.service.auth import BearerCheck
 from lera_flow.service.catalog import Catalog
-from lera_flow.service.limits import BodyLimit, Gate
+from lera_flow.service.limits import DRAIN_RETRY_AFTER_S, BodyLimit, Gate
 from lera_flow.service.models import (
     ErrorBody,
     Health,
@@ -43,7 +45,8 @@ from lera_flow.service.settings import ServiceSettings
 from lera_flow.service.shutdown import DrainMiddleware
 from lera_flow.service.traces import TraceLog, TraceMiddleware
 
-ERROR_STATUSES = (401, 402, 404, 409, 413, 415, 422, 429, 500, 502, 503, 504)
+log = logging.getLogger("lera_flow.service")
+ERROR_STATUSES = (401, 402, 404, 408, 409, 413, 415, 422, 429, 500, 502, 503, 504)
 DESCRIPTION = (
     "LERa replanning for robots: send the failed action, the plan and the camera frame(s); "
     "get the new plan, each stage's output, usage, cost and whether the cache answered. "
@@ -76,6 +79,13 @@ async def read_payload(request: Request, max_files: int) -> Payload:
     return Payload(json=await request.body())
 
 
+def body_timeout(seconds: float) -> UsageError:
+    """408 for a body that did not arrive in time (a slow or stalled upload)."""
+    error = UsageError(f"the request body did not arrive within {seconds:g} s; send it whole and at once")
+    error.http_status = 408  # type: ignore[attr-defined]
+    return error
+
+
 def _warm_up(model: str) -> None:
     """Import and warm litellm in the background when the default model needs it (it takes
     seconds), as the run engine's workers do, so the first robot does not wait for it."""
@@ -86,15 +96,38 @@ def _warm_up(model: str) -> None:
         threading.Thread(target=warm_litellm, name="lera-flow-warm-up", daemon=True).start()
 
 
-def create_app(settings: ServiceSettings, *, router: Any = None) -> FastAPI:
-    """The service app; ``router`` defaults to one built from ``settings.router``."""
+async def _outcome(waiting: "asyncio.Future[Any]", timeout_s: float, gate: Gate) -> Any:
+    """The replan's outcome; 504 past ``timeout_s``, 503 once a shutdown gives up on it."""
+    async def abandoned() -> None:
+        while not gate.abandoned:
+            await asyncio.sleep(0.1)
+
+    watcher = asyncio.ensure_future(abandoned())
+    try:
+        await asyncio.wait({waiting, watcher}, timeout=timeout_s, return_when=asyncio.FIRST_COMPLETED)
+    finally:
+        watcher.cancel()
+    if waiting.done():
+        return waiting.result()
+    waiting.add_done_callback(lambda done: done.cancelled() or done.exception())  # retrieve it later
+    if gate.abandoned:
+        raise ServiceUnavailable("the service stopped before this replan ended (its --shutdown-timeout passed)",
+                                 retry_after_s=DRAIN_RETRY_AFTER_S)
+    raise RequestTimeout(f"no new plan within {timeout_s:g} s (the server's --request-timeout); the call "
+                         "goes on and its slot stays taken until it ends", retry_after_s=None)
+
+
+def create_app(settings: ServiceSettings, *, router: Any = None, gate: Gate | None = None) -> FastAPI:
+    """The service app; ``router`` defaults to one built from ``settings.router``, ``gate``
+    to one of ``settings.max_in_flight`` (``serve --workers`` shares one across processes)."""
     from lera_flow.router.build import build_router
 
     secret = settings.secret
     own_router = router is None
     if router is None:
-        router = build_router(settings.router.model_copy(update={"model": settings.default_model}))
-    gate = Gate(settings.max_in_flight)
+        router = build_router(settings.router)
+    router.mask(secret)  # a model that echoes the service token never hands it to a robot
+    gate = gate if gate is not None else Gate(settings.max_in_flight)
     bearer = BearerCheck(secret)
     catalog = Catalog(search_path=settings.search_path, overrides=settings.overrides,
                       default_model=settings.default_model)
@@ -138,24 +171,21 @@ def create_app(settings: ServiceSettings, *, router: Any = None) -> FastAPI:
         }}},
     )
     async def replan(request: Request) -> Response:
+        try:  # the whole body first, within its own timeout: a stalled upload takes no slot
+            payload = await asyncio.wait_for(read_payload(request, max_files=settings.max_images + 1),
+                                             settings.body_timeout_s)
+        except asyncio.TimeoutError:
+            raise body_timeout(settings.body_timeout_s) from None
+        except ClientDisconnect:
+            log.warning("lera-flow serve: request %s: the client went away before its body arrived",
+                        request.state.request_id)
+            return Response(status_code=400)  # nobody reads it
         gate.admit()
         started = time.perf_counter()
-        try:
-            payload = await read_payload(request, max_files=settings.max_images + 1)
-        except BaseException:
-            gate.release()
-            raise
         future = executor.submit(replanner.run, payload, request_id=request.state.request_id,
                                  trace=request.state.trace)
         future.add_done_callback(lambda _: gate.release(time.perf_counter() - started))
-        waiting = asyncio.wrap_future(future)
-        try:
-            outcome = await asyncio.wait_for(asyncio.shield(waiting), settings.request_timeout_s)
-        except asyncio.TimeoutError:
-            waiting.add_done_callback(lambda done: done.cancelled() or done.exception())  # retrieve it later
-            raise RequestTimeout(f"no new plan within {settings.request_timeout_s:g} s (the server's "
-                                 "--request-timeout); the call goes on and its slot stays taken until it ends",
-                                 retry_after_s=None) from None
+        outcome = await _outcome(asyncio.wrap_future(future), settings.request_timeout_s, gate)
         if isinstance(outcome, Failure):
             return error_response(outcome.error, request, secret=secret, stages=outcome.stages)
         return Response(outcome.model_dump_json(), media_type="application/json")

@@ -10,6 +10,7 @@ import pytest
 
 from lera_flow.cli import main
 from tests.evaluation.independent import comparable_episodes
+from tests.regression.expected import CACHE_KEYS
 from tests.evaluation.stochastic_vlm import RIGHT, StochasticReplanner, plurality_winner
 from tests.fakeserver import FakeOpenAIServer
 
@@ -84,7 +85,7 @@ def test_a_recorded_voting_run_replays_every_sample(tmp_path: Path) -> None:
 
     def without_hits(value):  # type: ignore[no-untyped-def]
         if isinstance(value, dict):
-            return {k: without_hits(v) for k, v in value.items() if k not in ("cache_hit", "cache_hits")}
+            return {k: without_hits(v) for k, v in value.items() if k not in CACHE_KEYS | {"provider_attempts"}}
         if isinstance(value, list):
             return [without_hits(v) for v in value]
         return value

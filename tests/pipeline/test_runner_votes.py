@@ -113,7 +113,7 @@ def test_record_then_replay_of_a_vote_is_identical_sample_by_sample(tmp_path: Pa
         url = server.url  # the address is part of a call's identity; nothing listens there after
     cache = ResponseCache(tmp_path, "replay")
     assert len({s.raw_output for s in recorded.stages[-1].samples}) == 4
-    replayed = run_pipeline(pipeline, inputs(), Router(RouterSettings(model="openai/fake-vlm", api_base=url,
+    replayed = run_pipeline(pipeline, inputs(), Router(RouterSettings(api_base=url,
                                                                       retries=0), cache))
     assert all(s.cache_hit for s in replayed.stages[-1].samples)
 
