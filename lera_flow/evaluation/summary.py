@@ -11,7 +11,7 @@ import math
 from collections import Counter
 from typing import Any, Mapping, Sequence
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, model_serializer
 
 from lera_flow.agent.records import NOT_TASK_RESULTS, EpisodeRecord
 from lera_flow.evaluation.causes import no_answers
@@ -101,6 +101,15 @@ class Usage(BaseModel):
     @property
     def samples_per_vote(self) -> float | None:
         return self.samples / self.votes if self.votes else None
+
+    @model_serializer(mode="wrap")
+    def _without_unused_votes(self, handler: Any) -> Any:
+        """A row that never voted is written as before votes existed."""
+        data = handler(self)
+        if isinstance(data, dict) and not self.votes:
+            for name in ("votes", "samples", "vote_overruled"):
+                data.pop(name, None)
+        return data
 
 
 def usage_of(records: Sequence[EpisodeRecord]) -> Usage:

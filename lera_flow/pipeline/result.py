@@ -8,9 +8,9 @@ records. Executing a pipeline is ``lera_flow.pipeline.runner``.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_serializer
 
 from lera_flow.messages import Image, PrivilegedContext
 from lera_flow.schemas.plan import Action, Plan
@@ -137,6 +137,16 @@ class StageRecord(BaseModel):
     """Every answer of a stage that drew several (``samples: N``); the totals above
     (attempts, tokens, cost, cache hits) add them all up."""
     vote: VoteRecord | None = None
+
+    @model_serializer(mode="wrap")
+    def _without_an_unused_vote(self, handler: Any) -> Any:
+        """A stage that did not vote is written as before votes existed (records stay small
+        and recordings comparable); reading fills the defaults back in."""
+        data = handler(self)
+        if isinstance(data, dict) and self.vote is None and not self.samples:
+            data.pop("samples", None)
+            data.pop("vote", None)
+        return data
 
 
 class ReplanFailure(BaseModel):

@@ -54,7 +54,7 @@ def test_a_majority_of_five_beats_one_answer_and_every_sample_is_a_call(tmp_path
     assert single_calls == single["usage"]["model_calls"] == RUNS
     assert voted_calls == voted["usage"]["model_calls"] == 5 * RUNS
     assert voted["usage"]["votes"] == RUNS and voted["usage"]["samples"] == 5 * RUNS
-    assert single["usage"]["votes"] == 0
+    assert "votes" not in single["usage"]  # a row that never voted is written as before
     assert voted["successes"] >= single["successes"] + 3, (single["successes"], voted["successes"])
     records = [json.loads(line) for line in (tmp_path / "ra-vote" / "episodes.jsonl").read_text().splitlines()]
     for record in records:

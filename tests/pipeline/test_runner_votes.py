@@ -200,3 +200,16 @@ def test_refusals_from_every_sample_end_the_replan_as_one_refusal_does() -> None
     pipeline, _, router = scripted_vote(refusal, GOOD_PLAN, GOOD_PLAN)
     voted = run_pipeline(pipeline, inputs(), router)
     assert voted.ok and voted.stages[-1].vote.overruled_first  # type: ignore[union-attr]
+
+
+def test_a_stage_that_does_not_vote_is_written_as_before() -> None:
+    from lera_flow.pipeline.result import StageRecord
+
+    pipeline = load_pipeline("ra", default_model="scripted")
+    plain = run_pipeline(pipeline, inputs(), Router(providers={"scripted": ScriptedProvider([GOOD_PLAN])}))
+    dumped = plain.stages[-1].model_dump(mode="json")
+    assert "samples" not in dumped and "vote" not in dumped
+    assert StageRecord.model_validate(dumped) == plain.stages[-1]
+    pipeline, _, router = scripted_vote(GOOD_PLAN, GOOD_PLAN)
+    voted = run_pipeline(pipeline, inputs(), router).stages[-1]
+    assert StageRecord.model_validate(voted.model_dump(mode="json")) == voted
