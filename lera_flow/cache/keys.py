@@ -4,7 +4,8 @@
 went to (api base, Azure deployment and API version; see
 ``lera_flow.router.address``), the messages by digest (each image by the
 sha256 of its bytes), the decoding settings, the template and schema hashes,
-the privileged hints' digest (``reference`` only) and a ``SampleIdentity``:
+the privileged hints' digest (``reference`` only), the draw index of a stage
+that draws several answers (``samples: N``) and a ``SampleIdentity``:
 environment, task, run and the ordinal of this stage's call in the episode.
 The sample is what makes ten runs of a task ten samples of a stochastic
 model, and a recorded run replay exactly; the shared ``prompt`` scope leaves
@@ -111,10 +112,15 @@ class CallIdentity(BaseModel):
     hints_sha256: str | None = None
     sample: SampleIdentity | None = None
     """None in the shared ``prompt`` scope and for calls outside a run (``replan``, ``serve``)."""
+    draw: int = Field(0, ge=0)
+    """Which of a voting stage's answers this is (0: the first or only one); it keeps
+    the samples of one stage call apart in every scope, in a run or not."""
 
     def key(self) -> str:
         """The cache key (a 64-character hex sha256)."""
-        return hashlib.sha256(canonical_json(self.model_dump(mode="json")).encode()).hexdigest()
+        # a first or only answer keeps the key it had before draws existed
+        fields = self.model_dump(mode="json", exclude={"draw"} if not self.draw else None)
+        return hashlib.sha256(canonical_json(fields).encode()).hexdigest()
 
 
 def call_identity(
@@ -128,6 +134,7 @@ def call_identity(
     hints: ReferenceHints | None = None,
     address: dict[str, str] | None = None,
     sample: SampleIdentity | None = None,
+    draw: int = 0,
 ) -> CallIdentity:
     return CallIdentity(
         provider=provider,
@@ -139,6 +146,7 @@ def call_identity(
         schema_sha256=schema_hash,
         hints_sha256=hints_digest(hints) if hints is not None else None,
         sample=sample,
+        draw=draw,
     )
 
 

@@ -11,7 +11,7 @@ import math
 from collections import Counter
 from typing import Any, Mapping, Sequence
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, model_serializer
 
 from lera_flow.agent.records import NOT_TASK_RESULTS, EpisodeRecord
 from lera_flow.evaluation.causes import no_answers
@@ -82,6 +82,13 @@ class Usage(BaseModel):
     episode_time_p95_s: float | None = None
     """One episode's wall time: mean and 95th percentile (None without episodes)."""
 
+    votes: int = 0
+    """Calls of a voting stage (``samples: N``): each drew several answers and chose one."""
+    samples: int = 0
+    """Answers drawn by those calls (each one counted in ``model_calls`` as well)."""
+    vote_overruled: int = 0
+    """Votes whose plan is not the first draw's answer."""
+
     @property
     def provider_calls(self) -> int:
         """Calls a provider answered (the rest came from the cache)."""
@@ -91,6 +98,19 @@ class Usage(BaseModel):
     def cache_hit_rate(self) -> float | None:
         return 100.0 * self.cache_hits / self.model_calls if self.model_calls else None
 
+    @property
+    def samples_per_vote(self) -> float | None:
+        return self.samples / self.votes if self.votes else None
+
+    @model_serializer(mode="wrap")
+    def _without_unused_votes(self, handler: Any) -> Any:
+        """A row that never voted is written as before votes existed."""
+        data = handler(self)
+        if isinstance(data, dict) and not self.votes:
+            for name in ("votes", "samples", "vote_overruled"):
+                data.pop(name, None)
+        return data
+
 
 def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
     calls = hits = shared = tokens_unknown = cost_unknown = 0
@@ -98,11 +118,15 @@ def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
     any_tokens = False
     cost = 0.0
     any_cost = False
-    replans = 0
+    replans = votes = samples = overruled = 0
     for record in records:
         replans += len(record.replans)
         for rep in record.replans:
             for stage in rep.result.stages:
+                if stage.vote is not None:
+                    votes += 1
+                    samples += len(stage.samples)
+                    overruled += stage.vote.overruled_first
                 calls += stage.attempts
                 hits += stage.cache_hits if stage.cache_hits is not None else (stage.attempts * stage.cache_hit)
                 shared += stage.shared_hits
@@ -127,6 +151,9 @@ def usage_of(records: Sequence[EpisodeRecord]) -> Usage:
         tokens_unknown_calls=tokens_unknown,
         cost_usd=cost if any_cost else None,
         cost_unknown_calls=cost_unknown,
+        votes=votes,
+        samples=samples,
+        vote_overruled=overruled,
         wall_time_s=sum(r.wall_time_s for r in records),
         episode_time_mean_s=sum(r.wall_time_s for r in records) / len(records) if records else None,
         episode_time_p95_s=percentile([r.wall_time_s for r in records], 95) if records else None,

@@ -8,9 +8,9 @@ records. Executing a pipeline is ``lera_flow.pipeline.runner``.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_serializer
 
 from lera_flow.messages import Image, PrivilegedContext
 from lera_flow.schemas.plan import Action, Plan
@@ -50,6 +50,53 @@ reports it); ``blocked``: the provider's safety filter stopped the prompt or the
 ``empty``: the answer held nothing. These three end the replan the same way at any stage."""
 
 
+class SampleRecord(BaseModel):
+    """One of a voting stage's answers: its text, how it parsed, whether it is valid."""
+
+    model_config = ConfigDict(frozen=True)
+
+    draw: int
+    """0-based: the order in which the samples were asked for (ties go to the lower)."""
+    raw_output: str = ""
+    raw_output_chars: int | None = None
+    attempts: int = 1
+    parse_errors: tuple[str, ...] = ()
+    outcomes: tuple[str, ...] = ()
+    """Its answers that were not answers (``refusal: ...``, ``blocked``, ``empty``)."""
+    plan: Plan | None = None
+    """The parsed plan (None: it did not parse, after its re-asks)."""
+    violations: tuple[str, ...] = ()
+    """What the action schema's validator refuses in ``plan``, from the believed state."""
+    latency_s: float = 0.0
+    prompt_tokens: int | None = None
+    completion_tokens: int | None = None
+    cost_usd: float | None = None
+    cache_hit: bool = False
+
+    @property
+    def valid(self) -> bool:
+        return self.plan is not None and not self.violations
+
+
+class VoteRecord(BaseModel):
+    """How a voting stage chose its plan among its samples."""
+
+    model_config = ConfigDict(frozen=True)
+
+    rule: str
+    """``majority``, ``first_valid`` or ``majority_valid``."""
+    chosen: int | None = None
+    """The draw whose plan goes on (None: no sample parsed)."""
+    agreeing: int = 0
+    """Samples whose plan equals the chosen one (the chosen one included)."""
+    parsed: int = 0
+    valid: int = 0
+    fallback: bool = False
+    """No sample was valid: a ``*_valid`` rule chose among every parsed plan instead."""
+    overruled_first: bool = False
+    """The chosen plan is not the first draw's answer (another plan, or the first did not parse)."""
+
+
 class StageRecord(BaseModel):
     """One stage's call(s): what was sent (by hash), what came back, what it cost."""
 
@@ -86,6 +133,20 @@ class StageRecord(BaseModel):
     """Of those, answers recorded for another episode (the shared ``prompt`` scope)."""
     notes: tuple[str, ...] = ()
     """What the router changed in an answer (e.g. a negative token count dropped)."""
+    samples: tuple[SampleRecord, ...] = ()
+    """Every answer of a stage that drew several (``samples: N``); the totals above
+    (attempts, tokens, cost, cache hits) add them all up."""
+    vote: VoteRecord | None = None
+
+    @model_serializer(mode="wrap")
+    def _without_an_unused_vote(self, handler: Any) -> Any:
+        """A stage that did not vote is written as before votes existed (records stay small
+        and recordings comparable); reading fills the defaults back in."""
+        data = handler(self)
+        if isinstance(data, dict) and self.vote is None and not self.samples:
+            data.pop("samples", None)
+            data.pop("vote", None)
+        return data
 
 
 class ReplanFailure(BaseModel):
