@@ -2,9 +2,11 @@
 
 ``call_address`` is the one place that computes it, for the cache key and for
 cassettes: the API base (``--api-base``, else the provider's base variable,
-else ``default``: the provider's own endpoint), and for Azure the deployment
-and the API version. User info, query and fragment never enter it (they may
-hold credentials); a trailing slash and the host's case do not matter.
+else ``default``: the provider's own endpoint), normalised per family as the
+call itself is, and for Azure the deployment and the API version
+(``--api-version``, else its variables). User info, query and fragment never
+enter it (they may hold credentials); a trailing slash and the host's case do
+not matter.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import os
 from typing import Mapping
 from urllib.parse import urlsplit, urlunsplit
 
+from lera_flow.router.families import normalise_api_base
 from lera_flow.router.settings import RouterSettings
 
 BASE_VARIABLES: dict[str, tuple[str, ...]] = {
@@ -43,8 +46,10 @@ def call_address(
     """The address of a call to ``model`` through ``provider`` under ``settings``."""
     env = os.environ if environ is None else environ
     base = settings.api_base or next((env[v] for v in BASE_VARIABLES.get(provider, ()) if env.get(v)), None)
+    base = normalise_api_base(provider, base)  # '--api-base http://h' and 'http://h/v1' are one server
     address = {"api_base": normalized_base(base) if base else "default"}
     if provider == "azure":
         address["deployment"] = model.partition("/")[2]
-        address["api_version"] = env.get("AZURE_API_VERSION", "") or env.get("OPENAI_API_VERSION", "")
+        address["api_version"] = (settings.api_version or env.get("AZURE_API_VERSION", "")
+                                  or env.get("OPENAI_API_VERSION", ""))
     return address

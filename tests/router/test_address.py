@@ -28,6 +28,14 @@ def test_azure_names_the_deployment_and_the_api_version() -> None:
     assert one == {"api_base": "https://lab.openai.azure.com", "deployment": "gpt4o-east",
                    "api_version": "2024-06-01"}
     assert call_address("azure", "azure/gpt4o-east", RouterSettings(), {**env, "AZURE_API_VERSION": "2025-01-01"}) != one
+    flag = call_address("azure", "azure/gpt4o-east", RouterSettings(api_version="2025-01-01"), env)
+    assert flag["api_version"] == "2025-01-01"  # --api-version wins over the variable, as in the call
+
+
+def test_the_forms_of_one_api_base_are_one_address() -> None:
+    forms = ["http://lab:8000", "http://lab:8000/v1", "http://lab:8000/v1/chat/completions"]
+    assert len({call_address("openai", "openai/llava", RouterSettings(api_base=url), {})["api_base"]
+                for url in forms}) == 1
 
 
 def test_another_server_or_deployment_is_another_identity() -> None:
