@@ -20,7 +20,7 @@ VOLATILE_KEYS = frozenset({
 })
 """Clock readings: they differ on every run and are never compared."""
 
-CACHE_KEYS = frozenset({"cache_hit", "cache_hits"})
+CACHE_KEYS = frozenset({"cache_hit", "cache_hits", "provider_attempts"})
 """Differ between a recording run (misses) and a replay (hits); ignored only when comparing those two."""
 
 
