@@ -43,7 +43,12 @@ actions:
   locate:
     args: {obj: object}
     aliases: [find]
+    # description: the official prompts' items (in our words); plus_description: lera-flow's
+    # own fuller text, shown by the *-plus pipelines
     description: >-
+      Find where the block or bowl is, so that the arm can go to it to pick it
+      up or to place something on it. Takes exactly one object name.
+    plus_description: >-
       Find the block or bowl on the table and record its current position.
       Needed before picking a block or placing onto an object, and again after
       that object has moved.
@@ -52,6 +57,9 @@ actions:
     args: {obj: block}
     aliases: [pick_up]
     description: >-
+      Pick up the block. Works only when its position is known, so locate it
+      first. Takes exactly one object name.
+    plus_description: >-
       Grasp the located block with the empty gripper and lift it. Bowls cannot
       be picked.
     requires: ["located(obj)", "hand_empty"]
@@ -61,18 +69,26 @@ actions:
     args: {target: target}
     aliases: [place_on_top_of, place_on, put_on]
     description: >-
+      Put whatever the gripper holds on top of the named object; for example,
+      place('blue block') puts it on the blue block. Takes exactly one object
+      name.
+    plus_description: >-
       Carry the block in the gripper over the located target (a block or a
       bowl) and release it on top of the target.
     requires: ["located(target)", "holding(?held)", "not holding(target)"]
     deletes: ["holding(?held)", "located(?held)"]
     adds: ["hand_empty", "on(?held, target)"]
   done:
-    description: Say that the task is complete. Every plan ends with done().
+    description: Say that the task is complete.
+    plus_description: Say that the task is complete. Every plan ends with done().
 
 # The official LERa prompts' hint and rules of thumb (in our words), and their
 # list of every action with every object; the *-plus pipelines add key_facts.
+# Look and Replan read failure_hints; Explain reads them with explain_hints added.
 failure_hints:
-  - The robot may drop the block it carries while the arm is moving; the arm then goes on moving as if it still held it.
+  - The robot may drop an object while the gripper is moving.
+explain_hints:
+  - The gripper then goes on moving as if it still held the object.
 rules:
   - Always locate a block before you pick it up.
   - Always locate an object before you place something on it.
@@ -87,6 +103,18 @@ key_facts:
   - A block that has been moved must be located again before it is picked or used as a target.
   - Blocks can go on other blocks or into bowls; bowls themselves are never moved.
   - Blocks that already rest where the instruction wants them should be left alone.
+
+# Example answers of the official-content Replan prompts: they show what an answer
+# looks like (as the official three do: plain plans, one without a pick), not how to
+# recover from a drop. The worked recovery examples below are the *-plus pipelines'.
+answer_examples:
+  - objects: [orange block, purple bowl]
+    plan: "[locate('orange block'), pick('orange block'), locate('purple bowl'), place('purple bowl'), done()]"
+  - objects: [purple block, orange block]
+    plan: "[locate('purple block'), pick('purple block'), locate('orange block'), place('orange block'), done()]"
+  - objects: [orange block, purple bowl]
+    holding: orange block
+    plan: "[locate('purple bowl'), place('purple bowl'), done()]"
 
 examples:
   - instruction: Put the cyan block in the red bowl.

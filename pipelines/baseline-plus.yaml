@@ -15,6 +15,6 @@ stages:
       failed_action: input.failed_action
       key_facts: input.key_facts
       observation: input.observation
-      available_actions: input.available_actions
+      available_actions: input.plus_actions
       examples: input.examples
 output: replan.output

@@ -19,6 +19,6 @@ stages:
       instruction: input.instruction
       plan: input.remaining_plan
       executed: input.executed_actions
-      available_actions: input.available_actions
+      available_actions: input.plus_actions
       examples: input.examples
 output: replan.output

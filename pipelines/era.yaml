@@ -21,7 +21,7 @@ stages:
       instruction: input.instruction
       plan: input.remaining_plan
       executed: input.executed_in_plan
-      failure_hints: input.failure_hints
+      failure_hints: input.explain_failure_hints
       rules: input.rules
       available_actions: input.available_actions
       action_calls: input.action_calls

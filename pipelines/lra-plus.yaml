@@ -22,6 +22,6 @@ stages:
       plan: input.remaining_plan
       executed: input.executed_actions
       failed_action: input.failed_action
-      available_actions: input.available_actions
+      available_actions: input.plus_actions
       examples: input.examples
 output: replan.output

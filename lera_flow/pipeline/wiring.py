@@ -84,8 +84,9 @@ def stage_variables(
 def agent_values(inputs: Any, **schema_texts: str | None) -> dict[str, Any]:
     """``input.*`` values from a ``ReplanInputs`` plus the texts rendered from the action schema.
 
-    ``schema_texts`` are ``available_actions``, ``action_calls``, ``key_facts``,
-    ``failure_hints``, ``rules``, ``examples`` and ``format_examples``; one not
+    ``schema_texts`` are ``available_actions``, ``plus_actions``, ``action_calls``,
+    ``key_facts``, ``failure_hints``, ``explain_failure_hints``, ``rules``,
+    ``examples`` and ``format_examples``; one not
     given (or empty) is absent. An empty image history, observation or plan
     becomes None (absent); an empty executed-actions plan stays an empty
     ``Plan`` (templates test its length).

@@ -101,6 +101,9 @@ class ActionSpec(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
 
     description: str
+    plus_description: str = Field(
+        "", description="lera-flow's own fuller description, shown by the *-plus pipelines (default: description)"
+    )
     args: tuple[ArgSpec, ...] = Field((), description="positional arguments, as {name: type} in order")
     aliases: tuple[str, ...] = ()
     requires: tuple[str, ...] = Field((), description="literals that must hold before the action")
@@ -153,6 +156,16 @@ class Example(BaseModel):
     )
 
 
+class AnswerExample(BaseModel):
+    """An example answer of the official-content Replan prompts: a plan that shows the format only."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    objects: tuple[str, ...] = Field(description="the example's object vocabulary")
+    plan: str
+    holding: str | None = Field(None, description="object in the gripper when the plan starts")
+
+
 class ActionSchemaFields(BaseModel):
     """The fields of an action schema, without the cross-field checks (see ``ActionSchema``)."""
 
@@ -170,11 +183,17 @@ class ActionSchemaFields(BaseModel):
     failure_hints: tuple[str, ...] = Field(
         (), description="what can go wrong during execution, told to every stage (the official prompts' hint)"
     )
+    explain_hints: tuple[str, ...] = Field(
+        (), description="what the Explain stage's hint adds to failure_hints (input.explain_failure_hints)"
+    )
     rules: tuple[str, ...] = Field((), description="rules of thumb for plans (the official prompts' advice)")
     list_calls: bool = Field(
         False, description="prompts spell out every action with every object it takes (official tabletop prompts)"
     )
     examples: tuple[Example, ...] = ()
+    answer_examples: tuple[AnswerExample, ...] = Field(
+        (), description="example answers of the official-content Replan prompts (default: the examples' new plans)"
+    )
     source: Path | None = Field(None, exclude=True, description="where the schema was loaded from")
 
 
@@ -231,6 +250,12 @@ class ActionSchema(ActionSchemaFields):
         for example in data.get("examples", []):
             if example.get("facts") is None:
                 example.pop("facts", None)
+        for action in data.get("actions", {}).values():
+            if not action.get("plus_description"):
+                action.pop("plus_description", None)
+        for key in ("explain_hints", "answer_examples"):
+            if not data.get(key):
+                data.pop(key, None)
         payload = {"schema": data, "action_order": list(self.actions)}
         text = json.dumps(payload, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
         return hashlib.sha256(text.encode("utf-8")).hexdigest()

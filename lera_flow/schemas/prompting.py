@@ -15,13 +15,17 @@ from lera_flow.schemas.render import render_plan
 
 
 def prompt_texts(schema: ActionSchema) -> dict[str, str]:
-    """``available_actions``, ``key_facts``, ``examples``, ``failure_hints``, ``rules`` and
-    ``format_examples`` (``action_calls`` depends on the episode: ``schemas.calls``)."""
+    """``available_actions`` (``plus_actions``: with the *-plus descriptions), ``key_facts``,
+    ``examples``, ``failure_hints`` (``explain_failure_hints``: with the Explain stage's
+    addition), ``rules`` and ``format_examples`` (``action_calls`` depends on the episode:
+    ``schemas.calls``)."""
     return {
         "available_actions": render_available_actions(schema),
+        "plus_actions": render_available_actions(schema, plus=True),
         "key_facts": bullets(schema.key_facts),
         "examples": render_examples(schema),
         "failure_hints": bullets(schema.failure_hints),
+        "explain_failure_hints": bullets(schema.failure_hints + schema.explain_hints),
         "rules": bullets(schema.rules),
         "format_examples": render_format_examples(schema),
     }
@@ -31,15 +35,21 @@ def bullets(lines: Iterable[str]) -> str:
     return "\n".join(f"- {' '.join(line.split())}" for line in lines)
 
 
-def render_available_actions(schema: ActionSchema) -> str:
-    """One line per action: ``- pick(obj: block): description`` (aliases are input-only)."""
-    return "\n".join(
-        f"- {spec.signature(name)}: {' '.join(spec.description.split())}" for name, spec in schema.actions.items()
-    )
+def render_available_actions(schema: ActionSchema, *, plus: bool = False) -> str:
+    """One line per action: ``- pick(obj: block): description`` (aliases are input-only);
+    with ``plus``, an action's ``plus_description`` where it has one."""
+    lines = []
+    for name, spec in schema.actions.items():
+        text = (spec.plus_description if plus else "") or spec.description
+        lines.append(f"- {spec.signature(name)}: {' '.join(text.split())}")
+    return "\n".join(lines)
 
 
 def render_format_examples(schema: ActionSchema) -> str:
-    """The examples' new plans alone, one per line: what an answer looks like."""
+    """What an answer looks like, one plan per line: the schema's ``answer_examples``, or
+    (a schema without them) its worked examples' new plans."""
+    if schema.answer_examples:
+        return "\n".join(render_plan(parse_plan(a.plan, schema, a.objects)) for a in schema.answer_examples)
     return "\n".join(render_plan(parse_plan(ex.new_plan, schema, ex.objects)) for ex in schema.examples)
 
 

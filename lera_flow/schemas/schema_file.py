@@ -23,8 +23,8 @@ from lera_flow.yaml_source import DataPath, display_path, load_yaml_source
 
 
 def example_problems(schema: ActionSchema) -> list[tuple[DataPath, str]]:
-    """Each worked example whose plans do not parse, or whose new plan the validator
-    rejects, as (data path, message); empty when all are fine."""
+    """Each worked example (or example answer) whose plans do not parse, or whose new
+    plan the validator rejects, as (data path, message); empty when all are fine."""
     problems: list[tuple[DataPath, str]] = []
     for i, ex in enumerate(schema.examples):
         at: DataPath = ("examples", i)
@@ -48,6 +48,19 @@ def example_problems(schema: ActionSchema) -> list[tuple[DataPath, str]]:
             continue
         if violations:
             problems.append((at + ("new_plan",), f"the validator rejects this plan: {violations[0].message}"))
+    for i, answer in enumerate(schema.answer_examples):
+        at = ("answer_examples", i)
+        try:
+            plan = parse_plan(answer.plan, schema, answer.objects)
+        except PlanError as exc:
+            problems.append((at + ("plan",), str(exc)))
+            continue
+        except UsageError as exc:
+            problems.append((at + ("objects",), str(exc)))
+            continue
+        violations = validate_plan(plan, schema, holding=answer.holding, located=())
+        if violations:
+            problems.append((at + ("plan",), f"the validator rejects this plan: {violations[0].message}"))
     return problems
 
 

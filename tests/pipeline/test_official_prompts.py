@@ -84,7 +84,7 @@ ITEMS: dict[str, dict[str, Check]] = {
     "explain": {
         "failure notice": FAILURE_NOTICE,
         "suggest a fix": has("Suggest how the problem can be solved."),
-        "drop hint": HINT,
+        "drop hint, with the gripper moving on": has(TEXTS["explain_failure_hints"]),
         "new plan with a reason per action": has("give a short reason for each action you choose"),
         "only available actions, no combinations": has("no actions merged into one"),
         "action descriptions": DESCRIPTIONS,
@@ -205,3 +205,50 @@ def test_a_check_fails_when_its_item_is_missing(requests) -> None:  # type: igno
     assert not RULES(text.replace(TEXTS["rules"], ""), request)
     assert not SCENE_FILLED(text.replace(LOOK_OUT, ""), request)
     assert not images(1)(text, request)
+
+
+# -- no more than the official items -------------------------------------------------------
+COACHING = {
+    "the worked recovery examples": TEXTS["examples"],
+    "the *-plus action descriptions": TEXTS["plus_actions"],
+    "locate again after a move": "again after that object has moved",
+    "bowls cannot be picked": "Bowls cannot be picked",
+    "every plan ends with done()": "Every plan ends with done()",
+    "the key facts": TEXTS["key_facts"],
+}
+
+
+@pytest.mark.parametrize("variant", sorted(VARIANTS))
+def test_the_official_content_prompts_carry_no_coaching(requests, variant: str) -> None:  # type: ignore[no-untyped-def]
+    for stage, request in requests[variant].items():
+        text = prompt_text(request)
+        for item, words in COACHING.items():
+            assert words not in text, (variant, stage, item)
+
+
+def test_the_example_answers_show_the_format_not_a_drop_recovery() -> None:
+    # the official three example answers are generic plans: none re-picks a dropped block of the
+    # scene being repaired; ours use objects of no task, and one of them has no pick
+    answers = TEXTS["format_examples"].splitlines()
+    assert len(answers) == 3
+    assert answers != [line for line in TEXTS["examples"].splitlines() if line.startswith("New plan:")]
+    from lera_flow.envs.tabletop.tasks import TASK_TABLE
+    task_objects = {obj for spec in TASK_TABLE for obj in spec.objects}
+    assert not any(obj in TEXTS["format_examples"] for obj in task_objects)
+    assert any("pick(" not in line for line in answers)
+
+
+def test_only_explain_adds_that_the_gripper_moves_on(requests) -> None:  # type: ignore[no-untyped-def]
+    addition = TEXTS["explain_failure_hints"].replace(TEXTS["failure_hints"], "").strip()
+    assert addition
+    for variant, stages in requests.items():
+        for stage, request in stages.items():
+            assert (addition in prompt_text(request)) == (stage == "explain"), (variant, stage)
+
+
+@pytest.mark.parametrize("variant", ["lera-plus", "lra-plus", "era-plus", "ra-plus", "baseline-plus"])
+def test_the_plus_pipelines_keep_the_coaching(variant: str) -> None:
+    stages = sent_requests(variant)
+    replan = prompt_text(stages["replan"])
+    assert TEXTS["examples"] in replan and TEXTS["plus_actions"] in replan
+    assert TEXTS["available_actions"] not in replan

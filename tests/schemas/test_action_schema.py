@@ -163,3 +163,36 @@ def test_programmatic_construction_runs_the_same_checks() -> None:
         ActionSchema.model_validate(
             {"name": "x", "actions": {"done": {"description": "d"}}, "ends_with": "finish"}
         )
+
+
+def test_an_answer_example_the_validator_rejects_is_a_load_error(tmp_path: Path) -> None:
+    body = Path(load_action_schema("tabletop").source).read_text(encoding="utf-8")  # type: ignore[arg-type]
+    broken = body.replace("    holding: orange block\n", "")  # the third answer places without a pick
+    assert broken != body
+    with pytest.raises(ActionSchemaError) as info:
+        load_action_schema(_write(tmp_path, broken))
+    assert "the validator rejects this plan" in str(info.value)
+    assert info.value.location.line is not None  # type: ignore[union-attr]
+
+
+def test_format_examples_are_the_answer_examples_else_the_examples_new_plans(tabletop: ActionSchema) -> None:
+    answers = prompt_texts(tabletop)["format_examples"].splitlines()
+    assert answers == [a.plan for a in tabletop.answer_examples]
+    without = tabletop.model_copy(update={"answer_examples": ()})
+    assert prompt_texts(without)["format_examples"].splitlines() == [ex.new_plan for ex in tabletop.examples]
+
+
+def test_plus_descriptions_replace_the_official_ones_only_in_plus_actions(tabletop: ActionSchema) -> None:
+    texts = prompt_texts(tabletop)
+    for name, spec in tabletop.actions.items():
+        assert spec.description.split()[0] in texts["available_actions"]
+        if spec.plus_description:
+            assert " ".join(spec.plus_description.split()) in texts["plus_actions"]
+            assert " ".join(spec.plus_description.split()) not in texts["available_actions"]
+    assert render_available_actions(tabletop, plus=True) == texts["plus_actions"]
+
+
+def test_the_explain_hint_adds_to_the_drop_hint(tabletop: ActionSchema) -> None:
+    texts = prompt_texts(tabletop)
+    assert texts["explain_failure_hints"].startswith(texts["failure_hints"] + "\n")
+    assert tabletop.explain_hints[0] in texts["explain_failure_hints"]

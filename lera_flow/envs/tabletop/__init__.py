@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 from lera_flow.envs.entry import EnvironmentEntry
 from lera_flow.envs.tabletop.options import TabletopOptions
-from lera_flow.envs.tabletop.tasks import TASK_SPECS, TASK_TABLE, TASKS, GoalPair, TaskSpec
+from lera_flow.envs.tabletop.tasks import TASK_SPECS, TASK_TABLE, TASKS, GoalPair, TaskSpec, tasks_worded
 
 if TYPE_CHECKING:
     from lera_flow.envs.tabletop.env import TabletopEnv, scenario_seed
@@ -32,8 +32,9 @@ __all__ = [
 
 def describe_tasks(options: TabletopOptions | None = None) -> str:
     """The task table as text: id, instruction, objects, goal pairs, ground-truth plan."""
-    lines = [f"tabletop: {len(TASKS)} tasks x 10 runs (seed = 100*task + run)", ""]
-    for task in TASKS:
+    tasks = tasks_worded(options.task_text if options is not None else "official")
+    lines = [f"tabletop: {len(tasks)} tasks x 10 runs (seed = 100*task + run)", ""]
+    for task in tasks:
         lines.append(f"{task.task_id:>2}. {task.instruction}")
         lines.append(f"    objects: {', '.join(task.objects)}")
         lines.append(f"    goals:   {'; '.join(task.goals)}")

@@ -39,7 +39,7 @@ from lera_flow.envs.tabletop.robot import (
     InverseKinematics,
 )
 from lera_flow.envs.tabletop.scene import BLOCK_HALF, ROBOT_URDF, TABLE_TOP, Scene, build_scene, kind_of
-from lera_flow.envs.tabletop.tasks import TASK_SPECS, TASKS, TaskSpec
+from lera_flow.envs.tabletop.tasks import TASK_SPECS, TaskSpec, tasks_worded
 from lera_flow.errors import SimulationError, UsageError
 from lera_flow.messages import Image, ReferenceHints
 from lera_flow.schemas.plan import Action, Plan
@@ -151,7 +151,7 @@ class TabletopEnv(EnvironmentBase):
 
     # -- protocol ----------------------------------------------------------
     def tasks(self) -> Sequence[Task]:
-        return TASKS
+        return tasks_worded(self.options.task_text)
 
     def _reset(self, task_id: int, run: int) -> Task:
         if task_id not in TASK_SPECS:
@@ -175,7 +175,8 @@ class TabletopEnv(EnvironmentBase):
         self._believed = {name: self._true_pose(name) for name in spec.objects}
         self._detector.reset()
         self._last = None
-        return TASKS[task_id - 1].model_copy(update={"info": {"seed": seed, "run": run}})
+        task = tasks_worded(self.options.task_text)[task_id - 1]
+        return task.model_copy(update={"info": {"seed": seed, "run": run}})
 
     def execute(self, action: Action) -> StepOutcome:
         spec = self._require()

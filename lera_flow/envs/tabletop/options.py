@@ -16,6 +16,7 @@ from lera_flow.envs.base import EnvOptions
 PoseSource = Literal["believed", "true"]
 DropLanding = Literal["physical", "free_spot"]
 Detection = Literal["official", "true_outcome"]
+TaskText = Literal["official", "clear"]
 
 
 class TabletopOptions(EnvOptions):
@@ -45,5 +46,10 @@ class TabletopOptions(EnvOptions):
     )
     render_noise: float = Field(
         0.0, ge=0.0, le=1.0, description="std of Gaussian pixel noise on frames (0..1 of full scale)"
+    )
+    task_text: TaskText = Field(
+        "official",
+        description="task wording: 'official' = the official goal texts' information (terse), "
+        "'clear' = lera-flow's earlier texts (tasks 5, 6, 10 spell out the mapping or order)",
     )
     lowpoly_robot: bool = Field(True, description="render a decimated robot mesh (same physics)")

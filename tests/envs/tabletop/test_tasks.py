@@ -35,3 +35,23 @@ def test_describe_tasks_lists_every_task() -> None:
     text = describe_tasks()
     for task in TASKS:
         assert task.instruction in text
+
+
+def test_official_texts_add_no_mapping_and_clear_texts_keep_theirs() -> None:
+    from lera_flow.envs.tabletop.tasks import CLEAR_TASKS, tasks_worded
+
+    assert tasks_worded("official") == TASKS and tasks_worded("clear") == CLEAR_TASKS
+    for task_id in (5, 6, 10):
+        official, clear = TASKS[task_id - 1].instruction, CLEAR_TASKS[task_id - 1].instruction
+        assert "(" in clear and "(" not in official  # the clear texts spell out a mapping or an order
+        assert " to " not in official and "then yellow" not in official
+    assert "blue, yellow and red" in TASKS[8].instruction  # the official goal names the three blocks
+    assert [t.plan for t in CLEAR_TASKS] == [t.plan for t in TASKS]
+
+
+def test_describe_tasks_follows_the_task_text_option() -> None:
+    from lera_flow.envs.tabletop import TabletopOptions
+    from lera_flow.envs.tabletop.tasks import CLEAR_TASKS
+
+    text = describe_tasks(TabletopOptions(task_text="clear"))
+    assert CLEAR_TASKS[4].instruction in text and TASKS[4].instruction not in text
