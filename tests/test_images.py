@@ -65,7 +65,8 @@ def test_a_path_that_is_not_an_image_file_says_what_it_is(tmp_path: Path, kind: 
 def test_the_replan_command_refuses_a_damaged_image_in_one_line(tmp_path: Path) -> None:
     done = subprocess.run(
         [sys.executable, "-m", "lera_flow", "replan", "--instruction", "x", "--plan", "done()",
-         "--image", str(FOLDER / "truncated.png"), "--cache-mode", "off"],
+         "--image", str(FOLDER / "truncated.png"), "--cache-mode", "off",
+         "--hints", str(Path(__file__).resolve().parents[1] / "docs" / "examples" / "hints.json")],
         capture_output=True, text=True, timeout=60, cwd=tmp_path,
     )
     assert done.returncode == 2 and "Traceback" not in done.stderr

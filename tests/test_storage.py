@@ -69,8 +69,9 @@ def test_a_corrupt_cache_says_how_to_rebuild_it(tmp_path: Path, capsys) -> None:
 def test_reading_a_cache_that_does_not_exist_creates_nothing(tmp_path: Path, capsys) -> None:
     assert main(["cache", "stats", "--cache-dir", str(tmp_path / "none")]) == 0
     assert "entries:   0" in capsys.readouterr().out
+    hints = Path(__file__).resolve().parents[1] / "docs" / "examples" / "hints.json"
     assert main(["replan", "--pipeline", "ra", "--instruction", "x", "--plan", "done()", "--cache-mode", "off",
-                 "--cache-dir", str(tmp_path / "none2")]) in (0, 1)
+                 "--cache-dir", str(tmp_path / "none2"), "--hints", str(hints)]) in (0, 1)
     assert not (tmp_path / "none").exists() and not (tmp_path / "none2").exists()
 
 

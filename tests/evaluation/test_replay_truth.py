@@ -121,7 +121,7 @@ def test_another_api_base_misses_the_cache(tmp_path: Path, capsys: pytest.Captur
     dead = "http://127.0.0.1:1/v1"
     assert main(run_args(tmp_path / "b", dead, tmp_path / "cache", "record", "--jobs", "1", runs=2)) == 1
     made = summary(tmp_path / "b")
-    assert made["cache_hits"] == 0 and made["rows"][0]["failures"] == {"provider_error": 2}
+    assert made["cache_hits"] == 0 and made["missing"] == {"provider_error": 2}  # not task results
     assert "provider errors" in capsys.readouterr().out
 
 
@@ -150,12 +150,13 @@ def test_a_replay_miss_names_the_episode_and_resume_records_the_rest(
 
 def test_provider_errors_are_never_stored_and_a_refusal_replays(tmp_path: Path) -> None:
     with FakeOpenAIServer(FakeReply.of(REFUSAL)) as server:
-        # one episode at a time: run 0 is refused three times (two re-asks), then a 429 and a 500
-        server.enqueue(REFUSAL, REFUSAL, REFUSAL, FakeReply.rate_limited(0), FakeReply.server_error(500))
+        # one episode at a time: run 0 is refused (a refusal ends the replan: no re-ask), then a 429 and a 500
+        server.enqueue(REFUSAL, FakeReply.rate_limited(0), FakeReply.server_error(500))
         first = tmp_path / "first"
         assert main(run_args(first, server.url, tmp_path / "cache", "record", "--jobs", "1",
                              "--max-concurrency", "1", runs=3)) == 1
-        assert summary(first)["rows"][0]["failures"] == {"invalid_plan": 1, "provider_error": 2}
+        made = summary(first)
+        assert made["rows"][0]["failures"] == {"refusal": 1} and made["missing"] == {"provider_error": 2}
         url = server.url
     texts = [value.text for _, value in ResponseCache(tmp_path / "cache", "replay").items()]
     assert texts and set(texts) == {REFUSAL}
@@ -163,5 +164,5 @@ def test_provider_errors_are_never_stored_and_a_refusal_replays(tmp_path: Path) 
     replayed = tmp_path / "replayed"
     assert main(run_args(replayed, url, tmp_path / "cache", "replay", "--jobs", "1", runs=1)) == 0
     [episode] = run_episodes(replayed)
-    assert episode["failure"] == "invalid_plan"
+    assert episode["failure"] == "refusal"
     assert episode["replans"][0]["result"]["stages"][0]["raw_output"] == REFUSAL
