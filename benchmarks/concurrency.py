@@ -42,7 +42,8 @@ HEADER = (f"{'row':<28} {'side':<6} {'calls':>5} {'wall (s)':>8} {'calls x L':>9
           f"{'in flight':>9} {'peak RSS':>9} {'peak PSS':>9}")
 
 
-def _fakeserver():  # type: ignore[no-untyped-def]
+def load_fakeserver():  # type: ignore[no-untyped-def]
+    """tests/fakeserver.py as a module (benchmarks do not import the tests package)."""
     spec = importlib.util.spec_from_file_location("lera_flow_fakeserver", ROOT / "tests" / "fakeserver.py")
     module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
     assert spec is not None and spec.loader is not None
@@ -58,7 +59,7 @@ def goal(n: int, latency: float) -> float:
 class Bench:
     def __init__(self, sides: Sides, jobs: int, tmp: Path) -> None:
         self.sides, self.jobs, self.tmp = sides, jobs, tmp
-        self.fakeserver = _fakeserver()
+        self.fakeserver = load_fakeserver()
         from lera_flow.envs.tabletop.tasks import TASKS
 
         self.plan = str(TASKS[0].plan)

@@ -15,7 +15,6 @@ no request during the replay).
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import subprocess
@@ -24,21 +23,15 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from concurrency import load_fakeserver  # noqa: E402
+
 LERA_FLOW = [sys.executable, "-m", "lera_flow"]
 PLANS = [
     "[locate('cyan block'), pick('cyan block'), locate('red bowl'), place('red bowl'), done()]",
     "[pick('cyan block'), locate('red bowl'), place('red bowl'), done()]",  # no locate: a stale pose
     "[done()]",  # gives up
 ]
-
-
-def _fakeserver():  # type: ignore[no-untyped-def]
-    spec = importlib.util.spec_from_file_location("lera_flow_fakeserver", ROOT / "tests" / "fakeserver.py")
-    module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-    assert spec is not None and spec.loader is not None
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 def episodes(run_dir: Path) -> list[dict]:
@@ -72,7 +65,7 @@ def main() -> int:
     parser.add_argument("--jobs", type=int, default=2, help="worker processes while recording")
     parser.add_argument("--cache-scope", default="episode", choices=("episode", "prompt"))
     args = parser.parse_args()
-    fakeserver = _fakeserver()
+    fakeserver = load_fakeserver()
     with tempfile.TemporaryDirectory() as tmp, fakeserver.FakeOpenAIServer(
             fakeserver.stochastic(PLANS, delay_s=0.2)) as server:
         base = Path(tmp)
