@@ -6,6 +6,7 @@ the finished episodes, and provider errors are never stored while refusals are."
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -134,7 +135,8 @@ def test_a_replay_miss_names_the_episode_and_resume_records_the_rest(
         out = tmp_path / "more"
         assert main(run_args(out, server.url, tmp_path / "cache", "replay", "--jobs", "1", runs=4)) == 2
         err = capsys.readouterr().err
-        assert "replay cache miss in stage 'replan' for model 'openai/fake-vlm' at task 1 run 2" in err
+        # runs 2 and 3 were never recorded; episodes run side by side, so either may miss first
+        assert re.search(r"replay cache miss in stage 'replan' for model 'openai/fake-vlm' at task 1 run [23] ", err)
         assert "--cache-mode record --resume" in err
         kept = run_episodes(out)
         assert [(e["task"], e["run"]) for e in kept] == [(1, 0), (1, 1)]
