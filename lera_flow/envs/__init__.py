@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 from lera_flow.envs.base import EnvOptions, Environment
 from lera_flow.envs.entry import EnvironmentEntry
+from lera_flow.entry_points import entry_point_targets
 from lera_flow.errors import UsageError
 
 ENTRY_POINT_GROUP = "lera_flow.environments"
@@ -28,12 +29,7 @@ BUILTIN_ENVIRONMENTS: dict[str, str] = {
 @lru_cache(maxsize=1)
 def environment_targets() -> dict[str, str]:
     """Environment name -> ``'module:attr'`` of its entry (entry points win over built-ins)."""
-    from importlib.metadata import entry_points
-
-    targets = dict(BUILTIN_ENVIRONMENTS)
-    for point in entry_points(group=ENTRY_POINT_GROUP):
-        targets[point.name] = point.value
-    return targets
+    return entry_point_targets(ENTRY_POINT_GROUP, BUILTIN_ENVIRONMENTS)
 
 
 def environment_names() -> list[str]:

@@ -13,6 +13,7 @@ import importlib
 from functools import lru_cache
 from typing import Any, Callable
 
+from lera_flow.entry_points import entry_point_targets
 from lera_flow.errors import UsageError
 
 ENTRY_POINT_GROUP = "lera_flow.providers"
@@ -24,12 +25,7 @@ BUILTIN_PROVIDERS: dict[str, str] = {
 @lru_cache(maxsize=1)
 def provider_targets() -> dict[str, str]:
     """Provider name -> ``'module:attr'`` of its factory (entry points win over built-ins)."""
-    from importlib.metadata import entry_points
-
-    targets = dict(BUILTIN_PROVIDERS)
-    for point in entry_points(group=ENTRY_POINT_GROUP):
-        targets[point.name] = point.value
-    return targets
+    return entry_point_targets(ENTRY_POINT_GROUP, BUILTIN_PROVIDERS)
 
 
 def is_registered(name: str) -> bool:
