@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lera_flow.envs.tabletop.env import TabletopEnv
+from lera_flow.envs.tabletop.hints import moves_to_plan
 from lera_flow.envs.tabletop.planner import SymbolicState, plan_moves
 from lera_flow.envs.tabletop.tasks import TASK_SPECS, ground_truth_plan
 from lera_flow.schemas.parser import parse_plan
@@ -38,7 +38,7 @@ def test_reference_plans_from_reachable_states_are_valid(data: st.DataObject) ->
     moves = plan_moves(SymbolicState(supports=supports, held=held), spec.goals, blocks, bowls)
     if moves is None:  # no solution within the search budget: the reference says so itself
         return
-    plan = Plan.of(TabletopEnv._moves_to_plan(moves))
+    plan = Plan.of(moves_to_plan(moves))
     assert validate_plan(plan, TABLETOP, holding=held) == []
     # and it survives the trip through the Replan output format the reference uses
     text = "\n".join(render_action(a) for a in plan)
