@@ -19,7 +19,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
-from typing import Any, Iterator
+from typing import TYPE_CHECKING, Any, Iterator
 
 from lera_flow.agent.episode import ORACLE
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
@@ -38,6 +38,9 @@ from lera_flow.evaluation.summary import RunSummary, pipeline_names, summarize
 from lera_flow.evaluation.writers import write_summaries
 from lera_flow.router.provider import in_process as answered_here
 from lera_flow.storage import check_directory, ensure_directory, remove_stale_temporaries
+
+if TYPE_CHECKING:
+    from lera_flow.schemas.action_schema import ActionSchema
 
 INFRASTRUCTURE_FAILURES = frozenset({"provider_error", "budget_exceeded", "env_error"})
 """Failure categories that say the run itself had trouble (exit code 1)."""
@@ -112,12 +115,14 @@ def describe_pipeline(pipeline: Any, model: str | None = None) -> dict[str, Any]
         "name": pipeline.name,
         "source": str(pipeline.source) if pipeline.source else None,
         "action_schema": pipeline.spec.action_schema,
+        # a schema that came from no file (a remote server's) is told apart by its content
+        **({"action_schema_sha256": pipeline.schema_hash} if pipeline.action_schema.source is None else {}),
         "output": pipeline.spec.output,
         "stages": stages,
     }
 
 
-def resolve_pipelines(spec: RunSpec, action_schema: str) -> tuple[dict[str, Any], set[str]]:
+def resolve_pipelines(spec: RunSpec, action_schema: "str | ActionSchema") -> tuple[dict[str, Any], set[str]]:
     """Every pipeline x model loaded and described, and the models their stages call;
     the models, the API base, the credentials and the search path are checked here."""
     from lera_flow.router.preflight import check_run, check_search_path
@@ -193,7 +198,8 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
         return _run(spec, run_dir, keys, environment if runs_here else None, remote, pipeline_names(resolved))
 
 
-def _environment_facts(spec: RunSpec, environment: Environment | None) -> tuple[list[int], str, AgentOptions]:
+def _environment_facts(spec: RunSpec, environment: Environment | None
+                       ) -> tuple[list[int], "str | ActionSchema", AgentOptions]:
     """The environment's task ids, action schema and the resolved agent options, building it
     here only when it must be: the episodes run here, or its entry cannot say without it
     (a remote server)."""

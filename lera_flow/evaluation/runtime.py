@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 from lera_flow.agent.episode import ORACLE, EpisodeIdentity, Replanning, frame_writer, run_episode
 from lera_flow.agent.lease import SharedEnvironment
@@ -24,6 +24,9 @@ from lera_flow.evaluation.spec import RunSpec
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
 from lera_flow.pipeline.spec import Pipeline
 from lera_flow.router.shared_limits import RunLimits
+
+if TYPE_CHECKING:
+    from lera_flow.schemas.action_schema import ActionSchema
 
 SIMULATOR_ALLOWANCE_MB = 256.0
 """Memory a worker may spend on extra environments, one per episode in flight (see
@@ -41,16 +44,18 @@ def resolved_agent(spec: RunSpec, environment: Environment | None = None) -> Age
     return spec.agent.model_copy(update={"oracle_policy": policy})
 
 
-def action_schema_of(spec: RunSpec, environment: Environment | None = None) -> str:
-    """The action schema the environment's plans are written in (no simulator is built)."""
+def action_schema_of(spec: RunSpec, environment: Environment | None = None) -> "str | ActionSchema":
+    """The action schema the environment's plans are written in (no simulator is built): its
+    name, or the schema itself when the environment holds one (a remote server sends its own)."""
     if environment is not None:
-        return str(environment.action_schema)
+        served = getattr(environment, "served_action_schema", None)
+        return served if served is not None else str(environment.action_schema)
     from lera_flow.envs import get_entry
 
     return get_entry(spec.env).action_schema
 
 
-def load_run_pipeline(spec: RunSpec, name: str, model: str, action_schema: str) -> Pipeline:
+def load_run_pipeline(spec: RunSpec, name: str, model: str, action_schema: "str | ActionSchema") -> Pipeline:
     """Pipeline ``name`` as this run executes it: overrides, default model, the env's schema."""
     from lera_flow.pipeline.loader import load_pipeline
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import TYPE_CHECKING, Iterable, Sequence
 
 from lera_flow import resources
 from lera_flow.config_models import did_you_mean, parse_model
@@ -24,6 +24,9 @@ from lera_flow.pipeline.wiring import Ref, accepted_kinds, accepts, parse_ref
 from lera_flow.stages.loader import find_stage_spec, load_stage_spec_file
 from lera_flow.stages.spec import StageSpec
 from lera_flow.yaml_source import YamlSource, load_yaml_source
+
+if TYPE_CHECKING:
+    from lera_flow.schemas.action_schema import ActionSchema
 
 SearchPath = Iterable[str | os.PathLike[str]]
 RUN_MODEL = "${model}"
@@ -41,7 +44,7 @@ def load_pipeline(
     search_path: SearchPath = (),
     overrides: Sequence[str] = (),
     default_model: str | None = None,
-    action_schema: str | None = None,
+    action_schema: "str | ActionSchema | None" = None,
 ) -> Pipeline:
     """Load, override, validate and resolve the pipeline ``name_or_path`` (a name or a file).
 
@@ -50,8 +53,9 @@ def load_pipeline(
     ``pipelines/`` folder), then ``LERA_FLOW_PATH`` and the shipped files.
     ``overrides`` are ``KEY=VALUE`` strings applied before validation;
     ``default_model`` fills stages without a ``model`` or with ``${model}``;
-    ``action_schema`` (an environment's) replaces the file's unless an override
-    sets it. The result is ready to run: schema loaded, templates compiled,
+    ``action_schema`` (an environment's: a name, or a schema already loaded, such
+    as the one a remote server sent) replaces the file's unless an override sets
+    it. The result is ready to run: schema loaded, templates compiled,
     hashes computed.
     """
     search = tuple(search_path)
@@ -70,17 +74,22 @@ def load_pipeline(
     source = load_yaml_source(path, error=PipelineError)
     apply_overrides(source, overrides)
     spec = parse_model(source, PipelineSpec, error=PipelineError)
+    given = None
     if action_schema is not None and not any(o.split("=", 1)[0].strip() == "action_schema" for o in overrides):
-        spec = spec.model_copy(update={"action_schema": action_schema})  # a --set action_schema= wins
-    return _Validator(source, spec, search, default_model).run(path)
+        given = None if isinstance(action_schema, str) else action_schema  # a --set action_schema= wins
+        spec = spec.model_copy(update={"action_schema": action_schema if given is None else given.name})
+    return _Validator(source, spec, search, default_model, schema=given).run(path)
 
 
 class _Validator:
     """Graph checks over a parsed ``PipelineSpec``; each failure is located in the file."""
 
     def __init__(
-        self, source: YamlSource, spec: PipelineSpec, search: tuple, default_model: str | None
+        self, source: YamlSource, spec: PipelineSpec, search: tuple, default_model: str | None,
+        schema: "ActionSchema | None" = None,
     ) -> None:
+        self.schema = schema
+        """A schema already loaded (not looked up by name on the search path)."""
         self.source = source
         self.spec = spec
         self.search = search
@@ -91,7 +100,8 @@ class _Validator:
         return PipelineError(problem, location=self.source.location(where, at=at), **kw)  # type: ignore[arg-type]
 
     def run(self, path: Path) -> Pipeline:
-        self._check_action_schema()
+        if self.schema is None:
+            self._check_action_schema()
         if not self.spec.stages:
             raise self.error("the pipeline has no stages", ("stages",), expected="at least one stage")
         for stage_id, node in self.spec.stages.items():
@@ -105,7 +115,7 @@ class _Validator:
         from lera_flow.schemas.prompting import prompt_texts
         from lera_flow.schemas.schema_file import load_action_schema
 
-        schema = load_action_schema(self.spec.action_schema, self.search)
+        schema = self.schema or load_action_schema(self.spec.action_schema, self.search)
         return Pipeline(spec=self.spec, stages=stages, output_stage=output_stage, source=path.resolve(),
                         action_schema=schema, schema_hash=schema.content_hash(),
                         schema_texts=prompt_texts(schema))

@@ -5,6 +5,8 @@ what the ``ActionSchema`` model checks (types, predicates, effects), it parses
 every worked example with the plan parser and runs its new plan through the
 validator, so a schema cannot teach a model a plan the schema itself rejects.
 Every problem is an ``ActionSchemaError`` at ``file:line:column``.
+``parse_action_schema`` runs the same checks on text that never was a file
+(the schema a remote environment server sends).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from lera_flow.errors import ActionSchemaError, PlanError, SourceLocation, Usage
 from lera_flow.schemas.action_schema import ActionSchema, ActionSchemaFields, schema_problems
 from lera_flow.schemas.parser import parse_plan
 from lera_flow.schemas.validator import validate_plan
-from lera_flow.yaml_source import DataPath, display_path, load_yaml_source
+from lera_flow.yaml_source import DataPath, YamlSource, display_path, load_yaml_source, parse_yaml_source
 
 
 def example_problems(schema: ActionSchema) -> list[tuple[DataPath, str]]:
@@ -80,7 +82,19 @@ def load_action_schema(
             expected="one of " + (", ".join(known) or "(none found)"),
             suggestion=did_you_mean(name, known),
         )
-    source = load_yaml_source(path, error=ActionSchemaError)
+    schema = checked_schema(load_yaml_source(path, error=ActionSchemaError))
+    return schema.model_copy(update={"source": Path(path)})
+
+
+def parse_action_schema(text: str, origin: str) -> ActionSchema:
+    """An action schema from YAML (or JSON) ``text`` that came from ``origin`` (a label
+    shown in messages, e.g. a remote server's field), checked exactly as a schema file
+    is; nothing is read from disk. Its ``source`` is None."""
+    return checked_schema(parse_yaml_source(text, origin, error=ActionSchemaError))
+
+
+def checked_schema(source: YamlSource) -> ActionSchema:
+    """The schema in ``source``, after every check a schema file gets (located errors)."""
     fields = parse_model(source, ActionSchemaFields, error=ActionSchemaError)
     problems = schema_problems(fields)
     if problems:
@@ -91,4 +105,4 @@ def load_action_schema(
     if problems:
         where, message = problems[0]
         raise ActionSchemaError(message, location=source.location(where))
-    return schema.model_copy(update={"source": Path(path)})
+    return schema

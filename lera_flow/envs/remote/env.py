@@ -31,9 +31,11 @@ from lera_flow.envs.remote.protocol import (
     SessionCreated,
     TaskList,
 )
+from lera_flow.envs.remote.schema import served_schema
 from lera_flow.errors import ImageError, RemoteEnvError
 from lera_flow.messages import ReferenceHints
 from lera_flow.router.deadline import AnswerRefused, BoundedTransport, call_within
+from lera_flow.schemas.action_schema import ActionSchema
 from lera_flow.schemas.plan import Action, Plan
 from lera_flow.service.models import ErrorBody
 
@@ -61,6 +63,7 @@ class RemoteEnv:
         self._http = httpx.Client(base_url=self.url, headers=headers, timeout=timeout,
                                   transport=BoundedTransport(max_bytes=MAX_ANSWER_BYTES))
         self._info: EnvInfo | None = None
+        self._schema: ActionSchema | None = None
         self._session: str | None = None
 
     # -- what the server says about itself ----------------------------------
@@ -75,8 +78,16 @@ class RemoteEnv:
         return self._info
 
     @property
+    def served_action_schema(self) -> ActionSchema:
+        """The action schema the server sent, checked (``schema.py``); the run's pipelines
+        parse plans with it, and no schema file of this machine is read for it."""
+        if self._schema is None:
+            self._schema = served_schema(self.info, self.url)
+        return self._schema
+
+    @property
     def action_schema(self) -> str:  # type: ignore[override]
-        return self.info.action_schema
+        return self.served_action_schema.name
 
     @property
     def text_observations(self) -> bool:

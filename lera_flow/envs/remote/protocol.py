@@ -20,6 +20,8 @@ from lera_flow.schemas.plan import Action, Plan
 from lera_flow.service.models import ErrorBody
 
 PROTOCOL_VERSION = 1
+MAX_SCHEMA_CHARS = 1024 * 1024
+"""The longest action schema a server may send (the shipped ones are 7 and 23 kB)."""
 
 
 class EnvInfo(BaseModel):
@@ -31,8 +33,13 @@ class EnvInfo(BaseModel):
     name: str = Field(description="the environment's own name, e.g. tabletop or alfred-chaos")
     action_schema: str = Field(
         pattern=r"^[a-z0-9][a-z0-9_-]{0,63}$",
-        description="name of the action schema its plans are written in (a name the client ships or finds "
-                    "on its search path, never a path)")
+        description="name of the action schema its plans are written in (never a path); the same as the "
+                    "name inside action_schema_yaml")
+    action_schema_yaml: Union[str, None] = Field(
+        None, max_length=MAX_SCHEMA_CHARS,
+        description="the action schema itself: the text of its YAML (or JSON) file. The client checks it as it "
+                    "checks a schema file and never reads a schema of its own; a server that sends only the "
+                    "name is served the client's built-in schema of that name, or refused (deprecated)")
     runs_per_task: int = Field(10, ge=1, description="runs of each task a benchmark makes by default")
     text_observations: bool = Field(False, description="models are shown observe().text (no camera)")
     oracle_policy: Literal["stop", "skip"] = Field(

@@ -11,7 +11,7 @@ a bad task 422, an unknown session 404, no hints 501). Needs the ``[serve]`` ext
 from __future__ import annotations
 
 from contextlib import asynccontextmanager, contextmanager
-from typing import AsyncIterator, Callable, Iterator
+from typing import AsyncIterator, Callable, Iterator, Sequence
 
 from fastapi import FastAPI, Response
 
@@ -30,7 +30,7 @@ from lera_flow.envs.remote.protocol import (
     TaskList,
 )
 from lera_flow.envs.remote.sessions import Sessions
-from lera_flow.errors import ServiceError
+from lera_flow.errors import ActionSchemaError, ServiceError, UsageError
 from lera_flow.messages import ReferenceHints
 from lera_flow.service.auth import BearerCheck
 from lera_flow.service.limits import BodyLimit, Gate
@@ -43,17 +43,29 @@ MAX_REQUEST_BYTES = 1024 * 1024
 MAX_CALLS_IN_FLIGHT = 1024
 
 
-def info_of(entry: EnvironmentEntry) -> EnvInfo:
-    """What ``GET /v1/env`` says about a registered environment."""
+def info_of(entry: EnvironmentEntry, search_path: Sequence[str] = ()) -> EnvInfo:
+    """What ``GET /v1/env`` says about a registered environment, its action schema's text
+    included (found on this server's ``search_path``, then the shipped files)."""
     return EnvInfo(
         name=entry.name,
         action_schema=entry.action_schema,
+        action_schema_yaml=schema_text(entry.action_schema, search_path),
         runs_per_task=entry.runs_per_task,
         text_observations=entry.text_observations,
         oracle_policy=entry.oracle_policy,
         hints=entry.privileged,
         description=entry.description,
     )
+
+
+def schema_text(name: str, search_path: Sequence[str] = ()) -> str:
+    """The text of action schema ``name`` as this server finds it, checked whole first."""
+    from lera_flow.schemas.schema_file import load_action_schema
+    from lera_flow.yaml_source import read_config_text
+
+    schema = load_action_schema(name, search_path)
+    assert schema.source is not None  # loaded from a file
+    return read_config_text(schema.source, error=ActionSchemaError)
 
 
 def create_env_app(
@@ -65,7 +77,16 @@ def create_env_app(
     idle_timeout_s: float = 600.0,
     gate: Gate | None = None,
 ) -> FastAPI:
-    """Serve environments from ``factory`` (one per session) over the remote-env protocol."""
+    """Serve environments from ``factory`` (one per session) over the remote-env protocol.
+    An action schema in ``info`` is checked here, so a wrong one stops the server, not a client."""
+    if info.action_schema_yaml is not None:
+        from lera_flow.envs.remote.schema import ORIGIN
+        from lera_flow.schemas.schema_file import parse_action_schema
+
+        sent = parse_action_schema(info.action_schema_yaml, ORIGIN).name
+        if sent != info.action_schema:
+            raise UsageError(f"EnvInfo names action schema {info.action_schema!r}, but its action_schema_yaml "
+                             f"is called {sent!r}; make the two agree")
     sessions = Sessions(factory, max_sessions=max_sessions, idle_timeout_s=idle_timeout_s)
     gate = gate or Gate(MAX_CALLS_IN_FLIGHT)
     task_list: list[Task] = []

@@ -1,6 +1,7 @@
 """A loopback environment server that misbehaves on purpose, for the remote client's bounds.
 
-It answers ``GET /v1/env``, ``POST /v1/sessions`` (with whatever session id a
+It answers ``GET /v1/env`` (with the action schema's name, and its text when a test
+gives one), ``POST /v1/sessions`` (with whatever session id a
 test gives it) and ``DELETE /v1/sessions/{id}`` (it records each), and answers
 ``POST .../reset`` by ``behaviour``: a good ``Task``, an answer that drips one
 byte at a time, an endless chunked answer, or one that declares 10 GB.
@@ -18,8 +19,9 @@ from tests.agent.fake_env import FakeEnv
 
 class HostileEnvServer:
     def __init__(self, *, session: str = "s1", behaviour: str = "ok", action_schema: str = "tabletop",
-                 endless_mib: int = 96) -> None:
+                 action_schema_yaml: str | None = None, endless_mib: int = 96) -> None:
         self.session, self.behaviour, self.action_schema = session, behaviour, action_schema
+        self.action_schema_yaml = action_schema_yaml
         self.endless_mib = endless_mib
         self.deleted: list[str] = []
         self.stop_event = threading.Event()
@@ -66,7 +68,10 @@ class _Handler(BaseHTTPRequestHandler):
     def do_GET(self) -> None:  # noqa: N802 - stdlib name
         owner = self.server_owner
         if self.path == "/v1/env":
-            self._json(200, {"protocol": 1, "name": "hostile", "action_schema": owner.action_schema})
+            info = {"protocol": 1, "name": "hostile", "action_schema": owner.action_schema}
+            if owner.action_schema_yaml is not None:
+                info["action_schema_yaml"] = owner.action_schema_yaml
+            self._json(200, info)
         else:
             self._json(404, {"error": {"type": "UsageError", "message": "no such route"}})
 
