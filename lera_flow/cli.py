@@ -302,7 +302,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="file holding the bearer token (default: $LERA_FLOW_TOKEN)")
     p.add_argument("--max-sessions", type=int, default=8, help="environment instances at once (one per client)")
     p.add_argument("--session-idle-timeout", type=float, default=600.0,
-                   help="seconds after which an unused session may be dropped for a new one")
+                   help="seconds after which an unused session may be dropped for a new one (clients "
+                        "without heartbeats)")
+    p.add_argument("--session-lease", type=float, default=30.0, metavar="SECONDS",
+                   help="a session whose client sent no heartbeat for this long is reclaimed, with its "
+                        "environment (a client killed with kill -9); clients renew every third of it (default 30)")
     p.add_argument("--shutdown-timeout", type=float, default=30.0,
                    help="longest wait for calls in flight after SIGTERM")
     _add_env_options(p, with_env=False)

@@ -2,7 +2,8 @@
 
 The reference server for ``lera-flow run --env remote --env-opt url=...``:
 ``--env-opt`` configures the environment served, each client gets its own
-instance (a session), the token and loopback rules are those of
+instance (a session, reclaimed when its client stops renewing it:
+``--session-lease``), the token and loopback rules are those of
 ``lera-flow serve``, and SIGTERM drains it. Needs the ``[serve]`` extra.
 """
 
@@ -25,6 +26,8 @@ def main(args: argparse.Namespace) -> int:
         raise UsageError(f"--max-sessions must be at least 1 (got {args.max_sessions})")
     if not 0 < args.session_idle_timeout < float("inf"):
         raise UsageError(f"--session-idle-timeout must be a positive number of seconds (got {args.session_idle_timeout})")
+    if not 0 < args.session_lease <= 3600:
+        raise UsageError(f"--session-lease must be between 0 and 3600 s (got {args.session_lease})")
     if not 0 < args.shutdown_timeout <= 3600:
         raise UsageError(f"--shutdown-timeout must be between 0 and 3600 s (got {args.shutdown_timeout})")
     token = load_token(args.token_file)
@@ -37,7 +40,8 @@ def main(args: argparse.Namespace) -> int:
 
     entry = get_entry(args.env)
     app = create_env_app(lambda: entry.build(options), info_of(entry), token=token,
-                         max_sessions=args.max_sessions, idle_timeout_s=args.session_idle_timeout)
+                         max_sessions=args.max_sessions, idle_timeout_s=args.session_idle_timeout,
+                         lease_s=args.session_lease)
 
     return serve_app(
         app, command="serve-env", host=args.host, port=args.port, gate=app.state.gate,

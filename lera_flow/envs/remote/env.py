@@ -6,7 +6,9 @@ answer is read up to ``MAX_ANSWER_BYTES``. Any failure (an error answer, a timeo
 a refused or broken connection, an answer too large or that does not validate) is a
 ``RemoteEnvError``, a ``SimulationError``: the agent ends that episode with
 ``env_error``, the session is deleted on the server, and the run goes on. A session
-the server no longer knows (it restarted) is replaced at the next reset.
+the server no longer knows (it restarted) is replaced at the next reset. When the
+server leases sessions, a ``Heartbeat`` thread renews ours while it is open, so a
+slow model call never loses it and a killed client's session is reclaimed.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import httpx
 from pydantic import BaseModel, ValidationError
 
 from lera_flow.envs.base import GoalStatus, Observation, StepOutcome, Task
+from lera_flow.envs.remote.heartbeat import Heartbeat
 from lera_flow.envs.remote.options import RemoteOptions
 from lera_flow.envs.remote.protocol import (
     PROTOCOL_VERSION,
@@ -65,6 +68,7 @@ class RemoteEnv:
         self._info: EnvInfo | None = None
         self._schema: ActionSchema | None = None
         self._session: str | None = None
+        self._heartbeat: Heartbeat | None = None
 
     # -- what the server says about itself ----------------------------------
     @property
@@ -149,8 +153,28 @@ class RemoteEnv:
 
     # -- transport ---------------------------------------------------------------
     def _new_session(self) -> str:
-        self._session = self._call("POST", "/v1/sessions", answer=SessionCreated).session
-        return self._session
+        self._session = session = self._call("POST", "/v1/sessions", answer=SessionCreated).session
+        lease_s = self.info.session_lease_s
+        if lease_s is not None:  # held by its lease from now on, renewed until it ends
+            self._renew(session, lease_s)
+            self._heartbeat = Heartbeat(lambda: self._renew(session, lease_s), lease_s)
+        return session
+
+    def _renew(self, session: str, lease_s: float) -> bool:
+        """One heartbeat (on the heartbeat's thread); False once the server has no such session."""
+        try:
+            response = self._http.post(f"/v1/sessions/{session}/heartbeat", timeout=min(5.0, lease_s / 3))
+        except (httpx.HTTPError, AnswerRefused):
+            return True  # a blip (or a server that is gone): the next beat tries again
+        return response.status_code not in (404, 501)
+
+    def _forget_session(self) -> str | None:
+        """Stop renewing our session and forget it; its id (None if there was none)."""
+        session, self._session = self._session, None
+        if self._heartbeat is not None:
+            self._heartbeat.stop()
+            self._heartbeat = None
+        return session
 
     def _path(self, what: str) -> str:
         if self._session is None:
@@ -160,7 +184,7 @@ class RemoteEnv:
     def _end_session(self) -> None:
         """Delete our session on the server (best effort) and forget it: an episode that
         ends, however it ends, holds none of the server's sessions."""
-        session, self._session = self._session, None
+        session = self._forget_session()
         if session is not None:
             try:
                 self._http.delete(f"/v1/sessions/{session}", timeout=2.0)
@@ -176,7 +200,7 @@ class RemoteEnv:
                 f"{method} {path}: no answer within {timeout:g} s (--env-opt timeout_s)", url=self.url))
             return self._answer(method, path, response, answer)
         except SessionLost:
-            self._session = None  # the server has no such session to delete
+            self._forget_session()  # the server has no such session to delete
             raise
         except RemoteEnvError:
             self._end_session()

@@ -46,6 +46,11 @@ class EnvInfo(BaseModel):
         "skip", description="what the Oracle does after a reported failure, unless the run says otherwise")
     hints: bool = Field(False, description="POST .../hints answers (privileged state for model 'reference')")
     description: str = ""
+    session_lease_s: Union[float, None] = Field(
+        None, gt=0.0, le=3600.0,
+        description="seconds a session lives without a heartbeat (POST .../heartbeat) once its client sent "
+                    "one: a client renews every third of it, and the server reclaims the session of a client "
+                    "that stopped (it died); null: the server has no leases (only idle sessions are dropped)")
 
 
 class TaskList(BaseModel):
@@ -63,6 +68,14 @@ class SessionCreated(BaseModel):
 
     session: str = Field(pattern=r"^[A-Za-z0-9_-]{1,128}$",
                          description="the id to put in every session path (letters, digits, _ and -)")
+
+
+class SessionLease(BaseModel):
+    """``POST /v1/sessions/{session}/heartbeat``: the session's client is alive; renewed for this long."""
+
+    model_config = ConfigDict(frozen=True)
+
+    session_lease_s: float = Field(gt=0.0, description="seconds until the server reclaims it without another")
 
 
 class ResetRequest(BaseModel):
@@ -137,6 +150,8 @@ ENDPOINTS: tuple[Endpoint, ...] = (
     Endpoint("GET", "/v1/tasks", None, TaskList, "the task suite"),
     Endpoint("POST", "/v1/sessions", None, SessionCreated, "a new environment instance for this client"),
     Endpoint("DELETE", "/v1/sessions/{session}", None, None, "end a session (204)"),
+    Endpoint("POST", "/v1/sessions/{session}/heartbeat", None, SessionLease,
+             "the client is alive: renew the session's lease (every third of session_lease_s)"),
     Endpoint("POST", "/v1/sessions/{session}/reset", ResetRequest, Task, "start scenario (task, run)"),
     Endpoint("POST", "/v1/sessions/{session}/execute", ExecuteRequest, StepOutcome, "execute one action"),
     Endpoint("GET", "/v1/sessions/{session}/observe", None, ObservationBody,
@@ -146,7 +161,7 @@ ENDPOINTS: tuple[Endpoint, ...] = (
              "privileged state for model 'reference' (optional: 501 if not offered)"),
 )
 SCHEMA_MODELS: tuple[type[BaseModel], ...] = (
-    EnvInfo, TaskList, SessionCreated, ResetRequest, Task, ExecuteRequest, StepOutcome, ObservationBody,
+    EnvInfo, TaskList, SessionCreated, SessionLease, ResetRequest, Task, ExecuteRequest, StepOutcome, ObservationBody,
     GoalList, HintsRequest, ReferenceHints, ErrorBody,
 )
 

@@ -5,11 +5,13 @@
 describes a registered environment. ``lera-flow serve-env`` uses both, and a
 user who wraps their own simulator in Python can too (``docs/remote-env.md``).
 Environment failures come back as typed error bodies (``SimulationError`` 500,
-a bad task 422, an unknown session 404, no hints 501). Needs the ``[serve]`` extra.
+a bad task 422, an unknown session 404, no hints 501). Sessions are leased: a
+thread reclaims those whose client stopped its heartbeats. Needs the ``[serve]`` extra.
 """
 
 from __future__ import annotations
 
+import threading
 from contextlib import asynccontextmanager, contextmanager
 from typing import AsyncIterator, Callable, Iterator, Sequence
 
@@ -27,6 +29,7 @@ from lera_flow.envs.remote.protocol import (
     ObservationBody,
     ResetRequest,
     SessionCreated,
+    SessionLease,
     TaskList,
 )
 from lera_flow.envs.remote.sessions import Sessions
@@ -41,6 +44,8 @@ from lera_flow.service.shutdown import DrainMiddleware
 MAX_REQUEST_BYTES = 1024 * 1024
 """Environment calls are small (an action, a task id)."""
 MAX_CALLS_IN_FLIGHT = 1024
+DEFAULT_LEASE_S = 30.0
+"""How long a session lives without a heartbeat (``serve-env --session-lease``)."""
 
 
 def info_of(entry: EnvironmentEntry, search_path: Sequence[str] = ()) -> EnvInfo:
@@ -75,6 +80,7 @@ def create_env_app(
     token: str | None = None,
     max_sessions: int = 8,
     idle_timeout_s: float = 600.0,
+    lease_s: float | None = DEFAULT_LEASE_S,
     gate: Gate | None = None,
 ) -> FastAPI:
     """Serve environments from ``factory`` (one per session) over the remote-env protocol.
@@ -87,13 +93,19 @@ def create_env_app(
         if sent != info.action_schema:
             raise UsageError(f"EnvInfo names action schema {info.action_schema!r}, but its action_schema_yaml "
                              f"is called {sent!r}; make the two agree")
-    sessions = Sessions(factory, max_sessions=max_sessions, idle_timeout_s=idle_timeout_s)
+    info = info.model_copy(update={"session_lease_s": lease_s})
+    sessions = Sessions(factory, max_sessions=max_sessions, idle_timeout_s=idle_timeout_s, lease_s=lease_s)
     gate = gate or Gate(MAX_CALLS_IN_FLIGHT)
     task_list: list[Task] = []
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        stop = threading.Event()
+        if lease_s is not None:  # a client that died (kill -9) frees its session within its lease
+            threading.Thread(target=_reap_until, args=(sessions, stop, lease_s / 4), daemon=True,
+                             name="lera-flow-session-reaper").start()
         yield
+        stop.set()
         sessions.close_all()
 
     app = FastAPI(title=f"lera-flow environment server: {info.name}", version=__version__, lifespan=lifespan,
@@ -131,6 +143,13 @@ def create_env_app(
     @app.post("/v1/sessions", response_model=SessionCreated, status_code=201, **route)
     def create_session() -> SessionCreated:
         return SessionCreated(session=sessions.create())
+
+    @app.post("/v1/sessions/{session}/heartbeat", response_model=SessionLease, **route)
+    def heartbeat(session: str) -> SessionLease:
+        if lease_s is None:
+            raise ServiceError("this server keeps no session leases (session_lease_s is null)", status=501)
+        sessions.renew(session)  # never waits for a call in flight on the session
+        return SessionLease(session_lease_s=lease_s)
 
     @app.delete("/v1/sessions/{session}", status_code=204, **route)
     def end_session(session: str) -> Response:
@@ -173,3 +192,9 @@ def create_env_app(
     app.add_middleware(BodyLimit, max_bytes=MAX_REQUEST_BYTES)
     app.add_middleware(DrainMiddleware, gate=gate)
     return app
+
+
+def _reap_until(sessions: Sessions, stop: threading.Event, every_s: float) -> None:
+    """End the sessions of clients that missed their lease, every ``every_s``, until ``stop``."""
+    while not stop.wait(every_s):
+        sessions.reap()
