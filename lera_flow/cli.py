@@ -278,6 +278,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-in-flight", type=int, default=None,
                    help="replans in flight before answering 429 (default: --max-concurrency)")
     p.add_argument("--request-timeout", type=float, default=120.0, help="seconds per replan before 504")
+    p.add_argument("--body-timeout", type=float, default=30.0,
+                   help="seconds a request body may take to arrive before 408 (it is read before the request "
+                        "takes a slot, so stalled uploads lock nobody out)")
     p.add_argument("--max-request-mb", type=float, default=8.0, help="largest request body before 413")
     p.add_argument("--max-images", type=int, default=8, help="images per request")
     p.add_argument("--max-image-pixels", type=int, default=None, help="width x height per image (default 4096x4096)")

@@ -24,6 +24,7 @@ def test_help_imports_no_server_framework(args: tuple[str, ...]) -> None:
     (["--host", "0.0.0.0"], "--host 0.0.0.0 listens beyond this machine: give a token"),
     (["--max-in-flight", "0"], "--max-in-flight 0: input should be greater than or equal to 1"),
     (["--request-timeout", "nan"], "--request-timeout nan"),
+    (["--body-timeout", "0"], "--body-timeout 0.0: input should be greater than 0"),
     (["--max-request-mb", "nan"], "--max-request-mb nan: give a size between"),
     (["--port", "70000"], "--port 70000"),
     (["--token-file", "/nonexistent/token"], "cannot read the token file /nonexistent/token"),
@@ -34,6 +35,17 @@ def test_bad_flags_exit_2_naming_the_flag(
     monkeypatch.delenv("LERA_FLOW_TOKEN", raising=False)
     assert main(["serve", *args]) == 2
     assert says in capsys.readouterr().err
+
+
+def test_the_body_timeout_flag_reaches_the_settings() -> None:
+    from lera_flow.cli import build_parser
+    from lera_flow.commands.serve import settings_from_args
+    from lera_flow.service.settings import ServiceSettings
+
+    parse = build_parser().parse_args
+    assert settings_from_args(parse(["serve", "--body-timeout", "2.5"]), None).body_timeout_s == 2.5
+    assert settings_from_args(parse(["serve"]), None).body_timeout_s == \
+        ServiceSettings.model_fields["body_timeout_s"].default
 
 
 def test_a_short_token_in_the_environment_is_refused(capsys: pytest.CaptureFixture[str],
