@@ -20,6 +20,8 @@ from lera_flow.schemas.plan import Action, Plan
 from lera_flow.service.models import ErrorBody
 
 PROTOCOL_VERSION = 1
+MAX_SCHEMA_CHARS = 1024 * 1024
+"""The longest action schema a server may send (the shipped ones are 7 and 23 kB)."""
 
 
 class EnvInfo(BaseModel):
@@ -31,14 +33,24 @@ class EnvInfo(BaseModel):
     name: str = Field(description="the environment's own name, e.g. tabletop or alfred-chaos")
     action_schema: str = Field(
         pattern=r"^[a-z0-9][a-z0-9_-]{0,63}$",
-        description="name of the action schema its plans are written in (a name the client ships or finds "
-                    "on its search path, never a path)")
+        description="name of the action schema its plans are written in (never a path); the same as the "
+                    "name inside action_schema_yaml")
+    action_schema_yaml: Union[str, None] = Field(
+        None, max_length=MAX_SCHEMA_CHARS,
+        description="the action schema itself: the text of its YAML (or JSON) file. The client checks it as it "
+                    "checks a schema file and never reads a schema of its own; a server that sends only the "
+                    "name is served the client's built-in schema of that name, or refused (deprecated)")
     runs_per_task: int = Field(10, ge=1, description="runs of each task a benchmark makes by default")
     text_observations: bool = Field(False, description="models are shown observe().text (no camera)")
     oracle_policy: Literal["stop", "skip"] = Field(
         "skip", description="what the Oracle does after a reported failure, unless the run says otherwise")
     hints: bool = Field(False, description="POST .../hints answers (privileged state for model 'reference')")
     description: str = ""
+    session_lease_s: Union[float, None] = Field(
+        None, gt=0.0, le=3600.0,
+        description="seconds a session lives without a heartbeat (POST .../heartbeat) once its client sent "
+                    "one: a client renews every third of it, and the server reclaims the session of a client "
+                    "that stopped (it died); null: the server has no leases (only idle sessions are dropped)")
 
 
 class TaskList(BaseModel):
@@ -56,6 +68,14 @@ class SessionCreated(BaseModel):
 
     session: str = Field(pattern=r"^[A-Za-z0-9_-]{1,128}$",
                          description="the id to put in every session path (letters, digits, _ and -)")
+
+
+class SessionLease(BaseModel):
+    """``POST /v1/sessions/{session}/heartbeat``: the session's client is alive; renewed for this long."""
+
+    model_config = ConfigDict(frozen=True)
+
+    session_lease_s: float = Field(gt=0.0, description="seconds until the server reclaims it without another")
 
 
 class ResetRequest(BaseModel):
@@ -130,6 +150,8 @@ ENDPOINTS: tuple[Endpoint, ...] = (
     Endpoint("GET", "/v1/tasks", None, TaskList, "the task suite"),
     Endpoint("POST", "/v1/sessions", None, SessionCreated, "a new environment instance for this client"),
     Endpoint("DELETE", "/v1/sessions/{session}", None, None, "end a session (204)"),
+    Endpoint("POST", "/v1/sessions/{session}/heartbeat", None, SessionLease,
+             "the client is alive: renew the session's lease (every third of session_lease_s)"),
     Endpoint("POST", "/v1/sessions/{session}/reset", ResetRequest, Task, "start scenario (task, run)"),
     Endpoint("POST", "/v1/sessions/{session}/execute", ExecuteRequest, StepOutcome, "execute one action"),
     Endpoint("GET", "/v1/sessions/{session}/observe", None, ObservationBody,
@@ -139,7 +161,7 @@ ENDPOINTS: tuple[Endpoint, ...] = (
              "privileged state for model 'reference' (optional: 501 if not offered)"),
 )
 SCHEMA_MODELS: tuple[type[BaseModel], ...] = (
-    EnvInfo, TaskList, SessionCreated, ResetRequest, Task, ExecuteRequest, StepOutcome, ObservationBody,
+    EnvInfo, TaskList, SessionCreated, SessionLease, ResetRequest, Task, ExecuteRequest, StepOutcome, ObservationBody,
     GoalList, HintsRequest, ReferenceHints, ErrorBody,
 )
 

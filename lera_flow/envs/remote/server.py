@@ -5,13 +5,15 @@
 describes a registered environment. ``lera-flow serve-env`` uses both, and a
 user who wraps their own simulator in Python can too (``docs/remote-env.md``).
 Environment failures come back as typed error bodies (``SimulationError`` 500,
-a bad task 422, an unknown session 404, no hints 501). Needs the ``[serve]`` extra.
+a bad task 422, an unknown session 404, no hints 501). Sessions are leased: a
+thread reclaims those whose client stopped its heartbeats. Needs the ``[serve]`` extra.
 """
 
 from __future__ import annotations
 
+import threading
 from contextlib import asynccontextmanager, contextmanager
-from typing import AsyncIterator, Callable, Iterator
+from typing import AsyncIterator, Callable, Iterator, Sequence
 
 from fastapi import FastAPI, Response
 
@@ -27,10 +29,11 @@ from lera_flow.envs.remote.protocol import (
     ObservationBody,
     ResetRequest,
     SessionCreated,
+    SessionLease,
     TaskList,
 )
 from lera_flow.envs.remote.sessions import Sessions
-from lera_flow.errors import ServiceError
+from lera_flow.errors import ActionSchemaError, ServiceError, UsageError
 from lera_flow.messages import ReferenceHints
 from lera_flow.service.auth import BearerCheck
 from lera_flow.service.limits import BodyLimit, Gate
@@ -41,19 +44,33 @@ from lera_flow.service.shutdown import DrainMiddleware
 MAX_REQUEST_BYTES = 1024 * 1024
 """Environment calls are small (an action, a task id)."""
 MAX_CALLS_IN_FLIGHT = 1024
+DEFAULT_LEASE_S = 30.0
+"""How long a session lives without a heartbeat (``serve-env --session-lease``)."""
 
 
-def info_of(entry: EnvironmentEntry) -> EnvInfo:
-    """What ``GET /v1/env`` says about a registered environment."""
+def info_of(entry: EnvironmentEntry, search_path: Sequence[str] = ()) -> EnvInfo:
+    """What ``GET /v1/env`` says about a registered environment, its action schema's text
+    included (found on this server's ``search_path``, then the shipped files)."""
     return EnvInfo(
         name=entry.name,
         action_schema=entry.action_schema,
+        action_schema_yaml=schema_text(entry.action_schema, search_path),
         runs_per_task=entry.runs_per_task,
         text_observations=entry.text_observations,
         oracle_policy=entry.oracle_policy,
         hints=entry.privileged,
         description=entry.description,
     )
+
+
+def schema_text(name: str, search_path: Sequence[str] = ()) -> str:
+    """The text of action schema ``name`` as this server finds it, checked whole first."""
+    from lera_flow.schemas.schema_file import load_action_schema
+    from lera_flow.yaml_source import read_config_text
+
+    schema = load_action_schema(name, search_path)
+    assert schema.source is not None  # loaded from a file
+    return read_config_text(schema.source, error=ActionSchemaError)
 
 
 def create_env_app(
@@ -63,16 +80,32 @@ def create_env_app(
     token: str | None = None,
     max_sessions: int = 8,
     idle_timeout_s: float = 600.0,
+    lease_s: float | None = DEFAULT_LEASE_S,
     gate: Gate | None = None,
 ) -> FastAPI:
-    """Serve environments from ``factory`` (one per session) over the remote-env protocol."""
-    sessions = Sessions(factory, max_sessions=max_sessions, idle_timeout_s=idle_timeout_s)
+    """Serve environments from ``factory`` (one per session) over the remote-env protocol.
+    An action schema in ``info`` is checked here, so a wrong one stops the server, not a client."""
+    if info.action_schema_yaml is not None:
+        from lera_flow.envs.remote.schema import ORIGIN
+        from lera_flow.schemas.schema_file import parse_action_schema
+
+        sent = parse_action_schema(info.action_schema_yaml, ORIGIN).name
+        if sent != info.action_schema:
+            raise UsageError(f"EnvInfo names action schema {info.action_schema!r}, but its action_schema_yaml "
+                             f"is called {sent!r}; make the two agree")
+    info = info.model_copy(update={"session_lease_s": lease_s})
+    sessions = Sessions(factory, max_sessions=max_sessions, idle_timeout_s=idle_timeout_s, lease_s=lease_s)
     gate = gate or Gate(MAX_CALLS_IN_FLIGHT)
     task_list: list[Task] = []
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        stop = threading.Event()
+        if lease_s is not None:  # a client that died (kill -9) frees its session within its lease
+            threading.Thread(target=_reap_until, args=(sessions, stop, lease_s / 4), daemon=True,
+                             name="lera-flow-session-reaper").start()
         yield
+        stop.set()
         sessions.close_all()
 
     app = FastAPI(title=f"lera-flow environment server: {info.name}", version=__version__, lifespan=lifespan,
@@ -110,6 +143,13 @@ def create_env_app(
     @app.post("/v1/sessions", response_model=SessionCreated, status_code=201, **route)
     def create_session() -> SessionCreated:
         return SessionCreated(session=sessions.create())
+
+    @app.post("/v1/sessions/{session}/heartbeat", response_model=SessionLease, **route)
+    def heartbeat(session: str) -> SessionLease:
+        if lease_s is None:
+            raise ServiceError("this server keeps no session leases (session_lease_s is null)", status=501)
+        sessions.renew(session)  # never waits for a call in flight on the session
+        return SessionLease(session_lease_s=lease_s)
 
     @app.delete("/v1/sessions/{session}", status_code=204, **route)
     def end_session(session: str) -> Response:
@@ -152,3 +192,9 @@ def create_env_app(
     app.add_middleware(BodyLimit, max_bytes=MAX_REQUEST_BYTES)
     app.add_middleware(DrainMiddleware, gate=gate)
     return app
+
+
+def _reap_until(sessions: Sessions, stop: threading.Event, every_s: float) -> None:
+    """End the sessions of clients that missed their lease, every ``every_s``, until ``stop``."""
+    while not stop.wait(every_s):
+        sessions.reap()
