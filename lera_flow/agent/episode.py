@@ -83,11 +83,13 @@ def run_episode(
     *,
     agent: AgentOptions,
     frame_sink: Callable[[Image], None] | None = None,
+    text_observations: bool = False,
 ) -> EpisodeRecord:
     """Run one scenario and return its record. Replan failures are recorded, not raised.
 
     ``agent`` must have its Oracle policy resolved (the environment's default
-    filled in).
+    filled in); ``text_observations`` is the environment's trait (models read
+    ``observe().text``).
     """
     started = time.perf_counter()
     loop = Agent(
@@ -100,6 +102,7 @@ def run_episode(
         save_frames=agent.save_frames,
         frame_sink=frame_sink,
         oracle_policy=agent.oracle_policy or "skip",
+        text_observations=text_observations,
     )
     out = loop.run(identity.task, identity.run)
     satisfied = sum(1 for g in out.goals if g.satisfied)

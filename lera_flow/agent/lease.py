@@ -91,7 +91,7 @@ class Lease:
         self._scenario: tuple[int, int] | None = None
         self._executed: list[Action] = []
 
-    def __getattr__(self, name: str) -> Any:  # name, action_schema, text_observations, ...
+    def __getattr__(self, name: str) -> Any:  # name, info(), ...
         return getattr(self._simulator.env, name)
 
     # -- holding -----------------------------------------------------------

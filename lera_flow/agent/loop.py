@@ -65,6 +65,7 @@ class Agent:
     or ``skip`` the failed action and go on.
     ``frame_history``: the replanner reads ``input.images``; keep a frame of the
     start and of every step, and hand it the ones this asks for.
+    ``text_observations``: the environment's trait; the replanner reads ``observe().text``.
     """
 
     def __init__(
@@ -79,6 +80,7 @@ class Agent:
         frame_sink: FrameSink | None = None,
         oracle_policy: str = "skip",
         frame_history: FrameHistory | None = None,
+        text_observations: bool = False,
     ) -> None:
         if oracle_policy not in ("stop", "skip"):
             raise ValueError(f"oracle_policy must be 'stop' or 'skip', got {oracle_policy!r}")
@@ -90,6 +92,7 @@ class Agent:
         self.save_frames = save_frames
         self.frame_sink = frame_sink
         self.oracle_policy = oracle_policy
+        self.text_observations = text_observations
         self.frame_history = frame_history if replanner is not None else None
 
     def _frame(self, image: Image | None) -> str | None:
@@ -189,7 +192,7 @@ class Agent:
                 image=observation.image if observation is not None and self.uses_image else None,
                 images=shown,
                 observation=observation.text
-                if observation is not None and getattr(env, "text_observations", False)
+                if observation is not None and self.text_observations
                 else "",
                 executed_actions=Plan(actions=tuple(executed)),
                 executed_in_plan=Plan(actions=tuple(executed[plan_start:])),

@@ -20,16 +20,6 @@ SHORTHAND_AGENT_FLAGS = {"checker_flip_p": "--checker-flip-p", "max_replans": "-
                          "save_frames": "--save-frames"}
 
 
-def env_options_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
-    """The ``--env-opt`` values validated by the environment's options model."""
-    from lera_flow.envs import get_entry
-    from lera_flow.options import parse_assignments
-
-    entry = get_entry(args.env)
-    return parse_assignments(getattr(args, "env_options", []), entry.options, flag="--env-opt",
-                             owner=f"environment {entry.name!r}")
-
-
 def agent_options_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """``AgentOptions`` from ``--agent-opt`` and the shorthand flags (given twice is an error)."""
     from lera_flow.agent.options import AgentOptions
@@ -49,13 +39,14 @@ def agent_options_from_args(args: argparse.Namespace):  # type: ignore[no-untype
 def spec_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """The ``RunSpec`` of a ``lera-flow run`` command line; a flag left out keeps the
     field's default (the one place defaults live)."""
+    from lera_flow.envs import get_entry
     from lera_flow.evaluation.spec import RunSpec
     from lera_flow.options import validate_flags
     from lera_flow.router.settings import RouterSettings
 
     given = {
         "env": args.env,
-        "env_options": env_options_from_args(args),
+        "env_options": get_entry(args.env).options_from(args.env_options),
         "agent": agent_options_from_args(args),
         "router": RouterSettings.from_args(args),
         "pipelines": list(args.pipeline),

@@ -14,7 +14,6 @@ from lera_flow.errors import UsageError
 
 
 def main(args: argparse.Namespace) -> int:
-    from lera_flow.commands.run import env_options_from_args
     from lera_flow.service import require_serve_extra
     from lera_flow.service.auth import check_exposure, load_token
 
@@ -29,13 +28,12 @@ def main(args: argparse.Namespace) -> int:
         raise UsageError(f"--shutdown-timeout must be between 0 and 3600 s (got {args.shutdown_timeout})")
     token = load_token(args.token_file)
     check_exposure(args.host, token, "serve-env")
-    options = env_options_from_args(args)
-
     from lera_flow.envs import get_entry
     from lera_flow.envs.remote.server import create_env_app, info_of
     from lera_flow.service.shutdown import serve_app
 
     entry = get_entry(args.env)
+    options = entry.options_from(args.env_options)
     app = create_env_app(lambda: entry.build(options), info_of(entry), token=token,
                          max_sessions=args.max_sessions, idle_timeout_s=args.session_idle_timeout)
 

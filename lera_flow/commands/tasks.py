@@ -13,11 +13,10 @@ from lera_flow.errors import UsageError
 
 def describe(env: str, env_options: list[str] | None = None) -> str:
     """The task listing of environment ``env`` under the given ``--env-opt`` values."""
-    from lera_flow.commands.run import env_options_from_args
     from lera_flow.envs import get_entry
 
     entry = get_entry(env)
-    options = env_options_from_args(argparse.Namespace(env=env, env_options=env_options or []))
+    options = entry.options_from(env_options or ())
     if entry.describe_tasks is None:
         raise UsageError(f"environment {env!r} does not describe its tasks")
     return str(entry.describe_tasks(options))
@@ -25,11 +24,10 @@ def describe(env: str, env_options: list[str] | None = None) -> str:
 
 def task_list(env: str, env_options: list[str] | None = None) -> list[dict]:  # type: ignore[type-arg]
     """Every task of ``env`` as plain data (builds the environment)."""
-    from lera_flow.commands.run import env_options_from_args
     from lera_flow.envs import get_entry
 
-    options = env_options_from_args(argparse.Namespace(env=env, env_options=env_options or []))
-    environment = get_entry(env).build(options)
+    entry = get_entry(env)
+    environment = entry.build(entry.options_from(env_options or ()))
     try:
         return [task.model_dump(mode="json") for task in environment.tasks()]
     finally:

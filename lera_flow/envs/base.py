@@ -8,14 +8,15 @@ observations on demand and produces privileged ``ReferenceHints`` for the
 protocol; checker noise (verdict flips) is the agent's job, not the env's.
 ``EnvironmentBase`` holds the rules every adapter shares (the reset guard, and
 ``done()`` as "every goal holds"); adapters inherit it, the protocol does not
-require it.
+require it. ``EnvTraits`` is what an environment is like (its action schema, runs
+per task, ...): its entry says it, and an instance refines it only through ``info()``.
 """
 
 from __future__ import annotations
 
-from typing import Any, Protocol, Sequence, runtime_checkable
+from typing import Any, Literal, Protocol, Sequence, runtime_checkable
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field
 
 from lera_flow.errors import SimulationError
 from lera_flow.messages import Image, ReferenceHints
@@ -30,6 +31,27 @@ class EnvOptions(BaseModel):
     """
 
     model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+OraclePolicy = Literal["stop", "skip"]
+
+
+class EnvTraits(BaseModel):
+    """What an environment is like, as the run needs to know it before and while it runs.
+
+    ``EnvironmentEntry.traits()`` gives them for a registered environment; an instance
+    whose traits are only known once built (a remote server's) answers them from
+    ``info()``. The remote protocol's ``EnvInfo`` is this model plus the server's name.
+    """
+
+    model_config = ConfigDict(frozen=True)
+
+    action_schema: str = Field(description="name of the action schema its plans are written in")
+    runs_per_task: int = Field(10, ge=1, description="runs of each task a benchmark makes by default")
+    text_observations: bool = Field(False, description="models are shown observe().text (no camera)")
+    oracle_policy: OraclePolicy = Field(
+        "skip", description="what the Oracle does after a reported failure, unless the run says otherwise")
+    hints: bool = Field(False, description="POST .../hints answers (privileged state for model 'reference')")
 
 
 class Task(BaseModel):
@@ -98,13 +120,11 @@ class Environment(Protocol):
     """An adapter around one simulator. Instances are used by one process."""
 
     name: str
-    action_schema: str
-    """Name of the action schema (file in ``action_schemas/``) its plans use."""
-    # Optional class attributes the agent and CLI read with getattr:
-    #   text_observations: bool = False  -- models are shown observe().text
-    #       (VirtualHome, which has no camera); the tabletop shows only the image,
-    #       as in the paper.
-    #   runs_per_task: int = 10  -- default --runs.
+
+    def info(self) -> EnvTraits | None:
+        """This instance's traits when they differ from its entry's (a remote server says
+        its own); None: the entry's (``EnvironmentEntry.traits``)."""
+        ...
 
     def tasks(self) -> Sequence[Task]: ...
 
@@ -142,7 +162,6 @@ class EnvironmentBase:
     """
 
     name: str = "environment"
-    action_schema: str = ""
     done_action: str = "done"
 
     _current_task: Task | None = None
@@ -173,6 +192,10 @@ class EnvironmentBase:
         if unmet:
             return StepOutcome(success=False, message="goal not reached: " + "; ".join(f"not ({g})" for g in unmet))
         return StepOutcome(success=True, message="all goal conditions hold")
+
+    def info(self) -> EnvTraits | None:
+        """None: an adapter's traits are its entry's."""
+        return None
 
     def forget_task(self) -> None:
         """After ``close``: the next call needs a ``reset`` again."""

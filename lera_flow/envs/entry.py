@@ -1,22 +1,23 @@
 """``EnvironmentEntry``: what lera-flow knows about an environment before building it.
 
 An entry names the adapter class (imported only when an environment is built),
-its options model, its action schema, its default runs per task and the
-Oracle's default policy, so the CLI can validate ``--env-opt`` and list tasks
-and options without importing a simulator. Built-in and third-party
-environments are found through the ``lera_flow.environments`` entry-point
-group (``lera_flow.envs.registry``).
+its options model (``--env-opt KEY=VALUE`` is read here, ``options_from``) and its
+traits (``traits()``: action schema, runs per task, Oracle policy, text or images,
+privileged hints), which a built instance may refine through ``info()``. So the CLI
+validates options and lists tasks without importing a simulator. Built-in and
+third-party environments are found through the ``lera_flow.environments``
+entry-point group (``lera_flow.envs``).
 """
 
 from __future__ import annotations
 
 import importlib
 from dataclasses import dataclass
-from typing import Any, Callable, Literal, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
-from lera_flow.envs.base import EnvOptions, Environment
+from lera_flow.envs.base import EnvOptions, Environment, EnvTraits, OraclePolicy
 
-OraclePolicy = Literal["stop", "skip"]
+__all__ = ["EnvironmentEntry", "OraclePolicy"]
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,23 @@ class EnvironmentEntry:
     def adapter(self) -> type:
         module_name, _, attr = self.factory.partition(":")
         return getattr(importlib.import_module(module_name), attr)
+
+    def traits(self, environment: Environment | None = None) -> EnvTraits:
+        """What this environment is like: the entry's traits, or what the built
+        ``environment`` says of itself in ``info()`` (a remote server's own)."""
+        refined = environment.info() if environment is not None else None
+        if refined is not None:
+            return refined
+        return EnvTraits(action_schema=self.action_schema, runs_per_task=self.runs_per_task,
+                         text_observations=self.text_observations, oracle_policy=self.oracle_policy,
+                         hints=self.privileged)
+
+    def options_from(self, assignments: Sequence[str] = ()) -> EnvOptions:
+        """The ``--env-opt KEY=VALUE`` values, validated by this environment's options model."""
+        from lera_flow.options import parse_assignments
+
+        return parse_assignments(list(assignments), self.options, flag="--env-opt",
+                                 owner=f"environment {self.name!r}")
 
     def parse_options(self, values: EnvOptions | Mapping[str, Any] | None) -> EnvOptions:
         """``values`` validated as this environment's options (a ``UsageError`` if not)."""

@@ -7,7 +7,7 @@ send at that point: its instruction, frame, observation and plans.
 
 from __future__ import annotations
 
-from lera_flow.envs import make_env
+from lera_flow.envs import get_entry
 from lera_flow.errors import UsageError
 from lera_flow.pipeline.result import ReplanInputs
 from lera_flow.schemas.plan import Plan
@@ -15,8 +15,10 @@ from lera_flow.schemas.plan import Plan
 
 def failure_inputs(env_name: str) -> ReplanInputs:
     """Run ``env_name``'s tasks until a ground-truth action fails; the replan request at that point."""
-    env = make_env(env_name)
+    entry = get_entry(env_name)
+    env = entry.build()
     try:
+        text_observations = entry.traits(env).text_observations
         for task in env.tasks():
             env.reset(task.task_id, 0)
             for index, action in enumerate(task.plan):
@@ -26,7 +28,7 @@ def failure_inputs(env_name: str) -> ReplanInputs:
                 return ReplanInputs(
                     instruction=task.instruction,
                     image=observation.image,
-                    observation=observation.text if getattr(env, "text_observations", False) else "",
+                    observation=observation.text if text_observations else "",
                     executed_actions=Plan.of(task.plan.actions[:index]),
                     failed_action=action,
                     remaining_plan=Plan.of(task.plan.actions[index:]),

@@ -23,14 +23,13 @@ from typing import Any, Iterator
 
 from lera_flow.agent.episode import ORACLE
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
-from lera_flow.agent.options import AgentOptions
-from lera_flow.envs.base import Environment
+from lera_flow.envs.base import Environment, EnvTraits
 from lera_flow.errors import LeraFlowError, UsageError
 from lera_flow.evaluation.config import RunConfig, check_same_experiment, load_run_config, provenance, write_run_config
 from lera_flow.evaluation.progress import RunProgress
 from lera_flow.evaluation.report import FRAMES_DIR, render_report
 from lera_flow.evaluation.run_lock import RunLock
-from lera_flow.evaluation.runtime import RunPlan, action_schema_of, load_run_pipeline, resolved_agent
+from lera_flow.evaluation.runtime import RunPlan, environment_traits, load_run_pipeline, resolved_agent
 from lera_flow.evaluation.spec import RunSpec
 from lera_flow.evaluation.store import EPISODES_FILE, RUN_AGAIN, EpisodeStore
 from lera_flow.evaluation.suite import parse_tasks, scenario_keys
@@ -168,12 +167,12 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
         from lera_flow.envs import get_entry
 
         environment = get_entry(spec.env).build(spec.env_options)  # the episodes run here: build it once
-    task_ids, schema, agent = _environment_facts(spec, environment)
-    spec = spec.model_copy(update={"agent": agent})  # resolved once, here: workers take it as it is
+    task_ids, traits = _environment_facts(spec, environment)
+    spec = spec.model_copy(update={"agent": resolved_agent(spec, traits)})  # resolved once: workers take it
     tasks = parse_tasks(spec.tasks, task_ids)
-    runs = spec.runs or _runs_per_task(spec)
+    runs = spec.runs or traits.runs_per_task  # a remote server's own, from its info()
     keys = scenario_keys(spec.pipelines, spec.models, tasks, runs)
-    resolved, models = resolve_pipelines(spec, schema)
+    resolved, models = resolve_pipelines(spec, traits.action_schema)
     remote = not all(answered_here(model) for model in models)
     config = RunConfig(spec=spec, tasks=tasks, runs=runs,
                        resolved_pipelines=resolved, provenance=provenance())
@@ -193,30 +192,21 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
         return _run(spec, run_dir, keys, environment if runs_here else None, remote, pipeline_names(resolved))
 
 
-def _environment_facts(spec: RunSpec, environment: Environment | None) -> tuple[list[int], str, AgentOptions]:
-    """The environment's task ids, action schema and the resolved agent options, building it
-    here only when it must be: the episodes run here, or its entry cannot say without it
-    (a remote server)."""
+def _environment_facts(spec: RunSpec, environment: Environment | None) -> tuple[list[int], EnvTraits]:
+    """The environment's task ids and traits, building it here only when it must be: the
+    episodes run here, or its entry cannot say without it (a remote server)."""
     if environment is not None:
-        return ([t.task_id for t in environment.tasks()], action_schema_of(spec, environment),
-                resolved_agent(spec, environment))
+        return [t.task_id for t in environment.tasks()], environment_traits(spec, environment)
     from lera_flow.envs import get_entry
 
     entry = get_entry(spec.env)
     if entry.task_ids is not None:
-        return list(entry.task_ids(spec.env_options)), entry.action_schema, resolved_agent(spec)
+        return list(entry.task_ids(spec.env_options)), entry.traits()
     probe = entry.build(spec.env_options)  # the workers build their own
     try:
-        return ([t.task_id for t in probe.tasks()], action_schema_of(spec, probe),
-                resolved_agent(spec, probe))
+        return [t.task_id for t in probe.tasks()], entry.traits(probe)
     finally:
         probe.close()
-
-
-def _runs_per_task(spec: RunSpec) -> int:
-    from lera_flow.envs import get_entry
-
-    return get_entry(spec.env).runs_per_task
 
 
 def _run(spec: RunSpec, run_dir: Path, keys: list[EpisodeKey], environment: Environment | None,

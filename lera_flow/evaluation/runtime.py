@@ -19,7 +19,7 @@ from lera_flow.agent.lease import SharedEnvironment
 from lera_flow.agent.options import AgentOptions
 from lera_flow.cache.keys import EpisodeCalls
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
-from lera_flow.envs.base import Environment
+from lera_flow.envs.base import Environment, EnvTraits
 from lera_flow.evaluation.spec import RunSpec
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
 from lera_flow.pipeline.spec import Pipeline
@@ -30,24 +30,26 @@ SIMULATOR_ALLOWANCE_MB = 256.0
 ``EnvironmentEntry.simulator_mb``): past it, episodes share one and replay on retake."""
 
 
-def resolved_agent(spec: RunSpec, environment: Environment | None = None) -> AgentOptions:
-    """The spec's agent options with the Oracle policy filled in from the environment's
-    default (an instance may say its own, e.g. a remote server's)."""
-    if spec.agent.oracle_policy is not None:
-        return spec.agent
+def environment_traits(spec: RunSpec, environment: Environment | None = None) -> EnvTraits:
+    """The run environment's traits: its entry's, or what a built ``environment`` says of
+    itself (``info()``: a remote server's). No simulator is built here."""
     from lera_flow.envs import get_entry
 
-    policy = getattr(environment, "oracle_policy", None) or get_entry(spec.env).oracle_policy
+    return get_entry(spec.env).traits(environment)
+
+
+def resolved_agent(spec: RunSpec, traits: EnvTraits | None = None) -> AgentOptions:
+    """The spec's agent options with the Oracle policy filled in from the environment's
+    ``traits`` (default: its entry's; a remote server says its own)."""
+    if spec.agent.oracle_policy is not None:
+        return spec.agent
+    policy = (traits or environment_traits(spec)).oracle_policy
     return spec.agent.model_copy(update={"oracle_policy": policy})
 
 
 def action_schema_of(spec: RunSpec, environment: Environment | None = None) -> str:
     """The action schema the environment's plans are written in (no simulator is built)."""
-    if environment is not None:
-        return str(environment.action_schema)
-    from lera_flow.envs import get_entry
-
-    return get_entry(spec.env).action_schema
+    return environment_traits(spec, environment).action_schema
 
 
 def load_run_pipeline(spec: RunSpec, name: str, model: str, action_schema: str) -> Pipeline:
@@ -87,6 +89,7 @@ class Runtime:
         self._lock = threading.RLock()
         self._environment = SharedEnvironment(environment) if environment is not None else None
         self._pipelines: dict[tuple[str, str], Pipeline] = {}
+        self._traits: EnvTraits | None = None
         self._router: Any = None
         self._frame_sink = frame_writer(frames_dir)
         self._env_options = spec.env_options.model_dump(mode="json")
@@ -103,6 +106,14 @@ class Runtime:
                 self._environment = SharedEnvironment(entry.build(options), spawn=lambda: entry.build(options),
                                                       size=simulators(entry.simulator_mb, self.episodes_at_once))
             return self._environment
+
+    @property
+    def traits(self) -> EnvTraits:
+        """The environment's traits, refined by the instance this process built (asked once)."""
+        with self._lock:
+            if self._traits is None:
+                self._traits = environment_traits(self.spec, self.environment.env)
+            return self._traits
 
     def pipeline(self, name: str, model: str) -> Pipeline:
         with self._lock:
@@ -154,7 +165,8 @@ class Runtime:
                                    model=model, task=task, run=run, overrides=tuple(self.spec.overrides))
         lease = self.environment.lease()
         try:
-            return run_episode(identity, lease, replanning, agent=self.agent, frame_sink=self._frame_sink)
+            return run_episode(identity, lease, replanning, agent=self.agent, frame_sink=self._frame_sink,
+                               text_observations=self.traits.text_observations)
         finally:
             lease.finish()
 

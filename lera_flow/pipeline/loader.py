@@ -29,6 +29,9 @@ SearchPath = Iterable[str | os.PathLike[str]]
 RUN_MODEL = "${model}"
 """A node's ``model`` value meaning "the run's model" (same as leaving it out)."""
 _STAGE_ID = re.compile(r"^[A-Za-z_][A-Za-z0-9_-]*$")
+DEFAULT_ACTION_SCHEMA = "tabletop"
+"""The schema of the default environment (``RunSpec.env``'s entry; a test keeps them equal), for
+a pipeline loaded without an environment (``render``, ``replan``, ``serve``) that names none."""
 
 
 def find_pipeline(name_or_path: str, search_path: SearchPath = ()) -> Path | None:
@@ -50,9 +53,9 @@ def load_pipeline(
     ``pipelines/`` folder), then ``LERA_FLOW_PATH`` and the shipped files.
     ``overrides`` are ``KEY=VALUE`` strings applied before validation;
     ``default_model`` fills stages without a ``model`` or with ``${model}``;
-    ``action_schema`` (an environment's) replaces the file's unless an override
-    sets it. The result is ready to run: schema loaded, templates compiled,
-    hashes computed.
+    ``action_schema`` (an environment's, from its entry) replaces the file's unless an
+    override sets it; with neither, the default environment's (``DEFAULT_ACTION_SCHEMA``).
+    The result is ready to run: schema loaded, templates compiled, hashes computed.
     """
     search = tuple(search_path)
     name = os.fspath(name_or_path)
@@ -72,6 +75,8 @@ def load_pipeline(
     spec = parse_model(source, PipelineSpec, error=PipelineError)
     if action_schema is not None and not any(o.split("=", 1)[0].strip() == "action_schema" for o in overrides):
         spec = spec.model_copy(update={"action_schema": action_schema})  # a --set action_schema= wins
+    if spec.action_schema is None:  # loaded without an environment, and the file names none
+        spec = spec.model_copy(update={"action_schema": DEFAULT_ACTION_SCHEMA})
     return _Validator(source, spec, search, default_model).run(path)
 
 

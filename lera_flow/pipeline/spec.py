@@ -118,7 +118,10 @@ class PipelineSpec(BaseModel):
 
     name: str
     description: str = ""
-    action_schema: str = "tabletop"
+    action_schema: str | None = Field(
+        None, description="the action schema its plans are written in; a run uses its environment's "
+        "(leave it out to always take the environment's)",
+    )
     frames: FrameHistory = FrameHistory()
     """What ``input.images`` holds (the official ``images_to_use`` / ``images_step``)."""
     parse: ParseMode | None = Field(

@@ -4,12 +4,15 @@
 what the ``ActionSchema`` model checks (types, predicates, effects), it parses
 every worked example with the plan parser and runs its new plan through the
 validator, so a schema cannot teach a model a plan the schema itself rejects.
-Every problem is an ``ActionSchemaError`` at ``file:line:column``.
+Every problem is an ``ActionSchemaError`` at ``file:line:column``. A file is
+checked once per content: loads are cached by (resolved path, sha256 of the text).
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
+import threading
 from pathlib import Path
 from typing import Iterable
 
@@ -19,7 +22,11 @@ from lera_flow.errors import ActionSchemaError, PlanError, SourceLocation, Usage
 from lera_flow.schemas.action_schema import ActionSchema, ActionSchemaFields, schema_problems
 from lera_flow.schemas.parser import parse_plan
 from lera_flow.schemas.validator import validate_plan
-from lera_flow.yaml_source import DataPath, display_path, load_yaml_source
+from lera_flow.yaml_source import DataPath, display_path, parse_yaml_source, read_config_text
+
+_LOADED: dict[tuple[str, str], ActionSchema] = {}
+"""(resolved path, sha256 of its text) -> the schema read from it, checked whole."""
+_LOADED_LOCK = threading.Lock()
 
 
 def example_problems(schema: ActionSchema) -> list[tuple[DataPath, str]]:
@@ -80,7 +87,20 @@ def load_action_schema(
             expected="one of " + (", ".join(known) or "(none found)"),
             suggestion=did_you_mean(name, known),
         )
-    source = load_yaml_source(path, error=ActionSchemaError)
+    text = read_config_text(path, error=ActionSchemaError)
+    key = (str(Path(path).resolve()), hashlib.sha256(text.encode("utf-8")).hexdigest())
+    with _LOADED_LOCK:
+        schema = _LOADED.get(key)
+    if schema is None:
+        schema = _checked_schema(text, display_path(path))
+        with _LOADED_LOCK:
+            _LOADED[key] = schema
+    return schema.model_copy(update={"source": Path(path)})
+
+
+def _checked_schema(text: str, shown: str) -> ActionSchema:
+    """The schema in ``text`` (read from ``shown``), checked whole: fields, then worked examples."""
+    source = parse_yaml_source(text, shown, error=ActionSchemaError)
     fields = parse_model(source, ActionSchemaFields, error=ActionSchemaError)
     problems = schema_problems(fields)
     if problems:
@@ -91,4 +111,4 @@ def load_action_schema(
     if problems:
         where, message = problems[0]
         raise ActionSchemaError(message, location=source.location(where))
-    return schema.model_copy(update={"source": Path(path)})
+    return schema

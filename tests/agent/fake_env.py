@@ -44,7 +44,6 @@ class FakeEnv:
     by default each of the first ``drop_places`` places drops with ``drop_probability``."""
 
     name = "fake"
-    action_schema = "tabletop"
 
     def __init__(
         self,
@@ -141,6 +140,10 @@ class FakeEnv:
         self.hint_calls += 1
         return ReferenceHints(plan=tuple(str(a) for a in self.correct_plan()),
                               failure=f"{failed_action} failed")
+
+    def info(self) -> None:
+        """Its traits are its entry's (``ENTRY`` below)."""
+        return None
 
     def close(self) -> None:
         pass

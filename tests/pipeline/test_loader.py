@@ -270,3 +270,30 @@ def test_a_bad_vote_from_set_names_the_override() -> None:
         load_pipeline("ra-vote", overrides=["stages.replan.vote=best"])
     assert "--set stages.replan.vote=best" in str(info.value)
     assert load_pipeline("ra-vote", overrides=["stages.replan.vote=majority_valid"]).stages[-1].vote == "majority_valid"
+
+
+def _schema_free_pipeline(tmp_path: Path) -> Path:
+    (tmp_path / "pipelines").mkdir()
+    (tmp_path / "stages").mkdir()
+    (tmp_path / "stages" / "mine.yaml").write_text(
+        "name: mine\ninputs: {instruction: {kind: text}}\noutput: plan\ntemplate: mine.j2\n"
+    )
+    (tmp_path / "stages" / "mine.j2").write_text("{% block user %}{{ instruction }}{% endblock %}")
+    path = tmp_path / "pipelines" / "p.yaml"
+    path.write_text("name: x\nstages:\n  m: {uses: mine, inputs: {instruction: input.instruction}}\noutput: m.output\n")
+    return path
+
+
+def test_a_pipeline_that_names_no_schema_takes_the_environment_s(tmp_path: Path) -> None:
+    path = _schema_free_pipeline(tmp_path)
+    assert load_pipeline(path, action_schema="virtualhome").action_schema.name == "virtualhome"
+    alone = load_pipeline(path)  # no environment: the default environment's schema
+    assert alone.spec.action_schema == alone.action_schema.name == "tabletop"
+
+
+def test_the_fallback_schema_is_the_default_environment_s() -> None:
+    from lera_flow.envs import get_entry
+    from lera_flow.evaluation.spec import RunSpec
+    from lera_flow.pipeline.loader import DEFAULT_ACTION_SCHEMA
+
+    assert DEFAULT_ACTION_SCHEMA == get_entry(RunSpec.model_fields["env"].default).action_schema

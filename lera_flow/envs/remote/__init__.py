@@ -20,7 +20,7 @@ def describe_tasks(options: RemoteOptions | None = None) -> str:
 
     env = RemoteEnv(options or RemoteOptions())
     try:
-        info, tasks = env.info, env.tasks()
+        info, tasks = env.info(), env.tasks()
     finally:
         env.close()
     lines = [f"remote environment {info.name!r} at {env.url}: {len(tasks)} tasks, action schema "

@@ -64,8 +64,8 @@ class RemoteEnv:
         self._session: str | None = None
 
     # -- what the server says about itself ----------------------------------
-    @property
     def info(self) -> EnvInfo:
+        """The server's ``GET /v1/env`` (asked once): its traits refine the entry's."""
         if self._info is None:
             info = self._call("GET", "/v1/env", answer=EnvInfo)
             if info.protocol != PROTOCOL_VERSION:
@@ -73,22 +73,6 @@ class RemoteEnv:
                                      url=self.url)
             self._info = info
         return self._info
-
-    @property
-    def action_schema(self) -> str:  # type: ignore[override]
-        return self.info.action_schema
-
-    @property
-    def text_observations(self) -> bool:
-        return self.info.text_observations
-
-    @property
-    def runs_per_task(self) -> int:
-        return self.info.runs_per_task
-
-    @property
-    def oracle_policy(self) -> str:
-        return self.info.oracle_policy
 
     # -- the Environment protocol ---------------------------------------------
     def tasks(self) -> Sequence[Task]:

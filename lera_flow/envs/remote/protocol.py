@@ -10,11 +10,11 @@ replanning service's ``ErrorBody``.
 from __future__ import annotations
 
 import json
-from typing import Literal, NamedTuple, Union
+from typing import NamedTuple, Union
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from lera_flow.envs.base import GoalStatus, StepOutcome, Task
+from lera_flow.envs.base import EnvTraits, GoalStatus, StepOutcome, Task
 from lera_flow.messages import Image, ReferenceHints
 from lera_flow.schemas.plan import Action, Plan
 from lera_flow.service.models import ErrorBody
@@ -22,8 +22,10 @@ from lera_flow.service.models import ErrorBody
 PROTOCOL_VERSION = 1
 
 
-class EnvInfo(BaseModel):
+class EnvInfo(EnvTraits):
     """``GET /v1/env``: what the environment is and what it offers."""
+
+    # Its ``EnvTraits`` part is what ``RemoteEnv.info()`` hands the run (runs per task, ...).
 
     model_config = ConfigDict(frozen=True)
 
@@ -33,11 +35,6 @@ class EnvInfo(BaseModel):
         pattern=r"^[a-z0-9][a-z0-9_-]{0,63}$",
         description="name of the action schema its plans are written in (a name the client ships or finds "
                     "on its search path, never a path)")
-    runs_per_task: int = Field(10, ge=1, description="runs of each task a benchmark makes by default")
-    text_observations: bool = Field(False, description="models are shown observe().text (no camera)")
-    oracle_policy: Literal["stop", "skip"] = Field(
-        "skip", description="what the Oracle does after a reported failure, unless the run says otherwise")
-    hints: bool = Field(False, description="POST .../hints answers (privileged state for model 'reference')")
     description: str = ""
 
 

@@ -45,15 +45,7 @@ MAX_CALLS_IN_FLIGHT = 1024
 
 def info_of(entry: EnvironmentEntry) -> EnvInfo:
     """What ``GET /v1/env`` says about a registered environment."""
-    return EnvInfo(
-        name=entry.name,
-        action_schema=entry.action_schema,
-        runs_per_task=entry.runs_per_task,
-        text_observations=entry.text_observations,
-        oracle_policy=entry.oracle_policy,
-        hints=entry.privileged,
-        description=entry.description,
-    )
+    return EnvInfo(name=entry.name, description=entry.description, **entry.traits().model_dump())
 
 
 def create_env_app(

@@ -113,7 +113,6 @@ class TabletopEnv(EnvironmentBase):
     """The tabletop environment; one instance per process (scenes are cached inside)."""
 
     name = "tabletop"
-    action_schema = "tabletop"
 
     def __init__(
         self,

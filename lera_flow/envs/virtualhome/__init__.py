@@ -13,6 +13,7 @@ from lera_flow.envs.entry import EnvironmentEntry
 from lera_flow.envs.virtualhome.dataset import DATASET_VERSION, load_dataset
 from lera_flow.envs.virtualhome.env import VirtualHomeEnv, build_env
 from lera_flow.envs.virtualhome.options import VirtualHomeOptions
+from lera_flow.envs.virtualhome.schema import ACTION_SCHEMA
 from lera_flow.envs.virtualhome.simulator import INSTALL_COMMAND
 
 __all__ = [
@@ -52,7 +53,7 @@ ENTRY = EnvironmentEntry(
     "the ChaOS suite, eai-eval's real tasks (suite=eai), or your own (dataset=PATH)",
     factory="lera_flow.envs.virtualhome.env:build_env",
     options=VirtualHomeOptions,
-    action_schema="virtualhome",
+    action_schema=ACTION_SCHEMA,
     runs_per_task=1,
     oracle_policy="skip",
     oracle_policy_reason=(

@@ -23,10 +23,6 @@ class VirtualHomeBase(EnvironmentBase):
     """The shared part of the VirtualHome environments (see the module docstring)."""
 
     name = "virtualhome"
-    action_schema = "virtualhome"
-    runs_per_task = 1
-    text_observations = True
-    """Models see the text view of the graph: there is no camera, only a schematic."""
     suite_label = "VirtualHome"
     """How messages name the suite ("unknown VirtualHome-ChaOS episode 7")."""
 

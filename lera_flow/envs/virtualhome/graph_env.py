@@ -19,6 +19,7 @@ from lera_flow.envs.virtualhome.graph_tasks import GraphTask, TaskSource
 from lera_flow.envs.virtualhome.observation import task_objects_text
 from lera_flow.envs.virtualhome.options import VirtualHomeOptions
 from lera_flow.envs.virtualhome.reference import repair_plan
+from lera_flow.envs.virtualhome.schema import action_schema
 from lera_flow.envs.virtualhome.schematic import draw_schematic
 from lera_flow.envs.virtualhome.script import parse_arg
 from lera_flow.envs.virtualhome.simulator import simulator
@@ -53,9 +54,7 @@ class GraphTasksEnv(VirtualHomeBase):
         self._specs = {t.task_id: t for t in self.source.tasks()}
         self._built: dict[int, Task] = {}
         self._graphs: OrderedDict[str, tuple[Any, int]] = OrderedDict()
-        from lera_flow.schemas.schema_file import load_action_schema
-
-        self._schema = load_action_schema(self.action_schema)
+        self._schema = action_schema()
 
     # -- tasks -----------------------------------------------------------------------
 

@@ -255,10 +255,10 @@ class FileSource:
         return graph, document, prefix
 
     def _checked_tasks(self) -> tuple[GraphTask, ...]:
-        from lera_flow.schemas.schema_file import load_action_schema
+        from lera_flow.envs.virtualhome.schema import action_schema
         from lera_flow.schemas.parser import parse_plan
 
-        schema = load_action_schema("virtualhome")
+        schema = action_schema()
         names = _simulator_names()
         seen: dict[int, int] = {}
         out: list[GraphTask] = []

@@ -191,9 +191,10 @@ def play(env: GraphTasksEnv, task_id: int, on_failure: OnFailure) -> tuple[list[
     plan the ``reference`` provider would answer (the environment's hints, parsed by the schema),
     at most ``MAX_REPAIRS`` times. Returns the failed steps (step index, action, outcome) and
     whether every goal holds at the end."""
+    from lera_flow.envs.virtualhome.schema import action_schema
     from lera_flow.schemas.parser import parse_plan
-    from lera_flow.schemas.schema_file import load_action_schema
 
+    schema = action_schema()
     task = env.reset(task_id, 0)
     plan, position, repairs = task.plan, 0, 0
     failed: list[tuple[int, Action, StepOutcome]] = []
@@ -214,6 +215,6 @@ def play(env: GraphTasksEnv, task_id: int, on_failure: OnFailure) -> tuple[list[
             break
         repairs += 1
         hints = env.reference_hints(action, Plan(actions=plan.actions[position:]))
-        plan = parse_plan("\n".join(hints.plan), load_action_schema(env.action_schema), task.vocabulary)
+        plan = parse_plan("\n".join(hints.plan), schema, task.vocabulary)
         position = 0
     return failed, all(goal.satisfied for goal in env.goal_status())

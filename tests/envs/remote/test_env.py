@@ -59,7 +59,7 @@ def test_a_served_fake_env_behaves_like_the_fake_env(served: ThreadedServer) -> 
     here, there = FakeEnv(), remote(served.url)
     try:
         assert [t.task_id for t in there.tasks()] == [t.task_id for t in here.tasks()]
-        assert there.action_schema == "tabletop" and there.text_observations is False
+        assert there.info().action_schema == "tabletop" and there.info().text_observations is False
         for task_id, run in ((2, 3), (3, 1)):
             task = here.reset(task_id, run)
             assert there.reset(task_id, run) == task

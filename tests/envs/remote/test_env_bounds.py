@@ -61,7 +61,7 @@ def test_a_bad_session_id_is_a_remote_env_error(session: str) -> None:
 def test_a_server_cannot_name_a_file_of_the_client_as_its_action_schema(schema: str) -> None:
     with HostileEnvServer(action_schema=schema) as server:
         with pytest.raises(RemoteEnvError, match=r"not a valid EnvInfo \(action_schema"):
-            remote(server.url).action_schema  # noqa: B018 - the property reads /v1/env
+            remote(server.url).info()
 
 
 class SlowEnv(FakeEnv):

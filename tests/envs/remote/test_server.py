@@ -34,7 +34,7 @@ def test_virtualhome_over_http_equals_virtualhome_in_process() -> None:
                 assert remote.execute(action) == local.execute(action)
             assert remote.observe(image=False).text == local.observe(image=False).text != ""
             assert remote.goal_status() == local.goal_status()
-            assert remote.text_observations is True and remote.runs_per_task == 1
+            assert remote.info().text_observations is True and remote.info().runs_per_task == 1
         finally:
             remote.close()
             local.close()

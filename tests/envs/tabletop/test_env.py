@@ -8,7 +8,7 @@ from typing import Iterator
 import pytest
 
 from lera_flow.envs.base import Environment
-from lera_flow.envs.tabletop import TASKS, TabletopEnv
+from lera_flow.envs.tabletop import ENTRY, TASKS, TabletopEnv
 from lera_flow.schemas.plan import Action, Plan
 
 TABLE_Z = 0.02  # a cube's centre when it lies on the table
@@ -35,7 +35,7 @@ def run_plan(env: TabletopEnv, plan: Plan) -> list:
 
 def test_implements_the_environment_protocol(env: TabletopEnv) -> None:
     assert isinstance(env, Environment)
-    assert env.name == "tabletop" and env.action_schema == "tabletop"
+    assert env.name == "tabletop" and ENTRY.traits(env).action_schema == "tabletop"
     assert [t.task_id for t in env.tasks()] == list(range(1, 11))
 
 

@@ -8,6 +8,7 @@ import pytest
 
 from lera_flow.envs import make_env
 from lera_flow.envs.base import Environment
+from lera_flow.envs.virtualhome import ENTRY
 from lera_flow.errors import SimulationError, UsageError
 from lera_flow.schemas.schema_file import load_action_schema
 from lera_flow.schemas.parser import parse_plan
@@ -17,7 +18,7 @@ from lera_flow.schemas.render import render_plan
 
 def test_it_is_an_environment_with_one_task_per_episode(vh_env) -> None:
     assert isinstance(vh_env, Environment)
-    assert vh_env.name == "virtualhome" and vh_env.action_schema == "virtualhome"
+    assert vh_env.name == "virtualhome" and ENTRY.traits(vh_env).action_schema == "virtualhome"
     tasks = vh_env.tasks()
     assert [t.task_id for t in tasks] == [e.episode_id for e in vh_env.dataset.episodes]
     assert collections.Counter(t.family for t in tasks).keys() == {"heat", "fridge", "dishwasher"}

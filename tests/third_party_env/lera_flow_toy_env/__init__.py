@@ -25,7 +25,6 @@ class ToyOptions(EnvOptions):
 
 class ToyEnv(EnvironmentBase):
     name = "toy"
-    action_schema = "tabletop"
 
     def __init__(self, options: ToyOptions | None = None) -> None:
         self.reset(1, 0)
