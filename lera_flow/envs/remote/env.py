@@ -71,8 +71,8 @@ class RemoteEnv:
         self._heartbeat: Heartbeat | None = None
 
     # -- what the server says about itself ----------------------------------
-    @property
     def info(self) -> EnvInfo:
+        """The server's ``GET /v1/env`` (asked once): its traits refine the entry's."""
         if self._info is None:
             info = self._call("GET", "/v1/env", answer=EnvInfo)
             if info.protocol != PROTOCOL_VERSION:
@@ -81,29 +81,12 @@ class RemoteEnv:
             self._info = info
         return self._info
 
-    @property
-    def served_action_schema(self) -> ActionSchema:
+    def supplied_action_schema(self) -> ActionSchema:
         """The action schema the server sent, checked (``schema.py``); the run's pipelines
         parse plans with it, and no schema file of this machine is read for it."""
         if self._schema is None:
-            self._schema = served_schema(self.info, self.url)
+            self._schema = served_schema(self.info(), self.url)
         return self._schema
-
-    @property
-    def action_schema(self) -> str:  # type: ignore[override]
-        return self.served_action_schema.name
-
-    @property
-    def text_observations(self) -> bool:
-        return self.info.text_observations
-
-    @property
-    def runs_per_task(self) -> int:
-        return self.info.runs_per_task
-
-    @property
-    def oracle_policy(self) -> str:
-        return self.info.oracle_policy
 
     # -- the Environment protocol ---------------------------------------------
     def tasks(self) -> Sequence[Task]:
@@ -154,7 +137,7 @@ class RemoteEnv:
     # -- transport ---------------------------------------------------------------
     def _new_session(self) -> str:
         self._session = session = self._call("POST", "/v1/sessions", answer=SessionCreated).session
-        lease_s = self.info.session_lease_s
+        lease_s = self.info().session_lease_s
         if lease_s is not None:  # held by its lease from now on, renewed until it ends
             self._renew(session, lease_s)
             self._heartbeat = Heartbeat(lambda: self._renew(session, lease_s), lease_s)

@@ -10,11 +10,11 @@ replanning service's ``ErrorBody``.
 from __future__ import annotations
 
 import json
-from typing import Literal, NamedTuple, Union
+from typing import NamedTuple, Union
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from lera_flow.envs.base import GoalStatus, StepOutcome, Task
+from lera_flow.envs.base import EnvTraits, GoalStatus, StepOutcome, Task
 from lera_flow.messages import Image, ReferenceHints
 from lera_flow.schemas.plan import Action, Plan
 from lera_flow.service.models import ErrorBody
@@ -24,8 +24,10 @@ MAX_SCHEMA_CHARS = 1024 * 1024
 """The longest action schema a server may send (the shipped ones are 7 and 23 kB)."""
 
 
-class EnvInfo(BaseModel):
+class EnvInfo(EnvTraits):
     """``GET /v1/env``: what the environment is and what it offers."""
+
+    # Its ``EnvTraits`` part is what ``RemoteEnv.info()`` hands the run (runs per task, ...).
 
     model_config = ConfigDict(frozen=True)
 
@@ -40,11 +42,6 @@ class EnvInfo(BaseModel):
         description="the action schema itself: the text of its YAML (or JSON) file. The client checks it as it "
                     "checks a schema file and never reads a schema of its own; a server that sends only the "
                     "name is served the client's built-in schema of that name, or refused (deprecated)")
-    runs_per_task: int = Field(10, ge=1, description="runs of each task a benchmark makes by default")
-    text_observations: bool = Field(False, description="models are shown observe().text (no camera)")
-    oracle_policy: Literal["stop", "skip"] = Field(
-        "skip", description="what the Oracle does after a reported failure, unless the run says otherwise")
-    hints: bool = Field(False, description="POST .../hints answers (privileged state for model 'reference')")
     description: str = ""
     session_lease_s: Union[float, None] = Field(
         None, gt=0.0, le=3600.0,

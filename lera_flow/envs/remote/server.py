@@ -51,16 +51,9 @@ DEFAULT_LEASE_S = 30.0
 def info_of(entry: EnvironmentEntry, search_path: Sequence[str] = ()) -> EnvInfo:
     """What ``GET /v1/env`` says about a registered environment, its action schema's text
     included (found on this server's ``search_path``, then the shipped files)."""
-    return EnvInfo(
-        name=entry.name,
-        action_schema=entry.action_schema,
-        action_schema_yaml=schema_text(entry.action_schema, search_path),
-        runs_per_task=entry.runs_per_task,
-        text_observations=entry.text_observations,
-        oracle_policy=entry.oracle_policy,
-        hints=entry.privileged,
-        description=entry.description,
-    )
+    traits = entry.traits()
+    return EnvInfo(name=entry.name, description=entry.description,
+                   action_schema_yaml=schema_text(traits.action_schema, search_path), **traits.model_dump())
 
 
 def schema_text(name: str, search_path: Sequence[str] = ()) -> str:

@@ -83,7 +83,7 @@ def test_a_schema_the_client_has_never_seen_runs_end_to_end(
         outcome = execute_run(spec)
         env = remote(server.url)
         try:
-            pipeline = load_run_pipeline(spec, "lera", "reference", env.served_action_schema)
+            pipeline = load_run_pipeline(spec, "lera", "reference", env.supplied_action_schema())
         finally:
             env.close()
     assert len(outcome.records) == 4 and outcome.summary.rows[0].metrics.SR.value == 100.0
@@ -115,7 +115,7 @@ def test_the_cache_identity_hashes_a_remote_schema_by_its_content(tmp_path: Path
 def test_a_malformed_schema_is_a_one_line_remote_env_error(text: str, says: str, opened_files: list[str]) -> None:
     with HostileEnvServer(action_schema="never-seen", action_schema_yaml=text) as server:
         with pytest.raises(RemoteEnvError, match="GET /v1/env: ") as err:
-            remote(server.url).action_schema  # noqa: B018 - the property reads /v1/env
+            remote(server.url).supplied_action_schema()  # reads /v1/env
     message = str(err.value)
     assert says in message and "\n" not in message and len(message) < 600
     assert schema_files(opened_files) == []
@@ -126,14 +126,14 @@ def test_an_oversized_schema_is_refused_before_it_is_read(opened_files: list[str
     with HostileEnvServer(action_schema="never-seen", action_schema_yaml=huge) as server:
         with pytest.raises(RemoteEnvError, match=r"not a valid EnvInfo \(action_schema_yaml: String should have "
                                                  f"at most {MAX_SCHEMA_CHARS} characters"):
-            remote(server.url).action_schema  # noqa: B018
+            remote(server.url).supplied_action_schema()
     assert schema_files(opened_files) == []
 
 
 def test_a_name_only_server_gets_the_built_in_schema_with_a_note(capsys: pytest.CaptureFixture[str]) -> None:
     with HostileEnvServer(action_schema="virtualhome") as server:
         env = remote(server.url)
-        assert env.served_action_schema.content_hash() == load_action_schema("virtualhome").content_hash()
+        assert env.supplied_action_schema().content_hash() == load_action_schema("virtualhome").content_hash()
     note = capsys.readouterr().err
     assert "sent only the name of its action schema; using the built-in 'virtualhome'" in note
     assert "deprecated" in note and note.count("\n") == 1
@@ -143,7 +143,7 @@ def test_a_name_only_server_with_a_name_not_built_in_is_refused(decoy: Path, ope
     with HostileEnvServer(action_schema="never-seen") as server:
         with pytest.raises(RemoteEnvError, match="names its action schema 'never-seen' without sending it .* "
                                                  "the server must send the schema itself"):
-            remote(server.url).action_schema  # noqa: B018
+            remote(server.url).supplied_action_schema()
     assert [p for p in opened_files if Path(p).resolve().is_relative_to(decoy.resolve())] == []
 
 
