@@ -155,8 +155,7 @@ class RemoteEnv:
     def _new_session(self) -> str:
         self._session = session = self._call("POST", "/v1/sessions", answer=SessionCreated).session
         lease_s = self.info.session_lease_s
-        if lease_s is not None:  # held by its lease from now on, renewed until it ends
-            self._renew(session, lease_s)
+        if lease_s is not None:  # held by its lease from the first beat on, renewed until it ends
             self._heartbeat = Heartbeat(lambda: self._renew(session, lease_s), lease_s)
         return session
 

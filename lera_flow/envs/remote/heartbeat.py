@@ -16,8 +16,8 @@ RENEWALS_PER_LEASE = 3
 
 
 class Heartbeat:
-    """Calls ``renew()`` every ``lease_s / RENEWALS_PER_LEASE`` on a daemon thread until
-    ``stop()``, or until ``renew`` returns False (the session is gone)."""
+    """Calls ``renew()`` at once and then every ``lease_s / RENEWALS_PER_LEASE`` on a daemon
+    thread until ``stop()``, or until ``renew`` returns False (the session is gone)."""
 
     def __init__(self, renew: Callable[[], bool], lease_s: float, *, name: str = "lera-flow-heartbeat") -> None:
         self.every_s = lease_s / RENEWALS_PER_LEASE
@@ -27,8 +27,8 @@ class Heartbeat:
         self._thread.start()
 
     def _run(self) -> None:
-        while not self._stop.wait(self.every_s):
-            if not self._renew():
+        while not self._stop.is_set() and self._renew():
+            if self._stop.wait(self.every_s):
                 return
 
     @property

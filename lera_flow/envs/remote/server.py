@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import threading
 from contextlib import asynccontextmanager, contextmanager
-from typing import AsyncIterator, Callable, Iterator, Sequence
+from typing import AsyncIterator, Callable, Iterator
 
 from fastapi import FastAPI, Response
 
@@ -48,13 +48,13 @@ DEFAULT_LEASE_S = 30.0
 """How long a session lives without a heartbeat (``serve-env --session-lease``)."""
 
 
-def info_of(entry: EnvironmentEntry, search_path: Sequence[str] = ()) -> EnvInfo:
+def info_of(entry: EnvironmentEntry) -> EnvInfo:
     """What ``GET /v1/env`` says about a registered environment, its action schema's text
-    included (found on this server's ``search_path``, then the shipped files)."""
+    included (as this server finds it: ``LERA_FLOW_PATH``, then the shipped files)."""
     return EnvInfo(
         name=entry.name,
         action_schema=entry.action_schema,
-        action_schema_yaml=schema_text(entry.action_schema, search_path),
+        action_schema_yaml=schema_text(entry.action_schema),
         runs_per_task=entry.runs_per_task,
         text_observations=entry.text_observations,
         oracle_policy=entry.oracle_policy,
@@ -63,12 +63,12 @@ def info_of(entry: EnvironmentEntry, search_path: Sequence[str] = ()) -> EnvInfo
     )
 
 
-def schema_text(name: str, search_path: Sequence[str] = ()) -> str:
+def schema_text(name: str) -> str:
     """The text of action schema ``name`` as this server finds it, checked whole first."""
     from lera_flow.schemas.schema_file import load_action_schema
     from lera_flow.yaml_source import read_config_text
 
-    schema = load_action_schema(name, search_path)
+    schema = load_action_schema(name)
     assert schema.source is not None  # loaded from a file
     return read_config_text(schema.source, error=ActionSchemaError)
 
@@ -145,7 +145,7 @@ def create_env_app(
         return SessionCreated(session=sessions.create())
 
     @app.post("/v1/sessions/{session}/heartbeat", response_model=SessionLease, **route)
-    def heartbeat(session: str) -> SessionLease:
+    async def heartbeat(session: str) -> SessionLease:  # on the event loop: no thread to wait for
         if lease_s is None:
             raise ServiceError("this server keeps no session leases (session_lease_s is null)", status=501)
         sessions.renew(session)  # never waits for a call in flight on the session

@@ -89,9 +89,21 @@ def test_a_live_client_with_a_slow_model_call_keeps_its_session() -> None:
         finally:
             env.close()
         assert env._heartbeat is None and len(server.app.state.sessions) == 0 and ClosingEnv.closed == [1]
+        assert httpx.post(f"{server.url}/v1/sessions/{session}/heartbeat").status_code == 404
 
 
-def test_a_server_without_leases_gets_no_heartbeats() -> None:
+def test_a_server_built_without_leases_says_so_and_its_clients_send_no_heartbeats() -> None:
+    with ThreadedServer(create_env_app(FakeEnv, INFO, lease_s=None)) as server:
+        env = remote(server.url)
+        try:
+            env.reset(1, 0)
+            assert env.info.session_lease_s is None and env._heartbeat is None
+            assert httpx.post(f"{server.url}/v1/sessions/{env._session}/heartbeat").status_code == 501
+        finally:
+            env.close()
+
+
+def test_a_server_from_before_leases_gets_no_heartbeats() -> None:
     with HostileEnvServer() as server:  # its EnvInfo has no session_lease_s
         env = remote(server.url)
         env.reset(1, 0)
