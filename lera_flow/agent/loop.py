@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from lera_flow.agent.checker import Checker
+from lera_flow.agent.lease import Lease
 from lera_flow.agent.records import EndReason, ReplanRecord, StepRecord
 from lera_flow.envs.base import Environment, GoalStatus, Task
 from lera_flow.errors import SimulationError
@@ -49,8 +50,7 @@ def _privileged(env: Environment, action: Action, remaining: Plan) -> Privileged
 
 def _released(env: Environment) -> Any:
     """``env.released()`` for a ``lera_flow.agent.lease.Lease``, else a no-op."""
-    released = getattr(env, "released", None)
-    return released() if released is not None else nullcontext()
+    return env.released() if isinstance(env, Lease) else nullcontext()
 
 
 class Agent:

@@ -28,11 +28,11 @@ def agent_options_from_args(args: argparse.Namespace):  # type: ignore[no-untype
     base: dict[str, object] = {}
     labels: dict[str, str] = {}
     for field, flag in SHORTHAND_AGENT_FLAGS.items():
-        value = getattr(args, field, None)
+        value = vars(args)[field]
         if value is not None:
             base[field] = value
             labels[field] = flag if value is True else f"{flag} {value}"
-    return parse_assignments(getattr(args, "agent_options", []), AgentOptions, flag="--agent-opt",
+    return parse_assignments(args.agent_options, AgentOptions, flag="--agent-opt",
                              owner="the agent", base=base, base_labels=labels)
 
 

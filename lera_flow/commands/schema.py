@@ -31,7 +31,7 @@ def model_for(kind: str) -> type[BaseModel]:
         return StageSpec
     from lera_flow.schemas import action_schema
 
-    return getattr(action_schema, "ActionSchemaFields", action_schema.ActionSchema)
+    return action_schema.ActionSchemaFields
 
 
 def json_schema(kind: str) -> dict[str, Any]:
