@@ -9,7 +9,6 @@ choices. ``type_at`` / ``fields_at`` walk a model's annotations by data path.
 from __future__ import annotations
 
 import copy
-import difflib
 import types
 import typing
 from typing import Any, Iterable, Literal, TypeVar, Union
@@ -17,15 +16,10 @@ from typing import Any, Iterable, Literal, TypeVar, Union
 from pydantic import BaseModel, ValidationError
 
 from lera_flow.errors import ConfigError, SourceLocation
+from lera_flow.lookup import closest
 from lera_flow.yaml_source import DataPath, YamlSource
 
 M = TypeVar("M", bound=BaseModel)
-
-
-def did_you_mean(word: str, choices: Iterable[str]) -> str | None:
-    """The closest of ``choices`` to ``word``, or None if nothing is close."""
-    matches = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
-    return matches[0] if matches else None
 
 
 def dotted(where: DataPath) -> str:
@@ -118,7 +112,7 @@ def unknown_key(
         location=location,
         got=_split_text_hint(source, where, location),
         expected="one of " + ", ".join(allowed),
-        suggestion=did_you_mean(str(where[-1]), allowed),
+        suggestion=closest(str(where[-1]), allowed),
     )
 
 
@@ -150,7 +144,7 @@ def located_error(
     for e in errors:
         if e["type"] == "extra_forbidden":
             where = _data_path(e["loc"])
-            hint = did_you_mean(str(where[-1]), fields_at(model, where[:-1]) or [])
+            hint = closest(str(where[-1]), fields_at(model, where[:-1]) or [])
             explained.add(where[:-1] + (hint,))
     errors = [e for e in errors if not (e["type"] == "missing" and _data_path(e["loc"]) in explained)]
     problems = [_one(source, model, e, error) for e in errors]
@@ -193,7 +187,7 @@ def _one(
     message = message[:1].lower() + message[1:]
     suggestion = None
     if kind == "literal_error":
-        suggestion = did_you_mean(str(err.get("input")), literal_choices(model, where))
+        suggestion = closest(str(err.get("input")), literal_choices(model, where))
     return error(
         f"{dotted(where)}: {message}",
         location=source.location(where, at="value"),

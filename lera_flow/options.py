@@ -13,8 +13,8 @@ from typing import Any, Iterable, Mapping, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
-from lera_flow.config_models import did_you_mean
 from lera_flow.errors import UsageError
+from lera_flow.lookup import not_found
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -51,11 +51,7 @@ def parse_assignments(
     for pair in pairs:
         key, value = split_assignment(pair, flag)
         if key not in known:
-            hint = did_you_mean(key, known)
-            raise UsageError(
-                f"{flag} {pair}: {owner} has no option {key!r} "
-                f"(options: {', '.join(known) or 'none'})" + (f"; did you mean {hint!r}?" if hint else "")
-            )
+            raise not_found("option", key, known, problem=f"{flag} {pair}: {owner} has no option {key!r}")
         if key in given:
             raise UsageError(f"{flag} {key} is given twice ({given[key]} and {pair}); keep one")
         given[key] = f"{flag} {pair}"
@@ -83,10 +79,7 @@ def validate_options(
         field = model.model_fields.get(key)
         about = f" ({key}: {field.description})" if field is not None and field.description else ""
         if error["type"] == "extra_forbidden":
-            hint = did_you_mean(key, option_names(model))
-            raise UsageError(
-                f"{shown}: {owner} has no option {key!r}" + (f"; did you mean {hint!r}?" if hint else "")
-            ) from None
+            raise not_found("option", key, option_names(model), problem=f"{shown}: {owner} has no option {key!r}") from None
         raise UsageError(f"{shown}: {message}{about}") from None
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from lera_flow.config_models import did_you_mean, dotted, fields_at, parse_model, type_at
+from lera_flow.config_models import dotted, fields_at, parse_model, type_at
 from lera_flow.errors import PipelineError, StageSpecError
 from lera_flow.pipeline.spec import PipelineSpec, StageNode
 from lera_flow.stages.spec import StageSpec
@@ -64,5 +64,3 @@ def test_type_walk_and_helpers() -> None:
     assert "uses" in (fields_at(PipelineSpec, ("stages", "look")) or [])
     assert fields_at(PipelineSpec, ("stages",)) is None
     assert dotted(("stages", "look", "inputs", 0)) == "stages.look.inputs[0]"
-    assert did_you_mean("explian", ["look", "explain"]) == "explain"
-    assert did_you_mean("zzz", ["look", "explain"]) is None

@@ -34,6 +34,16 @@ def test_far_off_key_gets_no_suggestion() -> None:
     assert "did you mean" not in str(info.value)
 
 
+def test_an_unknown_field_of_a_mapping_lists_the_options_too() -> None:
+    from lera_flow.options import validate_options
+
+    with pytest.raises(UsageError) as info:
+        validate_options({"drop_probablity": 1}, TabletopOptions, flag="--env-opt", owner="environment 'tabletop'")
+    message = str(info.value)
+    assert "has no option 'drop_probablity' (options: " in message and "drop_places" in message
+    assert message.endswith("; did you mean 'drop_probability'?")
+
+
 @pytest.mark.parametrize("pair", ["drop_probability=2", "drop_places=-1", "drops=maybe", "render_noise=nan"])
 def test_out_of_range_or_ill_typed_values_name_the_option(pair: str) -> None:
     with pytest.raises(UsageError, match=f"--env-opt {pair}:"):

@@ -10,8 +10,8 @@ from __future__ import annotations
 import argparse
 import struct
 
-from lera_flow.config_models import did_you_mean
 from lera_flow.errors import UsageError
+from lera_flow.lookup import find_named
 from lera_flow.messages import ChatMessage, Image, ImagePart
 
 
@@ -45,17 +45,11 @@ def main(args: argparse.Namespace) -> int:
     from lera_flow.pipeline.examples import example_messages
     from lera_flow.pipeline.loader import load_pipeline
 
-    pipeline = load_pipeline(args.pipeline, search_path=args.search_path, overrides=getattr(args, "overrides", ()))
-    ids = [s.id for s in pipeline.stages]
-    if args.stage not in ids:
-        hint = did_you_mean(args.stage, ids)
-        raise UsageError(
-            f"pipeline {pipeline.name!r} has no stage {args.stage!r} (stages: {', '.join(ids)})"
-            + (f". Did you mean {hint!r}?" if hint else "")
-        )
+    pipeline = load_pipeline(args.pipeline, search_path=args.search_path, overrides=args.overrides)
+    stage = find_named("stage", args.stage, {s.id: s for s in pipeline.stages},
+                       problem=f"pipeline {pipeline.name!r} has no stage {args.stage!r}")
     if not args.example:
         raise UsageError("render needs --example: the built-in example is the only input source for now")
-    stage = next(s for s in pipeline.stages if s.id == args.stage)
     inputs, action_schema = None, None
     if args.env != "tabletop":  # a request from that simulator, in its action language
         from lera_flow.envs import get_entry

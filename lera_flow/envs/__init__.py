@@ -17,6 +17,7 @@ from lera_flow.envs.base import EnvOptions, Environment
 from lera_flow.envs.entry import EnvironmentEntry
 from lera_flow.entry_points import entry_point_targets
 from lera_flow.errors import UsageError
+from lera_flow.lookup import find_named
 
 ENTRY_POINT_GROUP = "lera_flow.environments"
 BUILTIN_ENVIRONMENTS: dict[str, str] = {
@@ -39,17 +40,7 @@ def environment_names() -> list[str]:
 @lru_cache(maxsize=None)
 def get_entry(name: str) -> EnvironmentEntry:
     """The entry of environment ``name`` (imports its light package, not its simulator)."""
-    targets = environment_targets()
-    try:
-        target = targets[name]
-    except KeyError:
-        from lera_flow.config_models import did_you_mean
-
-        close = did_you_mean(name, targets)
-        hint = f"; did you mean {close!r}?" if close else ""
-        raise UsageError(
-            f"unknown environment {name!r} (known: {', '.join(sorted(targets))}){hint}"
-        ) from None
+    target = find_named("environment", name, dict(sorted(environment_targets().items())))
     module_name, _, attr = target.partition(":")
     try:
         entry = getattr(importlib.import_module(module_name), attr)

@@ -69,7 +69,9 @@ class RunSpec(BaseModel):
             if env in environment_names():
                 data = {**data, "env_options": get_entry(env).parse_options(dict(options))}
             elif options:
-                raise ValueError(f"unknown environment {env!r}")
+                from lera_flow.lookup import not_found
+
+                raise ValueError(str(not_found("environment", env, environment_names())))
         return data
 
     @model_validator(mode="after")

@@ -15,8 +15,9 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 from lera_flow import resources
-from lera_flow.config_models import did_you_mean, parse_model
+from lera_flow.config_models import parse_model
 from lera_flow.errors import PipelineError
+from lera_flow.lookup import closest, not_found
 from lera_flow.messages import Decoding
 from lera_flow.pipeline.overrides import apply_overrides
 from lera_flow.pipeline.spec import AGENT_INPUTS, Pipeline, PipelineSpec, ResolvedStage, StageNode
@@ -61,12 +62,8 @@ def load_pipeline(
     name = os.fspath(name_or_path)
     path = find_pipeline(name, search)
     if path is None:
-        choices = resources.available("pipelines", search)
-        raise PipelineError(
-            f"no pipeline named {name!r}",
-            expected="one of " + ", ".join(choices),
-            suggestion=did_you_mean(Path(name).stem, choices),
-        )
+        raise not_found("pipeline", name, resources.available("pipelines", search), PipelineError,
+                        near=Path(name).stem)
     if path.resolve().parent.name == "pipelines":
         # a pipeline file's sibling stages/ and action_schemas/ folders are searched too
         search = search + (path.resolve().parent.parent,)
@@ -118,13 +115,8 @@ class _Validator:
     def _check_action_schema(self) -> None:
         name = self.spec.action_schema
         if resources.find("action_schemas", name, self.search) is None:
-            choices = resources.available("action_schemas", self.search)
-            raise self.error(
-                f"no action schema named {name!r}",
-                ("action_schema",),
-                expected="one of " + (", ".join(choices) or "(none found)"),
-                suggestion=did_you_mean(name, choices),
-            )
+            raise not_found("action schema", name, resources.available("action_schemas", self.search),
+                            PipelineError, location=self.source.location(("action_schema",), at="value"))
 
     def _check_stage_id(self, stage_id: str) -> None:
         if not _STAGE_ID.match(stage_id) or stage_id == "input":
@@ -144,13 +136,9 @@ class _Validator:
             )
         path = find_stage_spec(node.uses, self.search)
         if path is None:
-            choices = resources.available("stages", self.search)
-            raise self.error(
-                f"stage {stage_id!r} uses unknown stage spec {node.uses!r}",
-                ("stages", stage_id, "uses"),
-                expected="one of " + ", ".join(choices),
-                suggestion=did_you_mean(node.uses, choices),
-            )
+            raise not_found("stage spec", node.uses, resources.available("stages", self.search), PipelineError,
+                            problem=f"stage {stage_id!r} uses unknown stage spec {node.uses!r}",
+                            location=self.source.location(("stages", stage_id, "uses"), at="value"))
         return load_stage_spec_file(path)
 
     def _check_inputs(self, stage_id: str, node: StageNode) -> list[str]:
@@ -166,7 +154,7 @@ class _Validator:
                     where,
                     at="key",
                     expected="one of " + ", ".join(spec.inputs),
-                    suggestion=did_you_mean(slot, spec.inputs),
+                    suggestion=closest(slot, spec.inputs),
                 )
             ref = self._check_ref(wire, where, stage_id)
             kind = self._source_kind(ref)
@@ -219,7 +207,7 @@ class _Validator:
                 f"unknown pipeline input {wire!r}",
                 where,
                 expected="input." + " | input.".join(AGENT_INPUTS),
-                suggestion=_prefixed("input.", did_you_mean(ref.name, AGENT_INPUTS)),
+                suggestion=_prefixed("input.", closest(ref.name, AGENT_INPUTS)),
             )
         if ref.source == "stage" and ref.name not in self.spec.stages:
             others = [s for s in self.spec.stages if s != stage_id]
@@ -227,7 +215,7 @@ class _Validator:
                 f"{wire!r} refers to a stage that does not exist",
                 where,
                 expected="one of " + ", ".join(f"{s}.output" for s in others),
-                suggestion=_prefixed("", did_you_mean(ref.name, others), ".output"),
+                suggestion=_prefixed("", closest(ref.name, others), ".output"),
             )
         return ref
 
@@ -248,7 +236,7 @@ class _Validator:
                 f"pipeline output {self.spec.output!r} refers to a stage that does not exist",
                 where,
                 expected="one of " + ", ".join(f"{s}.output" for s in self.spec.stages),
-                suggestion=_prefixed("", did_you_mean(ref.name, self.spec.stages), ".output"),
+                suggestion=_prefixed("", closest(ref.name, self.spec.stages), ".output"),
             )
         kind = self.specs[ref.name].output
         if kind != "plan":

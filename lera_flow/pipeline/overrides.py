@@ -12,8 +12,9 @@ from typing import Any, Iterable
 
 import yaml
 
-from lera_flow.config_models import did_you_mean, fields_at, type_at
+from lera_flow.config_models import fields_at, type_at
 from lera_flow.errors import PipelineError, SourceLocation, UsageError
+from lera_flow.lookup import closest
 from lera_flow.pipeline.spec import PipelineSpec
 from lera_flow.yaml_source import DataPath, Span, YamlSource, check_structure
 
@@ -60,14 +61,14 @@ def _apply_one(source: YamlSource, text: str) -> None:
                 f"unknown key {part!r} in override {key!r}",
                 location=where,
                 expected="one of " + ", ".join(allowed),
-                suggestion=did_you_mean(part, allowed),
+                suggestion=closest(part, allowed),
             )
         if allowed is None and part not in node and not _free_mapping(path):
             raise PipelineError(
                 f"override {key!r} names {part!r}, which the pipeline does not have",
                 location=where,
                 expected="one of " + ", ".join(map(str, node)),
-                suggestion=did_you_mean(part, map(str, node)),
+                suggestion=closest(part, map(str, node)),
             )
         path = path + (part,)
         if last:

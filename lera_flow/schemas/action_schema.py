@@ -34,7 +34,7 @@ from typing import Any, Iterable
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from lera_flow.config_models import did_you_mean
+from lera_flow.lookup import closest
 from lera_flow.schemas.predicates import (
     Effect,
     Fact,
@@ -327,7 +327,7 @@ def schema_problems(schema: ActionSchemaFields) -> list[tuple[DataPath, str]]:
 
 
 def _hint(word: str, choices: Iterable[str]) -> str:
-    suggestion = did_you_mean(word, choices)
+    suggestion = closest(word, choices)
     return f"; did you mean {suggestion!r}?" if suggestion else ""
 
 

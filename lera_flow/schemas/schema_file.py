@@ -17,8 +17,9 @@ from pathlib import Path
 from typing import Iterable
 
 from lera_flow import resources
-from lera_flow.config_models import did_you_mean, parse_model
+from lera_flow.config_models import parse_model
 from lera_flow.errors import ActionSchemaError, PlanError, SourceLocation, UsageError
+from lera_flow.lookup import not_found
 from lera_flow.schemas.action_schema import ActionSchema, ActionSchemaFields, schema_problems
 from lera_flow.schemas.parser import parse_plan
 from lera_flow.schemas.validator import validate_plan
@@ -81,12 +82,8 @@ def load_action_schema(
     if path is None:
         if Path(name).suffix in (".yaml", ".yml") or os.sep in name:
             raise ActionSchemaError("file not found", location=SourceLocation(display_path(name)))
-        known = resources.available("action_schemas", extra)
-        raise ActionSchemaError(
-            f"unknown action schema {name!r}",
-            expected="one of " + (", ".join(known) or "(none found)"),
-            suggestion=did_you_mean(name, known),
-        )
+        raise not_found("action schema", name, resources.available("action_schemas", extra), ActionSchemaError,
+                        problem=f"unknown action schema {name!r}")
     text = read_config_text(path, error=ActionSchemaError)
     key = (str(Path(path).resolve()), hashlib.sha256(text.encode("utf-8")).hexdigest())
     with _LOADED_LOCK:

@@ -11,13 +11,13 @@ opening brackets (so that every name renders and parses back exactly).
 
 from __future__ import annotations
 
-import difflib
 import re
 import unicodedata
 from functools import lru_cache
 from typing import Mapping, Sequence, Union
 
 from lera_flow.errors import UsageError
+from lera_flow.lookup import closest
 
 Vocabulary = Union[Sequence[str], Mapping[str, Union[str, Sequence[str]]]]
 """What ``parse_plan`` accepts as ``objects``."""
@@ -100,8 +100,8 @@ class ObjectTable:
                 return cands[0]
         if not self.canonical:
             raise ValueError(f"unknown object {text!r} (the scene has no objects)")
-        hint = difflib.get_close_matches(text, self.canonical, n=1, cutoff=0.6)
-        suffix = f"; did you mean {hint[0]!r}?" if hint else ""
+        hint = closest(text, self.canonical)
+        suffix = f"; did you mean {hint!r}?" if hint else ""
         by_id = self._by_id(text)
         if by_id.startswith("the id"):
             raise ValueError(f"unknown object {text!r}: {by_id}")

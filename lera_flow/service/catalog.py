@@ -17,8 +17,8 @@ from collections import OrderedDict
 from typing import Any, Sequence
 
 from lera_flow import resources
-from lera_flow.config_models import did_you_mean
 from lera_flow.errors import LeraFlowError, PipelineError
+from lera_flow.lookup import not_found
 from lera_flow.service.models import PipelineInfo
 
 
@@ -47,11 +47,7 @@ class Catalog:
         names = self.names()
         if name in names:
             return
-        error = PipelineError(
-            f"no pipeline named {name!r} on this server",
-            expected="one of " + ", ".join(names),
-            suggestion=did_you_mean(name, names),
-        )
+        error = not_found("pipeline", name, names, PipelineError, problem=f"no pipeline named {name!r} on this server")
         error.http_status = 404  # type: ignore[attr-defined]
         raise error
 

@@ -19,8 +19,8 @@ from typing import Any, Sequence
 
 from pydantic import ValidationError
 
-from lera_flow.config_models import did_you_mean
 from lera_flow.errors import ImageError, LeraFlowError, ProviderError, UsageError, error_from_name
+from lera_flow.lookup import not_found
 from lera_flow.messages import Image
 from lera_flow.pipeline.result import ReplanResult, StageRecord
 from lera_flow.service.catalog import Catalog
@@ -86,9 +86,7 @@ def invalid_request(exc: ValidationError) -> UsageError:
         if key in SERVER_SIDE:
             return UsageError(f"request field {key!r}: a request chooses the pipeline and the model, never the "
                               "API base or a key (those are the server's own)")
-        hint = did_you_mean(key, ReplanRequest.model_fields)
-        return UsageError(f"request field {key!r} is unknown (fields: {', '.join(ReplanRequest.model_fields)})"
-                          + (f"; did you mean {hint!r}?" if hint else ""))
+        return not_found("field", key, ReplanRequest.model_fields, problem=f"request field {key!r} is unknown")
     message = str(error["msg"])
     return UsageError(f"request field {where}: {message[:1].lower() + message[1:]}")
 

@@ -13,8 +13,9 @@ from pathlib import Path
 from typing import Iterable
 
 from lera_flow import resources
-from lera_flow.config_models import did_you_mean, parse_model
+from lera_flow.config_models import parse_model
 from lera_flow.errors import StageSpecError
+from lera_flow.lookup import not_found
 from lera_flow.stages.spec import StageSpec
 from lera_flow.stages.templates import compile_stage_template, template_path
 from lera_flow.yaml_source import display_path, load_yaml_source
@@ -32,12 +33,8 @@ def load_stage_spec(name_or_path: str | os.PathLike[str], search_path: SearchPat
     search = tuple(search_path)
     path = find_stage_spec(os.fspath(name_or_path), search)
     if path is None:
-        choices = resources.available("stages", search)
-        raise StageSpecError(
-            f"no stage spec named {os.fspath(name_or_path)!r}",
-            expected="one of " + ", ".join(choices),
-            suggestion=did_you_mean(Path(name_or_path).stem, choices),
-        )
+        raise not_found("stage spec", os.fspath(name_or_path), resources.available("stages", search),
+                        StageSpecError, near=Path(name_or_path).stem)
     return load_stage_spec_file(path)
 
 

@@ -19,8 +19,8 @@ from typing import Any, Mapping
 import jinja2
 from jinja2.exceptions import SecurityError, UndefinedError
 
-from lera_flow.config_models import did_you_mean
 from lera_flow.errors import SourceLocation, TemplateError
+from lera_flow.lookup import closest
 from lera_flow.messages import ChatMessage, ContentPart, Image, ImagePart, TextPart
 from lera_flow.schemas.plan import Action, Plan
 from lera_flow.stages.sandbox import GUARD_NAME, LoopGuard, RenderLimitExceeded, collect
@@ -142,7 +142,7 @@ def _context(
             raise TemplateError(
                 f"variable {name!r} is not an input of the stage (inputs: {', '.join(spec.inputs)})",
                 stage=stage, template=tpl.shown, variable=name,
-                suggestion=did_you_mean(name, spec.inputs),
+                suggestion=closest(name, spec.inputs),
             )
         if value is None:
             continue

@@ -18,8 +18,8 @@ from typing import Any, Iterator
 import jinja2
 from jinja2 import meta, nodes
 
-from lera_flow.config_models import did_you_mean
 from lera_flow.errors import SourceLocation, TemplateError
+from lera_flow.lookup import closest
 from lera_flow.schemas.plan import Plan
 from lera_flow.stages.sandbox import BoundedSandbox, guard_loops, make_sandbox
 from lera_flow.stages.spec import StageSpec
@@ -174,7 +174,7 @@ def _compile_reask(
             template=where,
             variable=unknown[0],
             location=location,
-            suggestion=did_you_mean(unknown[0], REASK_VARIABLES),
+            suggestion=closest(unknown[0], REASK_VARIABLES),
         )
     return checker.compile(ast, "<reask_template>")
 
@@ -238,7 +238,7 @@ class _Checker:
             for node in ast.find_all(kind):
                 if node.name not in known:
                     raise self.fail(f"unknown {noun} {node.name!r}", node.lineno,
-                                    suggestion=did_you_mean(node.name, known))
+                                    suggestion=closest(node.name, known))
 
     def check_tags(self, ast: nodes.Template) -> None:
         for kind, tag in UNSUPPORTED_TAGS.items():
@@ -252,7 +252,7 @@ class _Checker:
             if name not in BLOCKS:
                 raise self.fail(
                     f"unknown block {name!r}", block.lineno,
-                    suggestion=did_you_mean(name, BLOCKS),
+                    suggestion=closest(name, BLOCKS),
                 )
         if "user" not in blocks:
             raise self.fail("the template has no {% block user %}", 1)
@@ -317,7 +317,7 @@ class _Checker:
             f"(inputs: {', '.join(self.spec.inputs) or 'none'})",
             lines.get(name),
             variable=name,
-            suggestion=did_you_mean(name, self.spec.inputs),
+            suggestion=closest(name, self.spec.inputs),
         )
 
     def _check_images(self, blocks: dict[str, nodes.Block]) -> None:

@@ -37,7 +37,7 @@ def test_render_text_stage_has_no_image(capsys: pytest.CaptureFixture[str]) -> N
 def test_render_unknown_stage_suggests_one(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["render", "lera", "--stage", "explian", "--example"]) == 2
     err = capsys.readouterr().err
-    assert "has no stage 'explian'" in err and "Did you mean 'explain'?" in err
+    assert "has no stage 'explian'" in err and "(stages: look, explain, replan); did you mean 'explain'?" in err
 
 
 def test_render_without_example_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:

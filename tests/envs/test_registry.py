@@ -34,7 +34,8 @@ def test_an_entry_is_read_without_importing_the_simulator() -> None:
 
 
 def test_unknown_environment_suggests_the_closest() -> None:
-    with pytest.raises(UsageError, match="did you mean 'tabletop'"):
+    with pytest.raises(UsageError, match=r"unknown environment 'tabeltop' \(environments: .*tabletop.*\); "
+                                         r"did you mean 'tabletop'\?$"):
         get_entry("tabeltop")
 
 

@@ -20,11 +20,12 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from lera_flow.config_models import did_you_mean, located_error
+from lera_flow.config_models import located_error
 from lera_flow.envs.virtualhome.goals import SimulatorName, TaskGoal
 from lera_flow.envs.virtualhome.graph_tasks import GraphTask
 from lera_flow.envs.virtualhome.vocabulary import graph_names, name_table
 from lera_flow.errors import PlanError, SourceLocation, TaskFileError
+from lera_flow.lookup import closest
 from lera_flow.yaml_source import (
     DATA_LIMITS,
     DataPath,
@@ -305,7 +306,7 @@ class FileSource:
     def _known(self, value: str, allowed: set[str], what: str, where: DataPath) -> None:
         if value not in allowed:
             raise TaskFileError(f"unknown {what} {value!r}", location=self._document.location(where),
-                                suggestion=did_you_mean(value, allowed))
+                                suggestion=closest(value, allowed))
 
     def _fail(self, where: DataPath, message: str) -> None:
         raise TaskFileError(message, location=self._document.location(where))
@@ -340,7 +341,7 @@ def _graph_problem(graph: SceneGraph, names: dict[str, set[str]]) -> tuple[DataP
         for field, allowed in (("properties", names["Property"]), ("states", names["State"])):
             for k, value in enumerate(getattr(node, field)):
                 if value.upper() not in allowed:
-                    hint = did_you_mean(value.upper(), allowed)
+                    hint = closest(value.upper(), allowed)
                     return ("nodes", i, field, k), f"unknown {field[:-1] if field == 'states' else 'property'} {value!r}" + (
                         f"; did you mean {hint!r}?" if hint else "")
         held: set[str] = set()
@@ -351,7 +352,7 @@ def _graph_problem(graph: SceneGraph, names: dict[str, set[str]]) -> tuple[DataP
                                                    f"{EXCLUSIVE_STATES[state]} and {state}; keep one")
     for i, edge in enumerate(graph.edges):
         if edge.relation_type.upper() not in names["Relation"]:
-            hint = did_you_mean(edge.relation_type.upper(), names["Relation"])
+            hint = closest(edge.relation_type.upper(), names["Relation"])
             return ("edges", i, "relation_type"), f"unknown relation {edge.relation_type!r}" + (
                 f"; did you mean {hint!r}?" if hint else "")
         for end in ("from_id", "to_id"):
