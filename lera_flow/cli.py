@@ -16,6 +16,7 @@ import os
 import sys
 from typing import Sequence
 
+from lera_flow import defaults
 from lera_flow.errors import LeraFlowError
 from lera_flow.redaction import redact
 
@@ -175,7 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = command("show", "print a pipeline's stages, wiring and models",
                 "lera-flow show lera", "lera-flow show lera --model openai/gpt-4o --set stages.look.model=openai/gpt-4o-mini")
     p.add_argument("pipeline", help="pipeline name or file")
-    p.add_argument("--model", default="reference", help="the run's default model")
+    p.add_argument("--model", default=defaults.DEFAULT_MODEL, help="the run's default model")
     _add_overrides(p)
     _add_json(p, "the resolved pipeline")
     _add_common(p)
@@ -193,15 +194,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = command("replan", "one replan for a real robot: instruction, image and plan in, new plan out",
                 "lera-flow replan --instruction 'put the cyan block in the red bowl' --image frame.png \\",
                 "    --plan \"locate('cyan block'), pick('cyan block'), locate('red bowl'), place('red bowl'), done()\" \\",
-                "    --failed 4 --model openai/gpt-4o")
+                "    --failed-action 4 --model openai/gpt-4o")
     p.add_argument("--pipeline", default="lera", help="pipeline name or file")
-    p.add_argument("--model", default="reference", help="litellm model string, or reference")
+    p.add_argument("--model", default=defaults.DEFAULT_MODEL, help="litellm model string, or reference")
     p.add_argument("--instruction", required=True, help="the task the robot was given")
     p.add_argument("--image", help="camera image file (PNG or JPEG), for pipelines that look")
     p.add_argument("--plan", required=True, help="the current plan, e.g. \"locate('a'), pick('a')\"")
-    p.add_argument("--executed", default="", help="actions already executed (default: those before --failed)")
-    p.add_argument("--failed-action", "--failed", dest="failed", type=int, default=1,
-                   help="1-based index of the failed action in --plan (the service's failed_action)")
+    p.add_argument("--executed", default="", help=f"actions already executed (default: those before {defaults.FAILED_ACTION_FLAG})")
+    p.add_argument(defaults.FAILED_ACTION_FLAG, "--failed", dest=defaults.FAILED_ACTION, type=int, default=1,
+                   help=f"1-based index of the failed action in --plan (the service's {defaults.FAILED_ACTION})")
     p.add_argument("--objects", default=None,
                    help="comma-separated object vocabulary (default: the names quoted in --plan)")
     p.add_argument("--action-schema", default=None, help="action schema of the plan (default: the pipeline's)")
@@ -221,7 +222,7 @@ def build_parser() -> argparse.ArgumentParser:
                 "lera-flow run --env-opt drop_probability=1 --env-opt drop_places=1 --pipeline lera",
                 "lera-flow run --out runs/gpt4o --resume ...   (continue a stopped run)")
     p.add_argument("--pipeline", nargs="+", default=["lera"], help="pipeline names or files; 'none' is the Oracle")
-    p.add_argument("--model", nargs="+", default=["reference"], help="litellm model strings, or reference")
+    p.add_argument("--model", nargs="+", default=[defaults.DEFAULT_MODEL], help="litellm model strings, or reference")
     p.add_argument("--tasks", default="all", help="'all' or task ids, e.g. 1,3,5 or 2-4")
     p.add_argument("--runs", type=int, default=None,
                    help="runs per task (default: the environment's; 10 on the tabletop)")
@@ -271,7 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--token-file", default=None, metavar="FILE",
                    help="file holding the bearer token (default: $LERA_FLOW_TOKEN)")
     p.add_argument("--pipeline", default="lera", help="pipeline of a request that names none")
-    p.add_argument("--model", default="reference", help="model of a request that names none")
+    p.add_argument("--model", default=defaults.DEFAULT_MODEL, help="model of a request that names none")
     p.add_argument("--allow-model", dest="allow_models", action="append", default=[], metavar="GLOB",
                    help="a model pattern a request may choose, e.g. 'openai/gpt-4o*' (repeatable; "
                    "default: only --model; '*' allows any)")
@@ -343,7 +344,7 @@ def build_parser() -> argparse.ArgumentParser:
         ("import", "read a JSONL cassette into the cache"),
     ):
         cp = cache_sub.add_parser(name, help=help_text, description=help_text, formatter_class=HelpFormatter)
-        cp.add_argument("--cache-dir", default=os.environ.get("LERA_FLOW_CACHE_DIR", ".lera_cache"),
+        cp.add_argument("--cache-dir", default=defaults.cache_dir(),
                         help="folder of the response cache (also LERA_FLOW_CACHE_DIR)")
         if name in ("export", "import"):
             cp.add_argument("file", metavar="FILE", help="the cassette file (JSONL)")

@@ -2,12 +2,14 @@
 
 The autouse ``_loopback_only`` guard makes every test fail that tries to
 connect (or resolve a name) anywhere but 127.0.0.1 / localhost / ::1, so no
-test can reach a real provider. ``fake_openai`` starts a fresh
+test can reach a real provider. The autouse ``_default_cache_per_test`` gives each
+test a default response cache of its own. ``fake_openai`` starts a fresh
 ``tests.fakeserver.FakeOpenAIServer`` per test.
 """
 
 from __future__ import annotations
 
+import itertools
 import socket
 import sys
 from pathlib import Path
@@ -62,6 +64,22 @@ def _loopback_only(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(socket.socket, "connect", connect)
     monkeypatch.setattr(socket.socket, "connect_ex", connect_ex)
     monkeypatch.setattr(socket, "getaddrinfo", getaddrinfo)
+
+
+@pytest.fixture(scope="session")
+def _cache_folders(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    yield tmp_path_factory.mktemp("default-caches")
+
+
+@pytest.fixture(autouse=True)
+def _default_cache_per_test(_cache_folders: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The default response cache (``record`` into ``.lera_cache``, as for a user) is a folder of
+    each test's own: no test writes the checkout's cache or answers from another test's."""
+    monkeypatch.setenv("LERA_FLOW_CACHE_DIR", str(_cache_folders / f"{next(_TESTS)}"))
+    monkeypatch.delenv("LERA_FLOW_CACHE", raising=False)
+
+
+_TESTS = itertools.count()
 
 
 @pytest.fixture

@@ -61,7 +61,7 @@ def test_the_serve_curl_example_works_as_written(tmp_path: Path) -> None:
 
 def test_the_python_example_runs_as_written() -> None:
     """Runs the README's Python block unchanged, from the checkout, in a fresh interpreter
-    (nothing cached: the example writes no file), and checks what it prints."""
+    (its cache goes to the test's own folder, so the checkout gets no file), and checks what it prints."""
     import subprocess
     import sys
 

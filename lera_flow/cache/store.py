@@ -24,10 +24,11 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from lera_flow.cache.inflight import LOCK_PREFIX, KeyLocks, store_lock
 from lera_flow.cache.keys import CallIdentity, SampleIdentity
 from lera_flow.cache.modes import CACHE_MODES, CacheMode
+from lera_flow.defaults import CACHE_DIR
 from lera_flow.errors import CacheError, UsageError
 
 VALUE_VERSION = 2
-DEFAULT_DIRECTORY = ".lera_cache"
+DEFAULT_DIRECTORY = CACHE_DIR
 Outcome = Literal["answer", "refusal", "blocked", "empty"]
 
 

@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from lera_flow.defaults import FAILED_ACTION, FAILED_ACTION_FLAG
 from lera_flow.errors import UsageError
 from lera_flow.messages import ReferenceHints
 from lera_flow.pipeline.api import split_actions
@@ -30,7 +31,7 @@ def load_hints(path: str) -> ReferenceHints:
 
 def main(args: argparse.Namespace) -> int:
     from lera_flow.pipeline.api import replan_result
-    from lera_flow.router.reference import REFERENCE_LABEL, is_reference
+    from lera_flow.router.model_ref import model_ref
     from lera_flow.router.settings import RouterSettings
     from lera_flow.router.build import build_router
     from lera_flow.schemas.render import render_plan
@@ -41,16 +42,18 @@ def main(args: argparse.Namespace) -> int:
     for model in check_run([args.model], settings, args.search_path):
         if settings.budget_usd is not None:  # a one-off call: the price only matters for a budget
             print(f"lera-flow replan: note: the cost of {model} is unknown", file=sys.stderr)
-    if args.failed < 1:
-        raise UsageError("--failed is 1-based: the first action is 1")
+    failed = getattr(args, FAILED_ACTION)
+    if failed < 1:
+        raise UsageError(f"{FAILED_ACTION_FLAG} is 1-based: the first action is 1")
     hints: Any = load_hints(args.hints) if args.hints else None
     objects = [o.strip() for o in args.objects.split(",") if o.strip()] if args.objects else None
     plan_actions = split_actions(args.plan)
-    if args.failed > len(plan_actions):
-        raise UsageError(f"--failed {args.failed}: the plan has only {len(plan_actions)} actions")
-    failed_text = plan_actions[args.failed - 1]
-    executed = args.executed if args.executed else ", ".join(plan_actions[: args.failed - 1])
-    if is_reference(args.model) and hints is None:  # refused as the Python API and the service refuse it
+    if failed > len(plan_actions):
+        raise UsageError(f"{FAILED_ACTION_FLAG} {failed}: the plan has only {len(plan_actions)} actions")
+    failed_text = plan_actions[failed - 1]
+    executed = args.executed if args.executed else ", ".join(plan_actions[: failed - 1])
+    ref = model_ref(args.model)
+    if ref.is_reference and hints is None:  # refused as the Python API and the service refuse it
         raise UsageError("--model reference replans from the environment's privileged state: give it as "
                          "--hints FILE (YAML or JSON with plan, facts, failure), or choose a real --model")
     from lera_flow.pipeline.loader import load_pipeline
@@ -77,7 +80,7 @@ def main(args: argparse.Namespace) -> int:
     finally:
         if router.cache is not None:
             router.cache.close()
-    label = REFERENCE_LABEL if is_reference(args.model) else args.model
+    label = ref.label
     if args.json:
         payload = json.loads(result.model_dump_json())
         payload["model"] = label

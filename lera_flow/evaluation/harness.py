@@ -36,7 +36,7 @@ from lera_flow.evaluation.store import EPISODES_FILE, RUN_AGAIN, EpisodeStore
 from lera_flow.evaluation.suite import parse_tasks, scenario_keys
 from lera_flow.evaluation.summary import RunSummary, pipeline_names, summarize
 from lera_flow.evaluation.writers import write_summaries
-from lera_flow.router.provider import in_process as answered_here
+from lera_flow.router.model_ref import model_ref
 from lera_flow.storage import check_directory, ensure_directory, remove_stale_temporaries
 
 INFRASTRUCTURE_FAILURES = frozenset({"provider_error", "budget_exceeded", "env_error"})
@@ -174,7 +174,7 @@ def execute_run(spec: RunSpec, *, environment: Environment | None = None) -> Run
     runs = spec.runs or _runs_per_task(spec)
     keys = scenario_keys(spec.pipelines, spec.models, tasks, runs)
     resolved, models = resolve_pipelines(spec, schema)
-    remote = not all(answered_here(model) for model in models)
+    remote = not all(model_ref(model).in_process for model in models)
     config = RunConfig(spec=spec, tasks=tasks, runs=runs,
                        resolved_pipelines=resolved, provenance=provenance())
 

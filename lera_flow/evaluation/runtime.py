@@ -116,17 +116,11 @@ class Runtime:
     def router(self) -> Any:
         with self._lock:
             if self._router is None:
-                from lera_flow.router import Router
+                from lera_flow.router.build import build_router
 
-                settings = self.spec.router
-                cache = None
-                if settings.cache_mode != "off":
-                    from lera_flow.cache.store import ResponseCache
-
-                    cache = ResponseCache(settings.cache_dir, settings.cache_mode)
                 limiter = self.limits.limiter() if self.limits is not None else None
                 accounting = self.limits.accounting() if self.limits is not None else None
-                self._router = Router(settings, cache, limiter=limiter, accounting=accounting)
+                self._router = build_router(self.spec.router, limiter=limiter, accounting=accounting)
             return self._router
 
     def replanner(self, pipeline_name: str, model: str, calls: EpisodeCalls | None = None) -> Replanning:

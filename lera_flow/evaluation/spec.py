@@ -15,6 +15,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, SerializeAsAny, field_serializer, model_validator
 
+from lera_flow import defaults
 from lera_flow.agent.episode import ORACLE
 from lera_flow.agent.options import AgentOptions
 from lera_flow.envs.base import EnvOptions
@@ -41,7 +42,7 @@ class RunSpec(BaseModel):
     )
     pipelines: list[str] = Field(default_factory=lambda: ["lera"], min_length=1,
                                  description="pipeline names or files; 'none' is the Oracle")
-    models: list[str] = Field(default_factory=lambda: ["reference"], min_length=1,
+    models: list[str] = Field(default_factory=lambda: [defaults.DEFAULT_MODEL], min_length=1,
                               description="litellm model strings, or reference")
     tasks: str = Field("all", description="'all' or task ids, e.g. 1,3,5 or 2-4")
     runs: int | None = Field(None, ge=1, le=100_000,

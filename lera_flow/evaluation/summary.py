@@ -23,16 +23,11 @@ BOOTSTRAP_RESAMPLES = 2000
 BOOTSTRAP_SEED = 0
 
 
-def reference_label() -> str:
-    try:
-        from lera_flow.router.reference import REFERENCE_LABEL
-    except ImportError:  # the router is optional for reading old runs
-        return "reference (privileged, not a VLM)"
-    return REFERENCE_LABEL
-
-
 def model_label(model: str) -> str:
-    return reference_label() if model == "reference" or model.startswith("reference/") else model
+    """How tables name ``model`` (the reference replanner says it is privileged, not a VLM)."""
+    from lera_flow.router.model_ref import model_ref
+
+    return model_ref(model).label
 
 
 def agent_label(pipeline: str, names: Mapping[str, str] | None = None) -> str:

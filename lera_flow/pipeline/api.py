@@ -13,6 +13,7 @@ import os
 import re
 from typing import Any, Mapping, Sequence, Union
 
+from lera_flow.defaults import DEFAULT_MODEL
 from lera_flow.errors import PlanError, UsageError
 from lera_flow.messages import Image, ReferenceHints
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
@@ -182,7 +183,7 @@ def replan_result(
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
     pipeline: str | Pipeline = "lera",
-    model: str = "openai/gpt-4o",
+    model: str = DEFAULT_MODEL,
     objects: Sequence[str] | None = None,
     api_base: str | None = None,
     api_key: str | None = None,
@@ -192,8 +193,8 @@ def replan_result(
     search_path: Sequence[str] = (),
     overrides: Sequence[str] = (),
     hints: ReferenceHints | Mapping[str, Any] | None = None,
-    timeout_s: float = 60.0,
-    retries: int = 3,
+    timeout_s: float | None = None,
+    retries: int | None = None,
     router: Any = None,
     raise_errors: bool = False,
 ) -> ReplanResult:
@@ -228,15 +229,9 @@ def replan_result(
         )
     own_router = router is None
     if own_router:
-        router = build_router(
-            model=model,
-            api_base=api_base,
-            api_key=api_key,
-            cache_mode=cache_mode or os.environ.get("LERA_FLOW_CACHE", "off"),
-            cache_dir=cache_dir or os.environ.get("LERA_FLOW_CACHE_DIR", ".lera_cache"),
-            timeout_s=timeout_s,
-            retries=retries,
-        )
+        given = {"api_base": api_base, "api_key": api_key, "cache_mode": cache_mode, "cache_dir": cache_dir,
+                 "timeout_s": timeout_s, "retries": retries}
+        router = build_router(**{k: v for k, v in given.items() if v is not None})  # the rest: the defaults
     try:
         return run_pipeline(loaded, inputs, router, raise_errors=raise_errors)
     finally:
@@ -253,7 +248,7 @@ def replan(
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
     pipeline: str | Pipeline = "lera",
-    model: str = "openai/gpt-4o",
+    model: str = DEFAULT_MODEL,
     objects: Sequence[str] | None = None,
     api_base: str | None = None,
     api_key: str | None = None,
@@ -263,8 +258,8 @@ def replan(
     search_path: Sequence[str] = (),
     overrides: Sequence[str] = (),
     hints: ReferenceHints | Mapping[str, Any] | None = None,
-    timeout_s: float = 60.0,
-    retries: int = 3,
+    timeout_s: float | None = None,
+    retries: int | None = None,
     router: Any = None,
 ) -> Plan:
     """A new plan after ``failed_action`` failed; raises ``PlanError``/``NoAnswer``/``ProviderError``.
@@ -272,8 +267,10 @@ def replan(
     ``image`` is an ``Image``, PNG/JPEG bytes or a file path; ``plan`` a
     ``Plan``, a sequence of ``Action``s or text like ``"locate('cyan block'),
     pick('cyan block')"``. ``objects`` is the parser's vocabulary (default: the
-    names quoted in the plan). ``cache_mode`` defaults to ``$LERA_FLOW_CACHE``
-    or ``off``. ``model="reference"`` needs ``hints`` (privileged state).
+    names quoted in the plan). ``model``, ``cache_mode`` (``$LERA_FLOW_CACHE`` or ``record``),
+    ``cache_dir``, ``timeout_s`` and ``retries`` default as on the command line
+    (``lera_flow.defaults``, ``RouterSettings``). ``model="reference"`` (the default) needs
+    ``hints`` (privileged state): pass a real model string such as ``"openai/gpt-4o"``.
     """
     result = replan_result(
         instruction=instruction,

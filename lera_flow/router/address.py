@@ -15,20 +15,9 @@ import os
 from typing import Mapping
 from urllib.parse import urlsplit, urlunsplit
 
-from lera_flow.router.families import normalise_api_base
+from lera_flow.router.families import base_variables, normalise_api_base
+from lera_flow.router.model_ref import model_ref
 from lera_flow.router.settings import RouterSettings
-
-BASE_VARIABLES: dict[str, tuple[str, ...]] = {
-    "openai": ("OPENAI_API_BASE", "OPENAI_BASE_URL"),
-    "azure": ("AZURE_API_BASE",),
-    "ollama": ("OLLAMA_API_BASE",),
-    "hosted_vllm": ("HOSTED_VLLM_API_BASE",),
-    "lm_studio": ("LM_STUDIO_API_BASE",),
-    "anthropic": ("ANTHROPIC_API_BASE", "ANTHROPIC_BASE_URL"),
-    "gemini": ("GEMINI_API_BASE",),
-}
-"""The environment variables litellm reads a provider's base URL from."""
-
 
 def normalized_base(url: str) -> str:
     """``url`` as it identifies a server: scheme and host lower case, port kept, path without
@@ -45,11 +34,11 @@ def call_address(
 ) -> dict[str, str]:
     """The address of a call to ``model`` through ``provider`` under ``settings``."""
     env = os.environ if environ is None else environ
-    base = settings.api_base or next((env[v] for v in BASE_VARIABLES.get(provider, ()) if env.get(v)), None)
+    base = settings.api_base or next((env[v] for v in base_variables(provider) if env.get(v)), None)
     base = normalise_api_base(provider, base)  # '--api-base http://h' and 'http://h/v1' are one server
     address = {"api_base": normalized_base(base) if base else "default"}
     if provider == "azure":
-        address["deployment"] = model.partition("/")[2]
+        address["deployment"] = model_ref(model).name
         address["api_version"] = (settings.api_version or env.get("AZURE_API_VERSION", "")
                                   or env.get("OPENAI_API_VERSION", ""))
     return address

@@ -36,11 +36,18 @@ class ProviderFamily:
     """Hosts (``.suffix`` matches subdomains) that the provider's own key may go to."""
     base_env: str | None = None
     """A variable naming the user's own endpoint (Azure's resource): its host is own too."""
+    base_variables: tuple[str, ...] = ()
+    """The variables litellm reads a base URL from when no ``--api-base`` is given, each named
+    after the prefix it serves (``HOSTED_VLLM_API_BASE`` for ``hosted_vllm``)."""
     default_base: str = ""
     vision: str = "litellm's list"
     cost: str = "litellm's cost map"
     query: str = ""
     """Query litellm adds (shown in the URL a 404 names)."""
+
+    def base_variables_for(self, prefix: str) -> tuple[str, ...]:
+        """The base-URL variables of model strings ``prefix/...``, in the order litellm reads them."""
+        return tuple(v for v in self.base_variables if v.startswith(prefix.upper() + "_"))
 
     def owns(self, url: str | None) -> bool:
         """Whether ``url`` (None: the provider's default) is this provider's own host."""
@@ -64,7 +71,9 @@ class ProviderFamily:
     def url_for(self, api_base: str | None, model: str) -> str:
         """The URL litellm builds for ``model`` at ``api_base`` (for error messages)."""
         base = self.normalise(api_base) if api_base else self.default_base
-        name = model.partition("/")[2]
+        from lera_flow.router.model_ref import model_ref
+
+        name = model_ref(model).name
         return f"{base.rstrip('/')}{self.endpoint.format(model=name)}{self.query}"
 
 
@@ -76,6 +85,7 @@ FAMILIES: tuple[ProviderFamily, ...] = (
         name="openai", prefixes=("openai",), example="openai/gpt-4o", base_path="/v1",
         endpoint="/chat/completions", strip=("/chat/completions",), key_env="OPENAI_API_KEY",
         hosts=("api.openai.com",), default_base="https://api.openai.com/v1",
+        base_variables=("OPENAI_API_BASE", "OPENAI_BASE_URL"),
     ),
     ProviderFamily(
         forms=("HOST", "HOST/v1", "HOST/v1/chat/completions"),
@@ -83,12 +93,14 @@ FAMILIES: tuple[ProviderFamily, ...] = (
         example="openai/<name> or hosted_vllm/<name> with --api-base", base_path="/v1",
         endpoint="/chat/completions", strip=("/chat/completions",),
         vision="set vision: true", cost="unknown: --price",
+        base_variables=("HOSTED_VLLM_API_BASE", "LM_STUDIO_API_BASE"),
     ),
     ProviderFamily(
         forms=("HOST", "HOST/v1", "HOST/v1/messages"),
         name="anthropic", prefixes=("anthropic",), example="anthropic/claude-sonnet-4-5", base_path="",
         endpoint="/v1/messages", strip=("/v1/messages", "/v1"), key_env="ANTHROPIC_API_KEY",
         hosts=("api.anthropic.com",), default_base="https://api.anthropic.com",
+        base_variables=("ANTHROPIC_API_BASE", "ANTHROPIC_BASE_URL"),
     ),
     ProviderFamily(
         forms=("HOST", "HOST/v1beta", "HOST/v1beta/models"),
@@ -96,13 +108,14 @@ FAMILIES: tuple[ProviderFamily, ...] = (
         endpoint="/models/{model}:generateContent", strip=("/models",), key_env="GEMINI_API_KEY",
         hosts=("generativelanguage.googleapis.com",),
         default_base="https://generativelanguage.googleapis.com/v1beta",
+        base_variables=("GEMINI_API_BASE",),
     ),
     ProviderFamily(
         forms=("HOST", "HOST/v1", "HOST/api", "HOST/api/generate", "HOST/api/chat"),
         name="ollama", prefixes=("ollama", "ollama_chat"), example="ollama/llava (ollama_chat/llava: /api/chat)",
         base_path="", endpoint="/api/generate", strip=("/api/generate", "/api/chat", "/api", "/v1"),
         default_base="http://localhost:11434", vision="set vision: true for llava-style models",
-        cost="unknown: --price",
+        cost="unknown: --price", base_variables=("OLLAMA_API_BASE",),
     ),
     ProviderFamily(
         forms=("HOST", "HOST/openai", "HOST/openai/deployments/DEPLOYMENT/chat/completions"),
@@ -111,7 +124,7 @@ FAMILIES: tuple[ProviderFamily, ...] = (
         strip=("/openai",), key_env="AZURE_API_KEY", base_env="AZURE_API_BASE",
         hosts=(".openai.azure.com", ".cognitiveservices.azure.com", ".services.ai.azure.com"),
         vision="set vision: true (deployments are not in litellm's list)", cost="unknown: --price",
-        query="?api-version=...",
+        query="?api-version=...", base_variables=("AZURE_API_BASE",),
     ),
     ProviderFamily(
         forms=("HOST", "HOST/v1", "HOST/v1/chat/completions"),
@@ -134,6 +147,12 @@ _BY_PREFIX = {prefix: family for family in FAMILIES for prefix in family.prefixe
 def family_of(provider: str) -> ProviderFamily | None:
     """The family serving the litellm prefix ``provider``; None for one the table lacks."""
     return _BY_PREFIX.get(provider)
+
+
+def base_variables(provider: str) -> tuple[str, ...]:
+    """The variables litellm reads ``provider``'s base URL from (none for a family the table lacks)."""
+    family = family_of(provider)
+    return family.base_variables_for(provider) if family is not None else ()
 
 
 def normalise_api_base(provider: str, url: str | None) -> str | None:

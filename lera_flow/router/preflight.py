@@ -14,9 +14,7 @@ from typing import Iterable
 from urllib.parse import urlsplit
 
 from lera_flow.errors import AuthenticationError, UsageError
-from lera_flow.router.provider import in_process
-from lera_flow.router.registry import is_registered
-from lera_flow.router.router import provider_of
+from lera_flow.router.model_ref import model_ref
 from lera_flow.router.keys import api_key_for, own_host
 from lera_flow.router.settings import RouterSettings, azure_api_version, redact_url
 
@@ -26,9 +24,10 @@ def check_model_string(model: str) -> None:
     """A model string litellm can route (``provider/name``), or one of ours."""
     if not model or model != model.strip() or any(c.isspace() for c in model):
         raise UsageError(f"--model {model!r}: a model string has no spaces, e.g. openai/gpt-4o")
-    if in_process(model) or is_registered(provider_of(model)):
+    ref = model_ref(model)
+    if not ref.served_by_litellm:
         return
-    head, sep, name = model.partition("/")
+    head, sep, name = ref.provider, "/" in model, ref.name
     if sep and (not head or not name):
         raise UsageError(f"--model {model!r}: expected provider/name, e.g. openai/gpt-4o")
     if head == "openai" and sep:
@@ -56,8 +55,9 @@ def check_api_base(url: str | None) -> None:
 
 def check_credentials(model: str, settings: RouterSettings) -> None:
     """Raise ``AuthenticationError`` when litellm reports the provider's key missing."""
-    provider = provider_of(model)
-    if in_process(model) or settings.api_key is not None or is_registered(provider):
+    ref = model_ref(model)
+    provider = ref.provider
+    if not ref.served_by_litellm or settings.api_key is not None:
         return
     if settings.api_key_env:
         api_key_for(provider, settings, model)  # raises when the named variable is unset
@@ -108,8 +108,8 @@ def check_search_path(search_path: Iterable[str]) -> None:
 def price_known(model: str, settings: RouterSettings) -> bool:
     """Whether a call's cost can be told: ``--price`` names the model, it runs in-process,
     or litellm's cost map prices it (Ollama's facts would come from its server: unknown)."""
-    provider = provider_of(model)
-    if model in settings.prices or in_process(model):
+    provider = model_ref(model).provider
+    if model in settings.prices or model_ref(model).in_process:
         return True
     if provider in ("ollama", "ollama_chat"):
         return False

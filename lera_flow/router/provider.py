@@ -9,16 +9,15 @@ from __future__ import annotations
 
 from typing import Protocol
 
+from lera_flow.router.model_ref import IN_PROCESS_PROVIDERS, model_ref
 from lera_flow.router.request import CompletionRequest, ProviderReply
 
-
-IN_PROCESS_PROVIDERS = frozenset({"reference", "scripted"})
-"""The built-in providers answered in this process: no network, key, price or retries."""
+__all__ = ["IN_PROCESS_PROVIDERS", "Provider", "in_process"]
 
 
 def in_process(model: str) -> bool:
     """Whether ``model`` (``reference``, ``reference/...``, ``scripted/...``) is answered here."""
-    return model.partition("/")[0] in IN_PROCESS_PROVIDERS
+    return model_ref(model).in_process
 
 
 class Provider(Protocol):

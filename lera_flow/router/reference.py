@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from lera_flow.errors import UsageError
 from lera_flow.messages import ReferenceHints
+from lera_flow.router.model_ref import model_ref
 from lera_flow.router.request import CompletionRequest, ProviderReply
 
 REFERENCE_LABEL = "reference (privileged, not a VLM)"
@@ -18,7 +19,7 @@ REFERENCE_LABEL = "reference (privileged, not a VLM)"
 
 
 def is_reference(model: str | None) -> bool:
-    return model is not None and (model == "reference" or model.startswith("reference/"))
+    return model is not None and model_ref(model).is_reference
 
 
 def make_reference(settings: object = None) -> "ReferenceProvider":

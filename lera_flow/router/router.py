@@ -27,6 +27,7 @@ from lera_flow.redaction import mask_secrets
 from lera_flow.router.accounting import Accounting, AccountingTotals
 from lera_flow.router.address import call_address
 from lera_flow.router.limits import ConcurrencyLimits
+from lera_flow.router.model_ref import SCRIPTED, model_ref
 from lera_flow.router.provider import Provider
 from lera_flow.router.registry import provider_factory
 from lera_flow.router.request import Completion, CompletionRequest, ProviderReply
@@ -37,8 +38,7 @@ log = logging.getLogger("lera_flow.router")
 
 def provider_of(model: str) -> str:
     """The provider part of a model string: ``openai/gpt-4o`` -> ``openai``."""
-    head, sep, _ = model.partition("/")
-    return head if sep else model
+    return model_ref(model).provider
 
 
 class Router:
@@ -78,20 +78,20 @@ class Router:
         self._providers[prefix] = provider
 
     def provider_for(self, model: str) -> tuple[str, Provider]:
-        name = provider_of(model)
+        ref = model_ref(model)
+        name = ref.provider
         provider = self._providers.get(model) or self._providers.get(name)
         if provider is not None:
             return name, provider
-        if name == "scripted":
-            rest = model.partition("/")[2]
-            if not rest:
+        if name == SCRIPTED:
+            if not ref.reads_a_file:
                 raise UsageError(
                     "model 'scripted' needs replies: register a ScriptedProvider, set "
                     "RouterSettings.scripted_replies, or use 'scripted/<file.yaml>'"
                 )
             from lera_flow.router.scripted import ScriptedProvider
 
-            provider = ScriptedProvider.from_file(rest)
+            provider = ScriptedProvider.from_file(ref.name)
             self._providers[model] = provider
             return name, provider
         factory = provider_factory(name)  # built-in or third-party, by entry point

@@ -16,9 +16,9 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, SecretStr, model_validator
 
+from lera_flow import defaults
 from lera_flow.cache.keys import CacheScope
 from lera_flow.cache.modes import CacheMode
-from lera_flow.cache.store import DEFAULT_DIRECTORY
 
 
 FLAGS: dict[str, str] = {
@@ -61,16 +61,16 @@ class RouterSettings(BaseModel):
     max_retry_after_s: float = Field(
         120.0, ge=0.0, description="a Retry-After longer than this fails at once"
     )
-    max_concurrency: int = Field(8, ge=1, le=1024, description="model calls in flight over the whole run")
+    max_concurrency: int = Field(defaults.MAX_CONCURRENCY, ge=1, le=1024, description="model calls in flight over the whole run")
     budget_usd: float | None = Field(None, ge=0.0, description="stop new calls past this known cost")
     max_calls: int | None = Field(None, ge=0, description="stop new provider calls past this many")
     cache_mode: CacheMode = Field(
-        default_factory=lambda: os.environ.get("LERA_FLOW_CACHE", "record"), validate_default=True,
+        default_factory=defaults.cache_mode, validate_default=True,
         description="live (no cache), record (read and write), replay (read only; a miss is an error), "
         "off; default: $LERA_FLOW_CACHE or record",
     )
     cache_dir: str = Field(
-        default_factory=lambda: os.environ.get("LERA_FLOW_CACHE_DIR", DEFAULT_DIRECTORY), validate_default=True,
+        default_factory=defaults.cache_dir, validate_default=True,
         description="folder of the response cache; default: $LERA_FLOW_CACHE_DIR or .lera_cache",
     )
     cache_scope: CacheScope = Field(

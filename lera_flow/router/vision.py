@@ -10,8 +10,7 @@ from __future__ import annotations
 
 from typing import Any, Iterable, Mapping
 
-from lera_flow.router.provider import in_process
-from lera_flow.router.router import provider_of
+from lera_flow.router.model_ref import model_ref
 
 ASKS_ITS_SERVER = frozenset({"ollama", "ollama_chat"})
 """Providers whose model facts litellm fetches from the model server itself."""
@@ -22,9 +21,9 @@ def sees_images(model: str, overrides: Mapping[str, bool]) -> bool | None:
     (None when litellm does not know the model)."""
     if model in overrides:
         return overrides[model]
-    if in_process(model):
+    if model_ref(model).in_process:
         return True
-    if provider_of(model) in ASKS_ITS_SERVER:
+    if model_ref(model).provider in ASKS_ITS_SERVER:
         return None  # litellm would ask the server (localhost:11434) before the run: unknown instead
     from lera_flow.router.litellm_provider import import_litellm
 

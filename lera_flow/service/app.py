@@ -90,9 +90,9 @@ def _warm_up(model: str) -> None:
     """Import and warm litellm in the background when the default model needs it (it takes
     seconds), as the run engine's workers do, so the first robot does not wait for it."""
     from lera_flow.router.litellm_provider import warm_litellm
-    from lera_flow.router.reference import is_reference
+    from lera_flow.router.model_ref import model_ref
 
-    if not (is_reference(model) or model.startswith("scripted")):
+    if model_ref(model).served_by_litellm:
         threading.Thread(target=warm_litellm, name="lera-flow-warm-up", daemon=True).start()
 
 

@@ -23,6 +23,7 @@ from lera_flow.config_models import did_you_mean
 from lera_flow.errors import ImageError, LeraFlowError, ProviderError, UsageError, error_from_name
 from lera_flow.messages import Image
 from lera_flow.pipeline.result import ReplanResult, StageRecord
+from lera_flow.router.model_ref import model_ref
 from lera_flow.service.catalog import Catalog
 from lera_flow.service.models import ReplanRequest, ReplanResponse, Usage
 from lera_flow.service.settings import ServiceSettings
@@ -169,7 +170,7 @@ class Replanner:
 
     def model(self, request: ReplanRequest) -> str:
         model = request.model or self.settings.default_model
-        if model.startswith("scripted/"):
+        if model_ref(model).reads_a_file:
             raise UsageError(f"model {model!r} reads a file on the server; a request may not choose it")
         allowed = self.settings.allow_models or (self.settings.default_model,)  # default: the server's own
         if not any(fnmatch.fnmatchcase(model, pattern) for pattern in allowed):

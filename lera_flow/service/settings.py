@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field, SecretStr
 
+from lera_flow import defaults
 from lera_flow.images import MAX_PIXELS
 from lera_flow.router.settings import RouterSettings
 from lera_flow.state_home import serve_trace_path
@@ -24,11 +25,11 @@ class ServiceSettings(BaseModel):
     port: int = Field(DEFAULT_PORT, ge=0, le=65535)
     token: SecretStr | None = Field(None, exclude=True)
     default_pipeline: str = "lera"
-    default_model: str = "reference"
+    default_model: str = Field(default_factory=lambda: defaults.DEFAULT_MODEL)
     allow_models: tuple[str, ...] = Field(
         (), description="glob patterns a request's model must match (empty: only default_model; '*': any)")
     max_in_flight: int = Field(
-        default_factory=lambda: RouterSettings.model_fields["max_concurrency"].get_default(), ge=1, le=1024,
+        default_factory=lambda: defaults.MAX_CONCURRENCY, ge=1, le=1024,
         description="replans in flight before 429; default: the router's calls in flight (--max-concurrency)")
     request_timeout_s: float = Field(120.0, gt=0.0, le=3600.0, description="seconds per replan before 504")
     body_timeout_s: float = Field(
@@ -42,7 +43,8 @@ class ServiceSettings(BaseModel):
     shutdown_timeout_s: float = Field(30.0, gt=0.0, le=3600.0, description="longest drain after SIGTERM")
     search_path: tuple[str, ...] = ()
     overrides: tuple[str, ...] = ()
-    router: RouterSettings = RouterSettings(cache_mode="off")
+    router: RouterSettings = Field(default_factory=RouterSettings, description="the router shared by every "
+                                   "request (its cache mode: $LERA_FLOW_CACHE or record, as `lera-flow serve`)")
 
     @property
     def secret(self) -> str | None:

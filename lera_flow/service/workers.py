@@ -81,7 +81,7 @@ def serve_workers(settings: ServiceSettings, *, workers: int, token_required: bo
     from lera_flow.service.shutdown import DrainingServer
 
     ctx = mp.get_context("fork")
-    router_settings = settings.router.model_copy(update={"model": settings.default_model})
+    router_settings = settings.router
     limits = RunLimits.for_processes(ctx, router_settings.max_concurrency, router_settings.budget_usd,
                                      router_settings.max_calls)
     gate = SharedGate(settings.max_in_flight, ctx)
@@ -94,15 +94,10 @@ def serve_workers(settings: ServiceSettings, *, workers: int, token_required: bo
     def child() -> None:
         os.setpgrp()  # a terminal's Ctrl-C reaches the parent only, which passes on one SIGTERM
         threading.Thread(target=_drain_when_orphaned, args=(parent,), daemon=True).start()
-        from lera_flow.router import Router
+        from lera_flow.router.build import build_router
         from lera_flow.service.app import create_app
 
-        cache = None
-        if router_settings.cache_mode != "off":
-            from lera_flow.cache.store import ResponseCache
-
-            cache = ResponseCache(router_settings.cache_dir, router_settings.cache_mode)
-        router = Router(router_settings, cache, limiter=limits.limiter(), accounting=limits.accounting())
+        router = build_router(router_settings, limiter=limits.limiter(), accounting=limits.accounting())
         app = create_app(settings, router=router, gate=gate)
         config = uvicorn.Config(app, log_level="warning", access_log=False, lifespan="on",
                                 timeout_graceful_shutdown=max(1, int(settings.shutdown_timeout_s)))

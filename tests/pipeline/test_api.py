@@ -68,7 +68,7 @@ def test_failed_action_and_executed_defaults() -> None:
 def test_failures_raise_from_replan_but_not_from_replan_result(fake_openai: FakeOpenAIServer) -> None:
     fake_openai.set_default("I am not sure what to do.")
     kwargs = dict(instruction="put the cyan block in the red bowl", plan=PLAN_TEXT, pipeline="ra",
-                  model="openai/fake-vlm", api_base=fake_openai.url, api_key="k", retries=0)
+                  model="openai/fake-vlm", api_base=fake_openai.url, api_key="k", retries=0, cache_mode="off")
     with pytest.raises(PlanError):
         lera_flow.replan(**kwargs)  # type: ignore[arg-type]
     result = replan_result(**kwargs)  # type: ignore[arg-type]

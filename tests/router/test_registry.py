@@ -1,16 +1,17 @@
 """Providers by entry point: a third-party provider is named by its model string
-from the CLI (and so from pipeline files and the service, which share the router)."""
+from the CLI, a pipeline file and the service alike."""
 
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
 from lera_flow.cli import main
 from lera_flow.router import Router, RouterSettings, registry
 from tests.router.builders import request
-from tests.router.echo_provider import EchoProvider
+from tests.router.echo_provider import PLAN, EchoProvider
 
 
 @pytest.fixture
@@ -47,3 +48,34 @@ def test_an_unknown_provider_is_still_a_usage_error(capsys) -> None:  # type: ig
     assert main(["replan", "--pipeline", "ra", "--model", "nosuch/v1", "--instruction", "x",
                  "--plan", "done()", "--failed", "1", "--cache-mode", "off"]) == 2
     assert "knows no provider 'nosuch'" in capsys.readouterr().err
+
+
+def test_a_registered_provider_from_a_pipeline_file(echo: None, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from lera_flow.pipeline.api import replan_result
+    from lera_flow.pipeline.loader import load_pipeline
+
+    shipped = (Path(__file__).resolve().parents[2] / "pipelines" / "ra.yaml").read_text()
+    pipeline_file = tmp_path / "echoing.yaml"
+    pipeline_file.write_text(shipped.replace("    uses: replan\n", "    uses: replan\n    model: echo/from-file\n"))
+    pipeline = load_pipeline(str(pipeline_file), default_model="openai/gpt-4o")
+    assert [stage.model for stage in pipeline.stages] == ["echo/from-file"]
+    result = replan_result(instruction="put the cyan block in the red bowl", plan=PLAN, pipeline=pipeline,
+                           failed_action="place('red bowl')", model="openai/gpt-4o", cache_mode="off")
+    assert result.plan is not None and result.stages[0].model == "echo/from-file"
+
+
+def test_a_registered_provider_from_the_service(echo: None) -> None:
+    from lera_flow.router.build import build_router
+    from lera_flow.service.catalog import Catalog
+    from lera_flow.service.replanning import Failure, Payload, Replanner
+    from lera_flow.service.settings import ServiceSettings
+
+    settings = ServiceSettings(trace_path=None, default_model="echo/served", allow_models=("echo/*",))
+    catalog = Catalog(search_path=(), overrides=(), default_model=settings.default_model)
+    replanner = Replanner(settings, build_router(settings.router), catalog)
+    for model in (None, "echo/chosen"):
+        body = {"instruction": "put the cyan block in the red bowl", "plan": PLAN, "failed_action": 4,
+                "pipeline": "ra", **({"model": model} if model else {})}
+        answer = replanner.run(Payload(json=json.dumps(body).encode()), request_id="r", trace={})
+        assert not isinstance(answer, Failure), answer
+        assert answer.model == (model or "echo/served")
