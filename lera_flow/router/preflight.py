@@ -27,10 +27,9 @@ def check_model_string(model: str) -> None:
     ref = model_ref(model)
     if not ref.served_by_litellm:
         return
-    head, sep, name = ref.provider, "/" in model, ref.name
-    if sep and (not head or not name):
+    if "/" in model and not (ref.provider and ref.name):
         raise UsageError(f"--model {model!r}: expected provider/name, e.g. openai/gpt-4o")
-    if head == "openai" and sep:
+    if ref.provider == "openai" and ref.name:
         return  # the common case (and every OpenAI-compatible server): no need to import litellm
     from lera_flow.router.litellm_provider import import_litellm
 
@@ -39,7 +38,7 @@ def check_model_string(model: str) -> None:
         litellm.get_llm_provider(model)
     except Exception:  # noqa: BLE001 - litellm raises BadRequestError for an unknown provider
         raise UsageError(
-            f"--model {model!r}: litellm knows no provider {head!r}; use a litellm model string "
+            f"--model {model!r}: litellm knows no provider {ref.provider!r}; use a litellm model string "
             "such as openai/gpt-4o, gemini/gemini-1.5-pro, ollama/llava, or openai/<name> with --api-base"
         ) from None
 
