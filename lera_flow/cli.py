@@ -200,7 +200,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--instruction", required=True, help="the task the robot was given")
     p.add_argument("--image", help="camera image file (PNG or JPEG), for pipelines that look")
     p.add_argument("--plan", required=True, help="the current plan, e.g. \"locate('a'), pick('a')\"")
-    p.add_argument("--executed", default="", help=f"actions already executed (default: those before {defaults.FAILED_ACTION_FLAG})")
+    p.add_argument("--executed", default="",
+                   help=f"actions already executed (default: those before {defaults.FAILED_ACTION_FLAG})")
     p.add_argument(defaults.FAILED_ACTION_FLAG, "--failed", dest=defaults.FAILED_ACTION, type=int, default=1,
                    help=f"1-based index of the failed action in --plan (the service's {defaults.FAILED_ACTION})")
     p.add_argument("--objects", default=None,

@@ -110,3 +110,10 @@ def test_the_cli_offers_the_cache_modes_the_cache_knows() -> None:
 
     assert OFFERED == CACHE_MODES and defaults.CACHE_MODE in CACHE_MODES
     assert _flag("run", "--cache-mode").choices == CACHE_MODES
+
+
+def test_the_services_replans_in_flight_follow_its_router() -> None:
+    assert ServiceSettings(trace_path=None, router=RouterSettings(max_concurrency=3)).max_in_flight == 3
+    assert ServiceSettings(trace_path=None, router={"max_concurrency": 5}).max_in_flight == 5
+    given = ServiceSettings(trace_path=None, max_in_flight=2, router=RouterSettings(max_concurrency=3))
+    assert given.max_in_flight == 2

@@ -8,7 +8,9 @@ models a request may choose) and the router settings shared by every request.
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field, SecretStr
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, SecretStr, model_validator
 
 from lera_flow import defaults
 from lera_flow.images import MAX_PIXELS
@@ -29,7 +31,7 @@ class ServiceSettings(BaseModel):
     allow_models: tuple[str, ...] = Field(
         (), description="glob patterns a request's model must match (empty: only default_model; '*': any)")
     max_in_flight: int = Field(
-        default_factory=lambda: defaults.MAX_CONCURRENCY, ge=1, le=1024,
+        defaults.MAX_CONCURRENCY, ge=1, le=1024,
         description="replans in flight before 429; default: the router's calls in flight (--max-concurrency)")
     request_timeout_s: float = Field(120.0, gt=0.0, le=3600.0, description="seconds per replan before 504")
     body_timeout_s: float = Field(
@@ -45,6 +47,17 @@ class ServiceSettings(BaseModel):
     overrides: tuple[str, ...] = ()
     router: RouterSettings = Field(default_factory=RouterSettings, description="the router shared by every "
                                    "request (its cache mode: $LERA_FLOW_CACHE or record, as `lera-flow serve`)")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _in_flight_follows_the_router(cls, data: Any) -> Any:
+        """``max_in_flight`` left out (or None) is the router's ``max_concurrency``, as for ``serve``."""
+        if isinstance(data, dict) and data.get("max_in_flight") is None:
+            router = data.get("router")
+            given = (router.get("max_concurrency") if isinstance(router, dict)
+                     else getattr(router, "max_concurrency", None))
+            data = {**data, "max_in_flight": given if given is not None else defaults.MAX_CONCURRENCY}
+        return data
 
     @property
     def secret(self) -> str | None:
