@@ -40,6 +40,9 @@ class ProviderFamily:
     """The variables litellm reads a base URL from when no ``--api-base`` is given, each named
     after the prefix it serves (``HOSTED_VLLM_API_BASE`` for ``hosted_vllm``)."""
     default_base: str = ""
+    asks_its_server: bool = False
+    """litellm asks the model server itself for the model's facts (vision, price): unknown
+    before a run, so lera-flow does not ask."""
     vision: str = "litellm's list"
     cost: str = "litellm's cost map"
     query: str = ""
@@ -114,7 +117,7 @@ FAMILIES: tuple[ProviderFamily, ...] = (
         forms=("HOST", "HOST/v1", "HOST/api", "HOST/api/generate", "HOST/api/chat"),
         name="ollama", prefixes=("ollama", "ollama_chat"), example="ollama/llava (ollama_chat/llava: /api/chat)",
         base_path="", endpoint="/api/generate", strip=("/api/generate", "/api/chat", "/api", "/v1"),
-        default_base="http://localhost:11434", vision="set vision: true for llava-style models",
+        default_base="http://localhost:11434", vision="set vision: true for llava-style models", asks_its_server=True,
         cost="unknown: --price", base_variables=("OLLAMA_API_BASE",),
     ),
     ProviderFamily(
@@ -147,6 +150,18 @@ _BY_PREFIX = {prefix: family for family in FAMILIES for prefix in family.prefixe
 def family_of(provider: str) -> ProviderFamily | None:
     """The family serving the litellm prefix ``provider``; None for one the table lacks."""
     return _BY_PREFIX.get(provider)
+
+
+def asks_its_server(provider: str) -> bool:
+    """Whether litellm would ask ``provider``'s server for model facts (Ollama)."""
+    family = family_of(provider)
+    return family is not None and family.asks_its_server
+
+
+def needs_no_key(provider: str) -> bool:
+    """Whether ``provider``'s family has no key of its own (local and OpenAI-compatible servers)."""
+    family = family_of(provider)
+    return family is not None and family.key_env is None
 
 
 def base_variables(provider: str) -> tuple[str, ...]:

@@ -14,6 +14,7 @@ from typing import Iterable
 from urllib.parse import urlsplit
 
 from lera_flow.errors import AuthenticationError, UsageError
+from lera_flow.router.families import asks_its_server, needs_no_key
 from lera_flow.router.model_ref import model_ref
 from lera_flow.router.keys import api_key_for, own_host
 from lera_flow.router.settings import RouterSettings, azure_api_version, redact_url
@@ -63,7 +64,7 @@ def check_credentials(model: str, settings: RouterSettings) -> None:
         return
     if settings.api_base and not own_host(provider, settings.api_base):
         return  # another host: the provider's key is not sent (a placeholder is)
-    if settings.api_base and provider in ("ollama", "ollama_chat", "hosted_vllm", "lm_studio"):
+    if settings.api_base and needs_no_key(provider):
         return  # local servers: no key needed
     if provider == "openai" and os.environ.get("OPENAI_API_KEY"):
         return  # the key litellm would find (no need to import it to know)
@@ -110,7 +111,7 @@ def price_known(model: str, settings: RouterSettings) -> bool:
     provider = model_ref(model).provider
     if model in settings.prices or model_ref(model).in_process:
         return True
-    if provider in ("ollama", "ollama_chat"):
+    if asks_its_server(provider):
         return False
     from lera_flow.router.litellm_provider import import_litellm
 

@@ -10,10 +10,8 @@ from __future__ import annotations
 
 from typing import Any, Iterable, Mapping
 
+from lera_flow.router.families import asks_its_server
 from lera_flow.router.model_ref import model_ref
-
-ASKS_ITS_SERVER = frozenset({"ollama", "ollama_chat"})
-"""Providers whose model facts litellm fetches from the model server itself."""
 
 
 def sees_images(model: str, overrides: Mapping[str, bool]) -> bool | None:
@@ -23,7 +21,7 @@ def sees_images(model: str, overrides: Mapping[str, bool]) -> bool | None:
         return overrides[model]
     if model_ref(model).in_process:
         return True
-    if model_ref(model).provider in ASKS_ITS_SERVER:
+    if asks_its_server(model_ref(model).provider):
         return None  # litellm would ask the server (localhost:11434) before the run: unknown instead
     from lera_flow.router.litellm_provider import import_litellm
 

@@ -44,3 +44,15 @@ def test_keys_stay_with_their_own_host(monkeypatch: pytest.MonkeyPatch) -> None:
     settings = RouterSettings(cache_mode="off", api_base="http://lab/v1", api_key_env="LAB_KEY")
     assert api_key_for("anthropic", settings) == "lab-secret-123"
     assert family_of("hosted_vllm") is family_of("lm_studio")
+
+
+def test_provider_facts_come_from_the_families_table() -> None:
+    from lera_flow.router.families import asks_its_server, base_variables, needs_no_key
+
+    assert [p for f in FAMILIES for p in f.prefixes if asks_its_server(p)] == ["ollama", "ollama_chat"]
+    assert {p for f in FAMILIES for p in f.prefixes if needs_no_key(p)} == {"hosted_vllm", "lm_studio", "ollama",
+                                                                           "ollama_chat"}
+    assert base_variables("openai") == ("OPENAI_API_BASE", "OPENAI_BASE_URL")
+    assert base_variables("hosted_vllm") == ("HOSTED_VLLM_API_BASE",) and base_variables("lm_studio") == (
+        "LM_STUDIO_API_BASE",)
+    assert base_variables("ollama") == ("OLLAMA_API_BASE",) and base_variables("mistral") == base_variables("x") == ()
