@@ -195,7 +195,7 @@ def build_parser() -> argparse.ArgumentParser:
                 "lera-flow replan --instruction 'put the cyan block in the red bowl' --image frame.png \\",
                 "    --plan \"locate('cyan block'), pick('cyan block'), locate('red bowl'), place('red bowl'), done()\" \\",
                 "    --failed-action 4 --model openai/gpt-4o")
-    p.add_argument("--pipeline", default="lera", help="pipeline name or file")
+    p.add_argument("--pipeline", default=defaults.DEFAULT_PIPELINE, help="pipeline name or file")
     p.add_argument("--model", default=defaults.DEFAULT_MODEL, help="litellm model string, or reference")
     p.add_argument("--instruction", required=True, help="the task the robot was given")
     p.add_argument("--image", help="camera image file (PNG or JPEG), for pipelines that look")
@@ -222,7 +222,8 @@ def build_parser() -> argparse.ArgumentParser:
                 "lera-flow run --pipeline lera baseline --model openai/gpt-4o --budget 5 --out runs/gpt4o",
                 "lera-flow run --env-opt drop_probability=1 --env-opt drop_places=1 --pipeline lera",
                 "lera-flow run --out runs/gpt4o --resume ...   (continue a stopped run)")
-    p.add_argument("--pipeline", nargs="+", default=["lera"], help="pipeline names or files; 'none' is the Oracle")
+    p.add_argument("--pipeline", nargs="+", default=[defaults.DEFAULT_PIPELINE],
+                   help="pipeline names or files; 'none' is the Oracle")
     p.add_argument("--model", nargs="+", default=[defaults.DEFAULT_MODEL], help="litellm model strings, or reference")
     p.add_argument("--tasks", default="all", help="'all' or task ids, e.g. 1,3,5 or 2-4")
     p.add_argument("--runs", type=int, default=None,
@@ -272,7 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--port", type=int, default=8080, help="port to listen on (0: a free one, printed at start)")
     p.add_argument("--token-file", default=None, metavar="FILE",
                    help="file holding the bearer token (default: $LERA_FLOW_TOKEN)")
-    p.add_argument("--pipeline", default="lera", help="pipeline of a request that names none")
+    p.add_argument("--pipeline", default=defaults.DEFAULT_PIPELINE, help="pipeline of a request that names none")
     p.add_argument("--model", default=defaults.DEFAULT_MODEL, help="model of a request that names none")
     p.add_argument("--allow-model", dest="allow_models", action="append", default=[], metavar="GLOB",
                    help="a model pattern a request may choose, e.g. 'openai/gpt-4o*' (repeatable; "

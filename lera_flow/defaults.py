@@ -1,4 +1,4 @@
-"""The defaults every entry point shares, each defined once: model, cache, calls in flight.
+"""The defaults every entry point shares, each defined once: model, pipeline, cache, calls in flight.
 
 The CLI's flags, ``lera_flow.replan`` and ``ServiceSettings`` (and ``RouterSettings``'
 fields) read these names; `tests/test_defaults.py` fails when one of them
@@ -12,6 +12,9 @@ import os
 DEFAULT_MODEL = "reference"
 """The model of a run, a replan or a service request that names none: the offline reference
 replanner (privileged, not a VLM), so the first command works without a key."""
+
+DEFAULT_PIPELINE = "lera"
+"""The pipeline of a replan or a service request that names none, and of a run: Look, Explain, Replan."""
 
 CACHE_MODE = "record"
 """The response cache's mode: answer from the cache, call and store on a miss."""

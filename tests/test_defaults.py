@@ -1,4 +1,4 @@
-"""One default each for the model, the cache, calls in flight and the failed action's name:
+"""One default each for the model, the pipeline, the cache, calls in flight and the failed action's name:
 the CLI, the Python API and the service read ``lera_flow.defaults`` and agree with it."""
 
 from __future__ import annotations
@@ -51,14 +51,17 @@ def test_the_python_api_and_the_service_default_to_the_same_model() -> None:
     assert defaults.DEFAULT_MODEL == "reference"  # offline: the first command needs no key
 
 
-def test_a_changed_default_model_reaches_the_cli_and_the_service(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_changed_default_reaches_the_cli_and_the_service(monkeypatch: pytest.MonkeyPatch) -> None:
     """Read at build time, not copied: a second literal anywhere would keep the old value."""
     monkeypatch.setattr(defaults, "DEFAULT_MODEL", "openai/changed")
+    monkeypatch.setattr(defaults, "DEFAULT_PIPELINE", "ra")
     for command in ("replan", "serve", "show"):
         assert build_parser().parse_args(COMMANDS[command]).model == "openai/changed"
-    assert build_parser().parse_args(["run"]).model == ["openai/changed"]
-    assert ServiceSettings(trace_path=None).default_model == "openai/changed"
-    assert RunSpec().models == ["openai/changed"]
+    run = build_parser().parse_args(["run"])
+    assert (run.model, run.pipeline) == (["openai/changed"], ["ra"])
+    service = ServiceSettings(trace_path=None)
+    assert (service.default_model, service.default_pipeline) == ("openai/changed", "ra")
+    assert (RunSpec().models, RunSpec().pipelines) == (["openai/changed"], ["ra"])
 
 
 @pytest.mark.parametrize("variable", [None, "replay"])
@@ -94,6 +97,16 @@ def test_one_number_of_calls_in_flight() -> None:
     assert RouterSettings().max_concurrency == defaults.MAX_CONCURRENCY
     service = ServiceSettings(trace_path=None)
     assert service.router.max_concurrency == service.max_in_flight == defaults.MAX_CONCURRENCY
+
+
+def test_one_default_pipeline() -> None:
+    for command in ("replan", "serve"):
+        assert build_parser().parse_args(COMMANDS[command]).pipeline == defaults.DEFAULT_PIPELINE
+    assert build_parser().parse_args(["run"]).pipeline == [defaults.DEFAULT_PIPELINE]
+    for function in (replan, replan_result):
+        assert inspect.signature(function).parameters["pipeline"].default == defaults.DEFAULT_PIPELINE
+    assert ServiceSettings(trace_path=None).default_pipeline == defaults.DEFAULT_PIPELINE
+    assert RunSpec().pipelines == [defaults.DEFAULT_PIPELINE]
 
 
 def test_the_failed_action_has_one_name() -> None:

@@ -40,7 +40,7 @@ class RunSpec(BaseModel):
     env_options: SerializeAsAny[EnvOptions] = Field(
         default_factory=EnvOptions, description="the environment's options (its own options model)"
     )
-    pipelines: list[str] = Field(default_factory=lambda: ["lera"], min_length=1,
+    pipelines: list[str] = Field(default_factory=lambda: [defaults.DEFAULT_PIPELINE], min_length=1,
                                  description="pipeline names or files; 'none' is the Oracle")
     models: list[str] = Field(default_factory=lambda: [defaults.DEFAULT_MODEL], min_length=1,
                               description="litellm model strings, or reference")

@@ -13,7 +13,7 @@ import os
 import re
 from typing import Any, Mapping, Sequence, Union
 
-from lera_flow.defaults import DEFAULT_MODEL
+from lera_flow.defaults import DEFAULT_MODEL, DEFAULT_PIPELINE
 from lera_flow.errors import PlanError, UsageError
 from lera_flow.messages import Image, ReferenceHints
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
@@ -182,7 +182,7 @@ def replan_result(
     images: Sequence[ImageLike] = (),
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
-    pipeline: str | Pipeline = "lera",
+    pipeline: str | Pipeline = DEFAULT_PIPELINE,
     model: str = DEFAULT_MODEL,
     objects: Sequence[str] | None = None,
     api_base: str | None = None,
@@ -247,7 +247,7 @@ def replan(
     images: Sequence[ImageLike] = (),
     executed: PlanLike | None = None,
     failed_action: Action | str | None = None,
-    pipeline: str | Pipeline = "lera",
+    pipeline: str | Pipeline = DEFAULT_PIPELINE,
     model: str = DEFAULT_MODEL,
     objects: Sequence[str] | None = None,
     api_base: str | None = None,

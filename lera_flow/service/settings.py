@@ -26,7 +26,7 @@ class ServiceSettings(BaseModel):
     host: str = "127.0.0.1"
     port: int = Field(DEFAULT_PORT, ge=0, le=65535)
     token: SecretStr | None = Field(None, exclude=True)
-    default_pipeline: str = "lera"
+    default_pipeline: str = Field(default_factory=lambda: defaults.DEFAULT_PIPELINE)
     default_model: str = Field(default_factory=lambda: defaults.DEFAULT_MODEL)
     allow_models: tuple[str, ...] = Field(
         (), description="glob patterns a request's model must match (empty: only default_model; '*': any)")
