@@ -14,6 +14,8 @@ from pydantic import BaseModel, ConfigDict
 
 REFERENCE = "reference"
 """The built-in offline replanner's provider name (privileged, not a VLM)."""
+REFERENCE_LABEL = "reference (privileged, not a VLM)"
+"""How reports and the CLI name it."""
 SCRIPTED = "scripted"
 """The built-in provider of fixed replies (``scripted/<file.yaml>``), for tests."""
 IN_PROCESS_PROVIDERS = frozenset({REFERENCE, SCRIPTED})
@@ -60,11 +62,7 @@ class ModelRef(BaseModel):
     @property
     def label(self) -> str:
         """How reports, tables and the CLI name the model."""
-        if self.is_reference:
-            from lera_flow.router.reference import REFERENCE_LABEL
-
-            return REFERENCE_LABEL
-        return self.text
+        return REFERENCE_LABEL if self.is_reference else self.text
 
 
 @lru_cache(maxsize=1024)

@@ -11,11 +11,10 @@ from __future__ import annotations
 
 from lera_flow.errors import UsageError
 from lera_flow.messages import ReferenceHints
-from lera_flow.router.model_ref import model_ref
+from lera_flow.router.model_ref import REFERENCE_LABEL, model_ref
 from lera_flow.router.request import CompletionRequest, ProviderReply
 
-REFERENCE_LABEL = "reference (privileged, not a VLM)"
-"""How reports and the CLI name this provider."""
+__all__ = ["REFERENCE_LABEL", "ReferenceProvider", "is_reference", "make_reference"]
 
 
 def is_reference(model: str | None) -> bool:
