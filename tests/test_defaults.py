@@ -13,6 +13,7 @@ from lera_flow import defaults
 from lera_flow.cli import build_parser, model_default
 from lera_flow.evaluation.spec import RunSpec
 from lera_flow.pipeline.api import replan, replan_result
+from lera_flow.router.limits import ConcurrencyLimits
 from lera_flow.router.settings import RouterSettings
 from lera_flow.service.models import ReplanRequest
 from lera_flow.service.settings import ServiceSettings
@@ -95,6 +96,7 @@ def test_one_number_of_calls_in_flight() -> None:
     for command in ("replan", "run", "serve"):
         assert _cli_default(command, "--max-concurrency") == defaults.MAX_CONCURRENCY
     assert RouterSettings().max_concurrency == defaults.MAX_CONCURRENCY
+    assert ConcurrencyLimits().max_concurrency == defaults.MAX_CONCURRENCY
     service = ServiceSettings(trace_path=None)
     assert service.router.max_concurrency == service.max_in_flight == defaults.MAX_CONCURRENCY
 

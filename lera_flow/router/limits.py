@@ -13,6 +13,8 @@ import threading
 from contextlib import contextmanager
 from typing import Iterator, Mapping, Protocol
 
+from lera_flow.defaults import MAX_CONCURRENCY
+
 
 class SemaphoreLike(Protocol):
     """What a limit needs: ``threading``/``multiprocessing`` semaphores both fit."""
@@ -27,7 +29,7 @@ class ConcurrencyLimits:
 
     def __init__(
         self,
-        max_concurrency: int = 4,
+        max_concurrency: int = MAX_CONCURRENCY,
         shared: Mapping[str, SemaphoreLike] | None = None,
     ) -> None:
         self.max_concurrency = max_concurrency
