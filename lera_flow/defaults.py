@@ -8,6 +8,7 @@ carries a literal of its own. Values only: the settings models validate them.
 from __future__ import annotations
 
 import os
+from typing import Final
 
 DEFAULT_MODEL = "reference"
 """The model of a run, a replan or a service request that names none: the offline reference
@@ -16,7 +17,7 @@ replanner (privileged, not a VLM), so the first command works without a key."""
 DEFAULT_PIPELINE = "lera"
 """The pipeline of a replan or a service request that names none, and of a run: Look, Explain, Replan."""
 
-CACHE_MODE = "record"
+CACHE_MODE: Final = "record"
 """The response cache's mode: answer from the cache, call and store on a miss."""
 CACHE_MODE_VARIABLE = "LERA_FLOW_CACHE"
 """The environment variable that changes ``CACHE_MODE`` for every entry point."""

@@ -24,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from lera_flow.cache.inflight import LOCK_PREFIX, KeyLocks, store_lock
 from lera_flow.cache.keys import CallIdentity, SampleIdentity
 from lera_flow.cache.modes import CACHE_MODES, CacheMode
-from lera_flow.defaults import CACHE_DIR
+from lera_flow.defaults import CACHE_DIR, CACHE_MODE
 from lera_flow.errors import CacheError, UsageError
 
 VALUE_VERSION = 2
@@ -81,7 +81,8 @@ class ResponseCache:
     Only ``record`` (the one mode that writes) creates the directory; reading a
     cache that does not exist finds nothing, and leaves nothing behind."""
 
-    def __init__(self, directory: str | os.PathLike[str] = DEFAULT_DIRECTORY, mode: CacheMode = "record") -> None:
+    def __init__(self, directory: str | os.PathLike[str] = DEFAULT_DIRECTORY,
+                 mode: CacheMode = CACHE_MODE) -> None:
         if mode not in CACHE_MODES:
             raise UsageError(f"unknown cache mode {mode!r}; expected one of {', '.join(CACHE_MODES)}")
         self.directory = Path(directory)
