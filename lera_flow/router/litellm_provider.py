@@ -47,6 +47,9 @@ def import_litellm() -> Any:
 
                 litellm.suppress_debug_info = True
                 litellm.telemetry = False
+                from lera_flow.router.litellm_quiet import install
+
+                install(litellm)  # no pricing or success log inside lera-flow's calls (litellm_quiet)
                 if litellm.client_session is None:  # OpenAI-style calls: bounded in time and size
                     from lera_flow.router.deadline import bounded_client
 
@@ -125,6 +128,7 @@ class LiteLLMProvider:
 
     def _complete(self, request: CompletionRequest, provider: str) -> ProviderReply:
         from lera_flow.router.deadline import refusal
+        from lera_flow.router.litellm_quiet import call_cost, quiet_call
 
         litellm = import_litellm()
         settings = self._settings
@@ -146,7 +150,8 @@ class LiteLLMProvider:
         kwargs.update(wire_arguments(provider, settings, request.model))
         secret = kwargs.get("api_key")
         try:
-            response = litellm.completion(**kwargs)
+            with quiet_call():  # litellm neither prices nor logs it: priced once below
+                response = litellm.completion(**kwargs)
         except ProviderError:
             raise
         except Exception as exc:  # noqa: BLE001 - every litellm failure is mapped
@@ -159,14 +164,16 @@ class LiteLLMProvider:
                 exc, provider=provider, model=request.model, secret=secret,
                 url=built_url(provider, settings.api_base, request.model),
             ) from None
-        reply = self._reply(litellm, response, provider, request.model)
+        reply = self._reply(response, provider)
         if request.model in settings.prices:  # the user's price wins over litellm's map
-            reply = reply.model_copy(update={"cost_usd": price_of(
-                settings, request.model, reply.prompt_tokens, reply.completion_tokens)})
-        return reply
+            cost = price_of(settings, request.model, reply.prompt_tokens, reply.completion_tokens)
+        else:
+            with quiet_call():
+                cost = call_cost(litellm, response, request.model)
+        return reply.model_copy(update={"cost_usd": cost})
 
     @staticmethod
-    def _reply(litellm: Any, response: Any, provider: str, model: str) -> ProviderReply:
+    def _reply(response: Any, provider: str) -> ProviderReply:
         """The reply, with the provider's outcome: a refusal, a block or an empty answer is
         an answer too (recorded, never retried as a transient failure)."""
         from lera_flow.router.outcomes import response_outcome
@@ -178,23 +185,7 @@ class LiteLLMProvider:
             model_id=str(getattr(response, "model", "") or ""),
             prompt_tokens=getattr(usage, "prompt_tokens", None),
             completion_tokens=getattr(usage, "completion_tokens", None),
-            cost_usd=_cost(litellm, response),
             outcome=outcome,
             outcome_detail=detail,
         )
 
-
-def _cost(litellm: Any, response: Any) -> float | None:
-    """The call's cost in USD; None when litellm's cost map does not know the model.
-
-    litellm prices every response as it logs it (``_hidden_params["response_cost"]``, None
-    for an unmapped model); pricing it again costs a few ms of CPU per call, so that is
-    done only for a response that carries no price."""
-    hidden = getattr(response, "_hidden_params", None)
-    if isinstance(hidden, dict) and "response_cost" in hidden:
-        cost = hidden["response_cost"]
-        return float(cost) if isinstance(cost, (int, float)) else None
-    try:
-        return float(litellm.completion_cost(completion_response=response))
-    except Exception:  # noqa: BLE001 - litellm raises for models missing from its cost map
-        return None
