@@ -1,9 +1,8 @@
-"""litellm's per-call work that lera-flow does not use, switched off for lera-flow's own calls.
+"""litellm's per-call work that lera-flow does not use, switched off inside its own calls.
 
-Inside ``quiet_call()`` litellm neither prices the response (``_hidden_params``) nor builds
-its success log, unless a litellm callback is configured (then litellm runs as usual).
-lera-flow prices the call once itself (``call_cost``), with litellm's own cost function
-and a per-model memo of models litellm cannot price. Not for retries, errors or transport.
+In ``quiet_call()`` litellm neither prices the response nor builds its success log, unless
+a litellm callback is configured; ``call_cost`` then prices the call once, by litellm's own
+cost function, remembering the models it cannot price. Not for retries, errors or transport.
 """
 
 from __future__ import annotations
@@ -15,7 +14,8 @@ from typing import Any, Iterator
 
 _QUIET: contextvars.ContextVar[bool] = contextvars.ContextVar("lera_flow_quiet_litellm", default=False)
 _INSTALL_LOCK = threading.Lock()
-_INSTALLED: dict[str, bool] = {}
+_installed: bool | None = None
+"""Whether ``install`` wrapped litellm's methods (None: not tried yet)."""
 _UNPRICED: set[str] = set()
 """Models litellm's cost function refused once: the cost map is local, so it refuses them always."""
 
@@ -24,21 +24,19 @@ def install(litellm: Any) -> bool:
     """Wrap litellm's ``Logging.response_cost_calculator`` and ``Logging.success_handler`` so that
     they do nothing inside ``quiet_call()``; False (and litellm untouched) when this litellm has
     no such methods."""
+    global _installed
     with _INSTALL_LOCK:
-        if "done" in _INSTALLED:
-            return _INSTALLED["done"]
-        try:
-            from litellm.litellm_core_utils.litellm_logging import Logging
-        except ImportError:
-            _INSTALLED["done"] = False
-            return False
-        names = ("response_cost_calculator", "success_handler")
-        ok = all(callable(getattr(Logging, name, None)) for name in names)
-        if ok:
-            for name in names:
-                setattr(Logging, name, _skipped_when_quiet(litellm, getattr(Logging, name)))
-        _INSTALLED["done"] = ok
-        return ok
+        if _installed is None:
+            try:
+                from litellm.litellm_core_utils.litellm_logging import Logging
+            except ImportError:
+                Logging = None
+            names = ("response_cost_calculator", "success_handler")
+            _installed = Logging is not None and all(callable(getattr(Logging, name, None)) for name in names)
+            if _installed:
+                for name in names:
+                    setattr(Logging, name, _skipped_when_quiet(litellm, getattr(Logging, name)))
+        return _installed
 
 
 def _skipped_when_quiet(litellm: Any, method: Any) -> Any:
