@@ -67,6 +67,11 @@ def test_a_body_that_does_not_arrive_in_time_is_408(tmp_path: Path) -> None:
             sock.settimeout(10)
             started = time.monotonic()
             head = sock.recv(65536).decode()
+            while "\r\n\r\n" in head and "did not arrive" not in head and time.monotonic() - started < 5:
+                more = sock.recv(65536).decode()  # the body may come in a second segment
+                if not more:
+                    break
+                head += more
             assert time.monotonic() - started < 5
         finally:
             sock.close()
