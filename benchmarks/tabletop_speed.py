@@ -8,7 +8,7 @@ renders one frame per replan. Prints wall time, scenarios/s, the time of a
 4-action episode, SR/GCR and how many drops left the block unpickable where it
 landed; ``--profile`` prints where one process spends its time.
 
-    python benchmarks/tabletop_speed.py [--jobs 2] [--profile] [--save-frames docs/frames]
+    python benchmarks/tabletop_speed.py [--jobs 2] [--profile] [--save-frames docs/frames] [--env-opt grasp=assisted]
 """
 
 from __future__ import annotations
@@ -29,13 +29,15 @@ from lera_flow.schemas.plan import Action, Plan
 SCENARIOS = [(task.task_id, run) for task in TASKS for run in range(10)]
 MAX_REPLANS = 5
 _ENV: TabletopEnv | None = None
+ENV_OPTIONS: dict[str, str] = {}
+"""``--env-opt KEY=VALUE`` settings, set before the worker processes fork."""
 _CALL = re.compile(r"^(\w+)\((?:'([^']*)')?\)$")
 
 
 def _env() -> TabletopEnv:
     global _ENV
     if _ENV is None:
-        _ENV = TabletopEnv()
+        _ENV = TabletopEnv(**ENV_OPTIONS)  # type: ignore[arg-type]
     return _ENV
 
 
@@ -100,7 +102,7 @@ def agent_episode(scenario: tuple[int, int]) -> Result:
     runtime = _RUNTIMES.get(os.getpid())
     if runtime is None:
         spec = RunSpec(env="tabletop", pipelines=["lera"], models=["reference"], jobs=1, progress=False,
-                       router={"cache_mode": "off"})
+                       router={"cache_mode": "off"}, env_options=dict(ENV_OPTIONS))
         runtime = _RUNTIMES[os.getpid()] = Runtime(spec)
     started = time.perf_counter()
     record = runtime.run(("lera", "reference", *scenario))  # type: ignore[attr-defined]
@@ -198,7 +200,10 @@ def main() -> int:
     parser.add_argument(
         "--stand-in", action="store_true", help="also time the hints-driven stand-in (environment cost alone)"
     )
+    parser.add_argument("--env-opt", action="append", default=[], metavar="KEY=VALUE",
+                        help="a tabletop option, as lera-flow run takes it (repeatable)")
     args = parser.parse_args()
+    ENV_OPTIONS.update(item.split("=", 1) for item in args.env_opt)
     if args.save_frames:
         save_frames(args.save_frames)
         return 0

@@ -53,7 +53,8 @@ def test_oracle_matches_the_paper_and_reference_reaches_the_upper_bound(tmp_path
     assert oracle.SR.low <= EXPECTED_ORACLE_SR <= oracle.SR.high
     assert oracle.GCR.low <= EXPECTED_ORACLE_GCR <= oracle.GCR.high
     assert oracle.replanned == 0
-    assert lera.SR.value >= 97.0
+    # the friction grasp leaves some dropped blocks where no pick holds them (docs/fidelity.md)
+    assert lera.SR.value >= 90.0
     assert rows["lera"].usage.model_calls >= 3 * lera.replanned > 0
     assert_close(recompute(outcome.run_dir), summary_numbers(outcome.run_dir))
 

@@ -19,7 +19,7 @@ from tests.regression.recordings import CASSETTE_DIR, FAKE_API_KEY, RECORDINGS, 
 
 pytestmark = pytest.mark.regression
 
-MAX_CASSETTE_BYTES = 200_000
+MAX_CASSETTE_BYTES = 250_000  # the friction grasp (issue 21) makes more replans: 39-42 per 20 episodes, not 30
 MAX_EXPECTED_BYTES = 1_500_000
 
 

@@ -2,8 +2,8 @@
 
 One 240x240 RGB frame from the front of the table (facing the robot), above
 it, looking about 40 degrees down with a 90-degree field of view, framed on
-the workspace. TinyRenderer by default (no GPU, no window). Optional pixel
-noise comes from the caller's own random stream. Rendering happens only when
+the workspace (``OFFICIAL_CAMERA``: the official placement). TinyRenderer by
+default (no GPU, no window). Pixel noise comes from the caller's own random stream. Rendering happens only when
 the environment is asked for an image.
 """
 
@@ -64,12 +64,19 @@ def render_rgb(client: int, spec: CameraSpec) -> np.ndarray:
     return np.asarray(rgba, dtype=np.uint8).reshape(spec.height, spec.width, 4)[:, :, :3]
 
 
+OFFICIAL_CAMERA = CameraSpec(target=(0.314, 0.0, 0.0), distance=0.607, pitch=-41.25)
+"""The official camera placement on the official layout: 35 cm beyond the layout's centre and
+40 cm up, looking back at the robot 41.25 degrees down (the central ray meets the table 10.6 cm
+short of the centre), 90-degree field of view."""
+
+
 def add_noise(rgb: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:
-    """Gaussian pixel noise, ``sigma`` as a fraction of the 0..255 range."""
+    """Gaussian pixel noise, ``sigma`` as a fraction of the 0..255 range, as the official renderer
+    adds it: each draw cut to a whole number (towards zero), then clipped to 0..255."""
     if sigma <= 0:
         return rgb
-    noisy = rgb.astype(np.float32) + rng.normal(0.0, sigma * 255.0, size=rgb.shape)
-    return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+    noise = np.trunc(rng.normal(0.0, sigma * 255.0, size=rgb.shape)).astype(np.int32)
+    return np.clip(rgb.astype(np.int32) + noise, 0, 255).astype(np.uint8)
 
 
 def encode_png(rgb: np.ndarray, label: str = "camera frame") -> Image:

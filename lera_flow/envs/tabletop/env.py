@@ -1,7 +1,8 @@
 """``TabletopEnv``: the LERa PyBullet tabletop experiment behind the ``Environment`` protocol.
 
-The adapter: it resets scenarios, dispatches ``locate``/``pick``/``place``/``done``
-and reports each step's true outcome beside the official detector's verdict
+The adapter: it resets scenarios (the official layout, camera, frame noise and
+home pose by default), dispatches ``locate``/``pick``/``place``/``done`` (the
+friction grasp by default, ``grasp=assisted`` the rigid one) and reports each step's true outcome beside the official detector's verdict
 (``detection``), renders frames on demand and hands out privileged hints
 (``hints``). The scenario's state is a ``world.World``; the motions are
 ``motions``, the injected drops ``drops``. Reset rebuilds the world in the
@@ -20,14 +21,14 @@ import numpy as np
 
 from lera_flow.envs.base import EnvironmentBase, GoalStatus, Observation, StepOutcome, Task
 from lera_flow.envs.tabletop import hints, motions
-from lera_flow.envs.tabletop.camera import CameraSpec, add_noise, encode_png, render_rgb
+from lera_flow.envs.tabletop.camera import OFFICIAL_CAMERA, CameraSpec, add_noise, encode_png, render_rgb
 from lera_flow.envs.tabletop.detection import OfficialDetector
 from lera_flow.envs.tabletop.drops import DropRecord, Drops
-from lera_flow.envs.tabletop.layout import sample_start_poses
+from lera_flow.envs.tabletop.layout import WORKSPACES, sample_start_poses
 from lera_flow.envs.tabletop.lowpoly import lowpoly_urdf
 from lera_flow.envs.tabletop.options import TabletopOptions
 from lera_flow.envs.tabletop.planner import SymbolicState
-from lera_flow.envs.tabletop.robot import HOME_GRASP_POINT, InverseKinematics, shared_ik
+from lera_flow.envs.tabletop.robot import HOMES, InverseKinematics, shared_ik
 from lera_flow.envs.tabletop.scene import ROBOT_URDF
 from lera_flow.envs.tabletop.tasks import TASK_SPECS, tasks_worded
 from lera_flow.envs.tabletop.world import BelievedPose, Position, World, build_scene_and_arm, put
@@ -39,7 +40,10 @@ __all__ = ["BelievedPose", "DropRecord", "TabletopEnv", "scenario_seed"]
 
 START_SETTLE_STEPS = 4
 STREAMS = {"poses": 0, "drops": 1, "render": 2}
-"""Independent random streams per scenario: ``default_rng([seed, stream])``."""
+"""Independent random streams per scenario: ``default_rng([seed, stream])``. A frame's noise is
+drawn afresh from ``default_rng([seed, STREAMS["render"], actions executed so far])``: a frame
+depends only on the scenario and the actions, not on which frames were taken before it, nor on
+a lease that reset the environment and replayed the actions (``agent.lease``)."""
 
 
 def scenario_seed(task_id: int, run: int) -> int:
@@ -71,15 +75,21 @@ class TabletopEnv(EnvironmentBase):
         self.drop_probability = options.drop_probability
         self.drop_places = options.drop_places
         self.render_noise = options.render_noise
-        self.camera = camera or CameraSpec()
+        self.camera = camera or (OFFICIAL_CAMERA if options.layout == "official" else CameraSpec())
+        self.home_point = HOMES[options.home]
         self.lowpoly_robot = options.lowpoly_robot
         self._ik: InverseKinematics | None = None
         self._home: tuple[float, ...] = ()
         self._world: World | None = None
-        self._drops = Drops(options)
+        self._probe = motions.shared_probe()
+        """Where the friction grasp's pick probe runs (the process's second physics client)."""
+        self._drops = Drops(options, self._probe)
         self._detector = OfficialDetector()
         self._last: tuple[Action, StepOutcome] | None = None
         self._rng: dict[str, np.random.Generator] = {}
+        self._seed = 0
+        self._executed = 0
+        """Actions executed since the reset (what a frame's noise is drawn from, with the seed)."""
 
     # -- protocol ----------------------------------------------------------
     def tasks(self) -> Sequence[Task]:
@@ -94,17 +104,18 @@ class TabletopEnv(EnvironmentBase):
         robot_urdf = lowpoly_urdf() if self.lowpoly_robot else ROBOT_URDF
         if self._ik is None:
             self._ik = shared_ik(robot_urdf)
-            self._home = tuple(self._ik.solve(HOME_GRASP_POINT, 0.0, seed=[0.0] * 6))
+            self._home = tuple(self._ik.solve(self.home_point, 0.0, seed=[0.0] * 6))
         client = self._world.scene.client if self._world is not None else None
-        scene, arm = build_scene_and_arm(spec, robot_urdf, self._ik, self._home, client)
+        scene, arm = build_scene_and_arm(spec, robot_urdf, self._ik, self._home, client, self.options.grasp)
         seed = scenario_seed(task_id, run)
-        self._rng = {name: np.random.default_rng([seed, stream]) for name, stream in STREAMS.items()}
-        poses = sample_start_poses(spec.objects, self._rng["poses"])
+        self._rng = {name: np.random.default_rng([seed, STREAMS[name]]) for name in ("poses", "drops")}
+        self._seed, self._executed = seed, 0
+        poses = sample_start_poses(spec.objects, self._rng["poses"], WORKSPACES[self.options.layout])
         for name in spec.objects:
             put(scene, name, poses[name])
         arm.step(START_SETTLE_STEPS)
         arm.steps = 0
-        self._world = world = World(scene=scene, arm=arm, spec=spec, options=self.options)
+        self._world = world = World(scene=scene, arm=arm, spec=spec, options=self.options, robot_urdf=robot_urdf)
         self._drops.reset(self._rng["drops"])
         world.locate_all()  # the official runner locates every object when the episode starts
         self._detector.reset()
@@ -114,6 +125,7 @@ class TabletopEnv(EnvironmentBase):
 
     def execute(self, action: Action) -> StepOutcome:
         world = self._require()
+        self._executed += 1
         known = False
         if action.name == self.done_action:
             known = not action.args
@@ -153,14 +165,15 @@ class TabletopEnv(EnvironmentBase):
     def close(self) -> None:
         if self._world is not None:
             self._world.scene.close()
-        self._ik = None  # the process's shared solver (robot.shared_ik) stays for the next environment
+        self._ik = None  # the process's solver (robot.shared_ik) and pick probe stay for the next environment
         self._world = None
 
     # -- public extras (tests, benchmark, docs) -----------------------------
     def render(self) -> Image:
         world = self._require()
         rgb = render_rgb(world.scene.client, self.camera)
-        rgb = add_noise(rgb, self.render_noise, self._rng["render"])
+        noise = np.random.default_rng([self._seed, STREAMS["render"], self._executed])
+        rgb = add_noise(rgb, self.render_noise, noise)
         return encode_png(rgb)
 
     def position(self, name: str) -> Position:
@@ -197,7 +210,7 @@ class TabletopEnv(EnvironmentBase):
 
     def pick_problem(self, name: str) -> str:
         """Why a pick of the block ``name`` at its true pose would not hold it; empty if it would."""
-        return motions.pick_problem(self._require(), name)
+        return motions.pick_problem(self._require(), name, self._probe)
 
     def symbolic_state(self) -> SymbolicState:
         """What rests on what, read from the true poses."""
@@ -218,7 +231,7 @@ class TabletopEnv(EnvironmentBase):
         if name == "locate":
             return motions.locate(world, obj)
         if name == "pick":
-            return motions.pick(world, obj)
+            return motions.pick(world, obj, self._probe)
         drop = self._count_place()  # every place call counts, even one that fails below
         carry = motions.prepare_place(world, obj)
         if isinstance(carry, StepOutcome):

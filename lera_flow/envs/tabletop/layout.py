@@ -1,8 +1,9 @@
 """Random, non-overlapping start poses and free drop spots on the tabletop workspace.
 
 Start poses come from the scenario's own ``numpy`` Generator (the "poses"
-stream) by rejection sampling with minimum centre distances per pair of object
-kinds. ``drop_point`` picks where a dropped object is let go: half-way along
+stream) by rejection sampling inside a ``Workspace`` (the official 40 x 40 cm
+area with blocks square to the table, or lera-flow's earlier compact one) with
+minimum centre distances per pair of object kinds. ``drop_point`` picks where a dropped object is let go: half-way along
 the transport, moved along the transport line only when that spot is not free.
 """
 
@@ -19,7 +20,12 @@ from lera_flow.errors import SimulationError
 
 WORKSPACE_X = (0.34, 0.56)
 WORKSPACE_Y = (-0.19, 0.19)
-"""Start positions of object centres lie in this rectangle (metres, world frame)."""
+"""The compact layout (``--env-opt layout=compact``): object centres lie in this rectangle
+(metres, world frame)."""
+OFFICIAL_X = (0.22, 0.62)
+OFFICIAL_Y = (-0.20, 0.20)
+"""The official layout: a 40 x 40 cm square (the official code's 30-70 cm from the UR5e's base
+is out of the xArm6's reach at carry height, so the square sits 8 cm nearer the robot)."""
 
 MIN_DISTANCE: dict[frozenset[str], float] = {
     frozenset({"block"}): 0.15,
@@ -29,6 +35,8 @@ MIN_DISTANCE: dict[frozenset[str], float] = {
 """Minimum centre distance for a pair of kinds (``{"block"}`` = block-block). The official
 scenes keep every pair 15 cm apart, so a block dropped half-way to its target lands at
 least 7.5 cm from it (never in the target bowl by luck); bowls are 14 cm across."""
+OFFICIAL_MIN_DISTANCE = 0.15
+"""The official scenes keep every pair of objects more than 15 cm apart."""
 CANDIDATES = 200
 """Positions drawn at once per object; the first that keeps its distances is taken."""
 
@@ -48,13 +56,36 @@ class Pose(BaseModel):
     yaw: float
 
 
-def sample_start_poses(objects: Sequence[str], rng: np.random.Generator) -> dict[str, Pose]:
+class Workspace(BaseModel):
+    """Where start poses are drawn: the area, the largest block yaw and the pair distances."""
+
+    model_config = ConfigDict(frozen=True)
+
+    x: tuple[float, float]
+    y: tuple[float, float]
+    max_yaw: float
+    """Blocks start turned by up to this much either way (0: square to the table)."""
+    min_distance: dict[frozenset[str], float]
+
+
+COMPACT = Workspace(x=WORKSPACE_X, y=WORKSPACE_Y, max_yaw=math.pi / 4, min_distance=MIN_DISTANCE)
+OFFICIAL = Workspace(
+    x=OFFICIAL_X, y=OFFICIAL_Y, max_yaw=0.0,
+    min_distance={kinds: OFFICIAL_MIN_DISTANCE for kinds in MIN_DISTANCE},
+)
+WORKSPACES = {"official": OFFICIAL, "compact": COMPACT}
+"""``--env-opt layout=NAME``."""
+
+
+def sample_start_poses(
+    objects: Sequence[str], rng: np.random.Generator, workspace: Workspace = OFFICIAL
+) -> dict[str, Pose]:
     """Bowls first (they need the most room), then blocks; all draws from ``rng``."""
     order = [o for o in objects if kind_of(o) == "bowl"] + [o for o in objects if kind_of(o) != "bowl"]
     for _ in range(MAX_TRIES):
         poses: dict[str, Pose] = {}
         for name in order:
-            pose = _place_one(name, poses, rng)
+            pose = _place_one(name, poses, rng, workspace)
             if pose is None:
                 break
             poses[name] = pose
@@ -63,14 +94,16 @@ def sample_start_poses(objects: Sequence[str], rng: np.random.Generator) -> dict
     raise SimulationError(f"cannot lay out {len(objects)} objects without overlap")  # pragma: no cover
 
 
-def _place_one(name: str, placed: Mapping[str, Pose], rng: np.random.Generator) -> Pose | None:
+def _place_one(
+    name: str, placed: Mapping[str, Pose], rng: np.random.Generator, workspace: Workspace
+) -> Pose | None:
     kind = kind_of(name)
-    xs = rng.uniform(*WORKSPACE_X, size=CANDIDATES)
-    ys = rng.uniform(*WORKSPACE_Y, size=CANDIDATES)
-    yaws = rng.uniform(-math.pi / 4, math.pi / 4, size=CANDIDATES)
+    xs = rng.uniform(*workspace.x, size=CANDIDATES)
+    ys = rng.uniform(*workspace.y, size=CANDIDATES)
+    yaws = rng.uniform(-workspace.max_yaw, workspace.max_yaw, size=CANDIDATES)
     ok = np.ones(CANDIDATES, dtype=bool)
     for other, p in placed.items():
-        ok &= np.hypot(xs - p.x, ys - p.y) >= MIN_DISTANCE[frozenset({kind, kind_of(other)})]
+        ok &= np.hypot(xs - p.x, ys - p.y) >= workspace.min_distance[frozenset({kind, kind_of(other)})]
     hits = np.flatnonzero(ok)
     if hits.size == 0:
         return None

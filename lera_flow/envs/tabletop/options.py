@@ -17,6 +17,11 @@ PoseSource = Literal["believed", "true"]
 DropLanding = Literal["physical", "free_spot"]
 Detection = Literal["official", "true_outcome"]
 TaskText = Literal["official", "clear"]
+Grasp = Literal["friction", "assisted"]
+Layout = Literal["official", "compact"]
+Home = Literal["centre", "edge"]
+OFFICIAL_NOISE = 3.0 / 255.0
+"""The official renderer adds Gaussian noise of std 3 (of 255) to every frame's pixels."""
 
 
 class TabletopOptions(EnvOptions):
@@ -45,7 +50,25 @@ class TabletopOptions(EnvOptions):
         "unless the picked block ends on the target) or 'true_outcome'",
     )
     render_noise: float = Field(
-        0.0, ge=0.0, le=1.0, description="std of Gaussian pixel noise on frames (0..1 of full scale)"
+        OFFICIAL_NOISE, ge=0.0, le=1.0,
+        description="std of Gaussian pixel noise on frames (0..1 of full scale; default 3/255 as the "
+        "official renderer, 0 = clean frames)",
+    )
+    grasp: Grasp = Field(
+        "friction",
+        description="'friction' = fingers hold a block by friction at a fixed gripper yaw, a drop lets "
+        "it go with the arm moving, from the official carry height (official); 'assisted' = a rigid "
+        "grasp turned to the block's yaw that squares tilted blocks, drops with the arm stopped",
+    )
+    layout: Layout = Field(
+        "official",
+        description="start layout and camera: 'official' = 40x40 cm, blocks square to the table, the "
+        "official camera placement; 'compact' = 22x38 cm, blocks turned up to 45 degrees, the nearer camera",
+    )
+    home: Home = Field(
+        "centre",
+        description="rest pose of the gripper: 'centre' = 20 cm above the layout's centre (official), "
+        "'edge' = low at the robot's edge of the workspace",
     )
     task_text: TaskText = Field(
         "official",

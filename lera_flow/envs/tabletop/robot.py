@@ -1,14 +1,14 @@
 """Moves the xArm6 of a tabletop scene: joint-space motions to Cartesian grasp poses, gripper, grasp.
 
-Grasping: the fingers close visually, and the held object is attached to the
-gripper base link (link 7) by a fixed constraint while the arm moves. We do
-not rely on finger friction because PyBullet ignores the gripper's URDF mimic
-joints (the six finger joints are driven one by one, not as a linkage), which
-makes finger contacts jittery and grasps random; the constraint gives a
-deterministic grasp while the carried object still collides with the scene.
-The fingers therefore do not collide with objects (only the held object does).
-Constraint frames are relative to the link's centre of mass (``getLinkState``
-[0]/[1]), which is what ``createConstraint`` expects.
+Two grasps. By default (``friction``) the finger links collide with the
+blocks and hold one by friction alone (``friction``). The assisted grasp
+(``--env-opt grasp=assisted``) closes the fingers visually and attaches the
+held object to the gripper base link (link 7) by a fixed constraint: PyBullet
+ignores the gripper's URDF mimic joints (the six finger joints are driven one
+by one, not as a linkage), which makes finger contacts less regular, and the
+constraint gives a deterministic grasp while the carried object still
+collides with the scene. Constraint frames are relative to the link's centre
+of mass (``getLinkState`` [0]/[1]), which is what ``createConstraint`` expects.
 """
 
 from __future__ import annotations
@@ -24,6 +24,11 @@ from lera_flow.envs.tabletop.scene import ROBOT_URDF, TIME_STEP, Scene
 
 ARM_JOINTS = (1, 2, 3, 4, 5, 6)
 GRIPPER_JOINTS = (8, 9, 10, 11, 12, 13)
+DRIVE_JOINT = 8
+"""The left outer knuckle: with ``Arm.follow_drive`` the only gripper motor, the others follow it."""
+FOLLOWER_FORCE = 100.0
+FINGER_SPEED = 1.0
+"""rad/s of the drive joint with ``follow_drive`` (the official gripper's motor runs at 1 rad/s)."""
 EE_LINK = 7
 GRASP_OFFSET = 0.16
 """The grasp point lies this far along link 7's +z axis."""
@@ -44,7 +49,12 @@ SETTLE_SPEED = 0.05
 """rad/s: the arm counts as stopped below this joint speed."""
 MAX_SETTLE_STEPS = 40
 HOME_GRASP_POINT = (0.27, 0.0, 0.14)
-"""Rest pose: behind the workspace as the camera sees it, so the gripper is in view but hides nothing."""
+"""The edge rest pose (``--env-opt home=edge``): behind the workspace as the camera sees it, so the
+gripper is in view but hides nothing."""
+HOME_CENTRE = (0.42, 0.0, 0.20)
+"""The official rest pose: 20 cm above the centre of the (official) layout."""
+HOMES = {"centre": HOME_CENTRE, "edge": HOME_GRASP_POINT}
+"""``--env-opt home=NAME``."""
 IK_ROUNDS = 4
 IK_TOLERANCE = 0.001
 """metres: IK refinement stops when the grasp point is this close."""
@@ -68,6 +78,9 @@ class Arm:
         self.held: str | None = None
         self.steps = 0
         """Physics steps taken since the last reset (for profiling and tests)."""
+        self.follow_drive = False
+        """Drive only ``DRIVE_JOINT`` and make the other finger joints follow its angle before
+        every step (the URDF's mimic joints, which PyBullet ignores); the friction grasp sets it."""
         for joint in ARM_JOINTS:
             pb.changeDynamics(self.robot, joint, maxJointVelocity=JOINT_SPEED_LIMIT, physicsClientId=self.client)
         for body in scene.bodies.values():
@@ -116,7 +129,11 @@ class Arm:
             physicsClientId=self.client,
         )
 
-    def _drive_gripper(self, angle: float) -> None:
+    def _drive_gripper(self, angle: float, force: float = GRIPPER_FORCE, speed: float = FINGER_SPEED) -> None:
+        if self.follow_drive:
+            pb.setJointMotorControl2(self.robot, DRIVE_JOINT, pb.POSITION_CONTROL, targetPosition=angle,
+                                     force=force, maxVelocity=speed, physicsClientId=self.client)
+            return
         pb.setJointMotorControlArray(
             self.robot,
             GRIPPER_JOINTS,
@@ -127,7 +144,15 @@ class Arm:
         )
 
     def step(self, n: int = 1) -> None:
+        followers = GRIPPER_JOINTS[1:]
         for _ in range(n):
+            if self.follow_drive:
+                angle = pb.getJointState(self.robot, DRIVE_JOINT, physicsClientId=self.client)[0]
+                pb.setJointMotorControlArray(
+                    self.robot, followers, pb.POSITION_CONTROL, targetPositions=[angle] * len(followers),
+                    forces=[FOLLOWER_FORCE] * len(followers), positionGains=[1.0] * len(followers),
+                    physicsClientId=self.client,
+                )
             pb.stepSimulation(physicsClientId=self.client)
         self.steps += n
 
@@ -138,8 +163,13 @@ class Arm:
         *,
         stop: bool = False,
         speed: float = MAX_JOINT_SPEED,
+        cartesian_speed: float = CARTESIAN_SPEED,
+        until: float = 1.0,
     ) -> None:
-        """Smooth joint-space motion to the pose; with ``stop``, wait until the arm is still."""
+        """Smooth joint-space motion to the pose; with ``stop``, wait until the arm is still.
+
+        ``until`` < 1 ends the motion that far through its duration, the arm still moving
+        (``coast`` lets it slow down)."""
         q0 = self.joints()
         q1 = self.solve(grasp_point, yaw)
         span = max(abs(b - a) for a, b in zip(q0, q1))
@@ -147,10 +177,10 @@ class Arm:
         n = max(
             MIN_MOTION_STEPS,
             math.ceil(span / (speed * TIME_STEP)),
-            math.ceil(travel / (CARTESIAN_SPEED * TIME_STEP)),
+            math.ceil(travel / (cartesian_speed * TIME_STEP)),
         )
         duration = n * TIME_STEP
-        for i in range(1, n + 1):
+        for i in range(1, math.ceil(n * until) + 1):
             u = i / n
             s = u * u * (3.0 - 2.0 * u)  # smoothstep: zero speed at both ends
             ds = 6.0 * u * (1.0 - u) / duration
@@ -158,6 +188,12 @@ class Arm:
             self.step()
         if stop:
             self.stop()
+
+    def coast(self, steps: int) -> None:
+        """Hold the joints where they are now and step: a moving arm comes to a stop at once (a
+        longer glide flings released blocks into their targets and off the table)."""
+        self._drive_arm(self.joints())
+        self.step(steps)
 
     def stop(self) -> None:
         """Step until the arm's joint speeds are near zero (bounded)."""

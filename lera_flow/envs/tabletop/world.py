@@ -13,12 +13,12 @@ from dataclasses import dataclass, field
 from pydantic import BaseModel, ConfigDict
 
 from lera_flow.envs.base import GoalStatus
-from lera_flow.envs.tabletop import checker, grasp
+from lera_flow.envs.tabletop import checker, friction, grasp
 from lera_flow.envs.tabletop.bullet import pb
 from lera_flow.envs.tabletop.layout import Pose
 from lera_flow.envs.tabletop.options import TabletopOptions
 from lera_flow.envs.tabletop.planner import TABLE, SymbolicState
-from lera_flow.envs.tabletop.robot import ARM_JOINTS, Arm, InverseKinematics
+from lera_flow.envs.tabletop.robot import ARM_JOINTS, HOMES, Arm, InverseKinematics
 from lera_flow.envs.tabletop.scene import BLOCK_HALF, TABLE_TOP, Scene, build_scene, kind_of
 from lera_flow.envs.tabletop.tasks import TaskSpec
 
@@ -47,6 +47,7 @@ class World:
     arm: Arm
     spec: TaskSpec
     options: TabletopOptions
+    robot_urdf: str
     believed: dict[str, BelievedPose] = field(default_factory=dict)
 
     # -- poses -------------------------------------------------------------
@@ -73,6 +74,11 @@ class World:
         matrix = pb.getMatrixFromQuaternion(self.orientation(name))
         axes = [(matrix[0 + i], matrix[3 + i], matrix[6 + i]) for i in range(3)]
         return grasp.tilt(axes)
+
+    @property
+    def home_point(self) -> Position:
+        """Where the gripper rests (``--env-opt home``)."""
+        return HOMES[self.options.home]
 
     def locate_all(self) -> None:
         """Believe every object where it is (the official runner does so when an episode starts)."""
@@ -139,11 +145,15 @@ class World:
 
 
 def build_scene_and_arm(
-    spec: TaskSpec, robot_urdf: str, ik: InverseKinematics, home: tuple[float, ...], client: int | None
+    spec: TaskSpec, robot_urdf: str, ik: InverseKinematics, home: tuple[float, ...], client: int | None,
+    grasp_kind: str,
 ) -> tuple[Scene, Arm]:
-    """A fresh world with ``spec``'s objects in ``client`` (None: a new one), the arm at ``home``."""
+    """A fresh world with ``spec``'s objects in ``client`` (None: a new one), the arm at ``home``,
+    the finger pads touching the blocks when ``grasp_kind`` is ``"friction"``."""
     scene = build_scene(spec.objects, robot_urdf, client=client)
     arm = Arm(scene, ik)
+    if grasp_kind == "friction":
+        friction.enable(arm, {n: b for n, b in scene.bodies.items() if kind_of(n) == "block"})
     for joint, angle in zip(ARM_JOINTS, home):
         pb.resetJointState(scene.robot, joint, angle, physicsClientId=scene.client)
     arm.rehome(home)

@@ -39,12 +39,37 @@ def test_frame_is_a_240x240_rgb_png(env: TabletopEnv) -> None:
 
 
 @pytest.mark.parametrize("run", range(3))
-def test_every_block_covers_at_least_a_12px_square(env: TabletopEnv, run: int) -> None:
-    # task 1: cyan, pink, brown blocks have colors nothing else in the scene has
+def test_every_block_covers_at_least_an_8px_square(env: TabletopEnv, run: int) -> None:
+    # task 1: cyan, pink, brown blocks have colors nothing else in the scene has; the official
+    # camera sees the 40 x 40 cm layout from 35 cm beyond its centre, so blocks are small
     env.reset(1, run)
     rgb = _rgb(env.render().png)
     for color in ("cyan", "pink", "brown"):
-        assert _pixels_of(rgb, color) >= 144, (run, color)
+        assert _pixels_of(rgb, color) >= 64, (run, color)
+
+
+def test_the_compact_layouts_nearer_camera_shows_blocks_larger() -> None:
+    compact = TabletopEnv(layout="compact", render_noise=0.0)
+    try:
+        compact.reset(1, 0)
+        rgb = _rgb(compact.render().png)
+        assert all(_pixels_of(rgb, color) >= 144 for color in ("cyan", "pink", "brown"))
+    finally:
+        compact.close()
+
+
+def test_frames_carry_the_official_noise_by_default() -> None:
+    noisy, clean = TabletopEnv(), TabletopEnv(render_noise=0.0)
+    try:
+        noisy.reset(1, 0)
+        clean.reset(1, 0)
+        diff = _rgb(noisy.render().png) - _rgb(clean.render().png)
+        inside = diff[(diff > -200) & (diff < 200)]  # away from clipping at 0 and 255
+        assert 2.0 < float(np.std(inside)) < 3.5  # std 3 of 255, each draw cut towards zero
+        assert float(np.abs(diff).max()) <= 20
+    finally:
+        noisy.close()
+        clean.close()
 
 
 def test_render_noise_is_seeded_and_separate() -> None:

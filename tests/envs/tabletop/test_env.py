@@ -72,8 +72,33 @@ def _drops(env: TabletopEnv, tasks: tuple[int, ...], runs: int) -> list[tuple[di
     return found
 
 
-def test_a_drop_is_physical_the_block_falls_under_the_gripper_half_way(env: TabletopEnv) -> None:
+def test_a_drop_is_let_go_half_way_with_the_arm_moving_and_falls_ahead(env: TabletopEnv) -> None:
+    # the friction grasp (default): released half-way through the carry with the arm moving,
+    # from about 15-20 cm
     drops = _drops(env, (1, 5, 8, 10), 6)
+    assert len(drops) >= 8
+    ahead = 0
+    for before, drop in drops:
+        assert drop.block == before["held"]
+        sx, sy, _ = before["start"]
+        tx, ty, _ = before["target"]
+        # half-way through a joint-space motion (a few cm off the straight line): in the middle
+        # half of the carry, measured along it
+        length2 = (tx - sx) ** 2 + (ty - sy) ** 2
+        share = ((drop.released[0] - sx) * (tx - sx) + (drop.released[1] - sy) * (ty - sy)) / length2
+        assert 0.25 < share < 0.75, drop
+        assert drop.released[2] > 0.14 and drop.landed[2] < drop.released[2] - 0.1, drop
+        ahead += math.hypot(drop.landed[0] - drop.released[0], drop.landed[1] - drop.released[1]) < 0.15
+    assert ahead >= len(drops) - 1  # it lands near where it was let go (it may tumble on)
+    assert sum(1 for before, d in drops if d.landed[2] < 0.025) >= len(drops) // 2  # mostly on the table
+
+
+def test_an_assisted_drop_falls_under_the_stopped_gripper_half_way() -> None:
+    env = TabletopEnv(grasp="assisted")
+    try:
+        drops = _drops(env, (1, 5, 8, 10), 6)
+    finally:
+        env.close()
     assert len(drops) >= 8
     for before, drop in drops:
         assert drop.block == before["held"]
@@ -93,7 +118,7 @@ def test_a_drop_is_physical_the_block_falls_under_the_gripper_half_way(env: Tabl
 
 
 def test_free_spot_drops_stay_available_as_an_option() -> None:
-    env = TabletopEnv(drop_landing="free_spot")
+    env = TabletopEnv(drop_landing="free_spot", grasp="assisted")
     try:
         drops = _drops(env, (1, 5, 8), 6)
         assert len(drops) >= 5
@@ -140,7 +165,8 @@ def test_true_poses_stay_available_as_an_option() -> None:
 
 
 def test_place_goes_to_the_targets_believed_pose() -> None:
-    env = TabletopEnv(drops=False)
+    # the assisted grasp picks at the believed height, so the stacked yellow block can be taken again
+    env = TabletopEnv(drops=False, grasp="assisted")
     try:
         env.reset(7, 0)  # blue on red, yellow on green
         for action in ("locate", "pick"):
@@ -197,7 +223,8 @@ def test_only_the_first_three_place_calls_can_drop() -> None:
         env.reset(8, 0)
         outcomes = [(a, env.execute(a)) for a in task.plan]
         places = [o for a, o in outcomes if a.name == "place"]
-        assert [o.success for o in places] == [False, False, False, True]
+        # the fourth is not dropped (whether it lands depends on where the third drop left its target)
+        assert [o.fault for o in places] == ["drop", "drop", "drop", ""]
         assert env.place_calls == 4 and env.drop_count == 3
     finally:
         env.close()

@@ -10,26 +10,36 @@ import pytest
 
 from lera_flow.envs.tabletop import TASKS
 from lera_flow.envs.tabletop.layout import (
+    COMPACT,
     DROP_CLEARANCE,
-    MIN_DISTANCE,
-    WORKSPACE_X,
-    WORKSPACE_Y,
+    OFFICIAL,
+    Workspace,
     drop_point,
     sample_start_poses,
 )
 from lera_flow.envs.tabletop.scene import kind_of
 
 
+@pytest.mark.parametrize("workspace", [OFFICIAL, COMPACT], ids=["official", "compact"])
 @pytest.mark.parametrize("task", TASKS, ids=lambda t: f"task{t.task_id}")
-def test_start_poses_do_not_overlap(task) -> None:
+def test_start_poses_do_not_overlap(task, workspace: Workspace) -> None:
     for run in range(10):
-        poses = sample_start_poses(task.objects, np.random.default_rng([100 * task.task_id + run, 0]))
+        poses = sample_start_poses(task.objects, np.random.default_rng([100 * task.task_id + run, 0]), workspace)
         assert set(poses) == set(task.objects)
         for p in poses.values():
-            assert WORKSPACE_X[0] <= p.x <= WORKSPACE_X[1] and WORKSPACE_Y[0] <= p.y <= WORKSPACE_Y[1]
+            assert workspace.x[0] <= p.x <= workspace.x[1] and workspace.y[0] <= p.y <= workspace.y[1]
+            assert abs(p.yaw) <= workspace.max_yaw
         for (a, pa), (b, pb_) in itertools.combinations(poses.items(), 2):
-            need = MIN_DISTANCE[frozenset({kind_of(a), kind_of(b)})]
+            need = workspace.min_distance[frozenset({kind_of(a), kind_of(b)})]
             assert math.hypot(pa.x - pb_.x, pa.y - pb_.y) >= need, (a, b)
+
+
+def test_the_official_layout_is_a_40cm_square_with_square_blocks_15cm_apart() -> None:
+    assert OFFICIAL.x[1] - OFFICIAL.x[0] == pytest.approx(0.40)
+    assert OFFICIAL.y[1] - OFFICIAL.y[0] == pytest.approx(0.40)
+    assert OFFICIAL.max_yaw == 0.0 and set(OFFICIAL.min_distance.values()) == {0.15}
+    spread = sample_start_poses(TASKS[4].objects, np.random.default_rng([1, 0]), OFFICIAL)
+    assert all(p.yaw == 0.0 for p in spread.values())
 
 
 def test_same_seed_same_poses_other_seed_other_poses() -> None:
