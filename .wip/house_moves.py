@@ -284,7 +284,27 @@ def rewrite_text(path: str, text: str, moved_back: dict[str, str]) -> tuple[str,
     text, n = PATH_RE.subn(lambda m: PATH_MAP[m[1]], text)
     if n:
         notes.append(f"paths ({n}x)")
+    if notes and path.endswith(".py"):
+        text = sort_imports(text)
     return text, notes
+
+
+LERA_IMPORT_RE = re.compile(r"^([ \t]*)from (lera_flow[\w.]*) import [^()\n]+$")
+
+
+def sort_imports(text: str) -> str:
+    """Each run of one-line ``from lera_flow... import`` statements back in module order."""
+    lines = text.split("\n")
+    i = 0
+    while i < len(lines):
+        match = LERA_IMPORT_RE.match(lines[i])
+        j = i
+        while j < len(lines) and (m := LERA_IMPORT_RE.match(lines[j])) and m[1] == (match[1] if match else None):
+            j += 1
+        if j - i > 1:
+            lines[i:j] = sorted(lines[i:j], key=lambda line: LERA_IMPORT_RE.match(line)[2])
+        i = max(j, i + 1)
+    return "\n".join(lines)
 
 
 def extract(old_mod: str, new_mod: str, names: list[str], header: str) -> None:
