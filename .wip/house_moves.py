@@ -126,6 +126,8 @@ SYMBOLS: list[tuple[str, str, str, bool]] = [
 
 # Literal text edits after the rewrite (prose the tables cannot know): (path, old, new).
 TEXT_EDITS: list[tuple[str, str, str]] = [
+    ("README.md", "`stages`, `schemas`, `router`", "`stages`, `action_schemas`, `router`"),
+    ("lera_flow/action_schemas/prompting.py", "``schemas.calls``", "``action_schemas.calls``"),
     (
         "lera_flow/envs/virtualhome/datagen/output.py",
         "(``generate`` for the ChaOS suite, ``generate_eai`` for the EAI\nvariants)",
@@ -189,6 +191,15 @@ def map_module(name: str) -> str:
         if name == old or name.startswith(old + "."):
             return new + name[len(old):]
     return name
+
+
+def before_moves(module: str) -> str:
+    """The file a module (named as it is after the moves) is in before them."""
+    for old, new in MODULES:
+        if module == new or module.startswith(new + "."):
+            module = old + module[len(new):]
+            break
+    return module.replace(".", "/") + ".py"
 
 
 def path_table() -> list[tuple[str, str]]:
@@ -337,7 +348,7 @@ def extract(old_mod: str, new_mod: str, names: list[str], header: str) -> None:
 
 
 def symbol_scope(files: list[str], module: str, old: str, docs: bool) -> list[str]:
-    """Files that define, import or name the symbol through its module (and docs, if asked)."""
+    """Files that define or import the symbol, name it through its module or in a docstring, and docs if asked."""
     last = module.rsplit(".", 1)[-1]
     defining = module.replace(".", "/") + ".py"
     imports = re.compile(rf"from[ \t]+{re.escape(module)}[ \t]+import[ \t]+(\([^)]*\)|[^\n]*)")
@@ -351,7 +362,7 @@ def symbol_scope(files: list[str], module: str, old: str, docs: bool) -> list[st
         text = Path(path).read_text()
         if path == defining or re.search(rf"\b{re.escape(last)}\.{re.escape(old)}\b", text) or any(
             re.search(rf"\b{re.escape(old)}\b", m[1]) for m in imports.finditer(text)
-        ):
+        ) or re.search(rf"``{re.escape(old)}\b", text):  # named in a docstring: ``RunPlan``
             out.append(path)
     return out
 
@@ -367,6 +378,14 @@ def main() -> None:
             die(f"source path missing: {old} (already moved, or renamed on main? fix the MOVES table)")
         if Path(new).exists():
             die(f"target exists: {new}")
+    for old_mod, new_mod, names, _ in EXTRACTS:
+        text = Path(before_moves(old_mod)).read_text()
+        missing = [n for n in names if not re.search(rf"^(class|def)?\s*{re.escape(n)}\b", text, re.M)]
+        if missing:
+            die(f"{before_moves(old_mod)} defines no {', '.join(missing)} (EXTRACTS table)")
+    for module, old, _, _ in SYMBOLS:
+        if not re.search(rf"^(class|def)?\s*{re.escape(old)}\b", Path(before_moves(module)).read_text(), re.M):
+            die(f"{before_moves(module)} defines no {old} (SYMBOLS table)")
     for old, new in MOVES:
         Path(new).parent.mkdir(parents=True, exist_ok=True)
         git("mv", old, new)
@@ -398,19 +417,19 @@ def main() -> None:
             changed += 1
             print(f"rewrote {path}: {'; '.join(notes)}")
     for module, old, new_name, docs in SYMBOLS:
-        defining = Path(module.replace(".", "/") + ".py")
-        if not re.search(rf"^(class|def)?\s*{re.escape(old)}\b", defining.read_text(), re.M):
-            die(f"{defining}: defines no {old}")
         for path in symbol_scope(files, module, old, docs):
             text = Path(path).read_text()
             new, n = re.subn(rf"\b{re.escape(old)}\b", new_name, text)
             if n:
                 Path(path).write_text(new)
                 print(f"renamed {old} -> {new_name} in {path} ({n}x)")
-    for path, old, new in TEXT_EDITS:
-        text = Path(path).read_text()
+    warnings = []
+    for path, old, new in TEXT_EDITS:  # prose: a miss is a warning, the moves stand
+        text = Path(path).read_text() if Path(path).is_file() else ""
         if old not in text:
-            die(f"{path}: text to edit not found: {old[:60]!r}")
+            warnings.append(f"WARNING: {path}: text to edit not found, edit it by hand: {old[:70]!r}")
+            print(warnings[-1])
+            continue
         Path(path).write_text(text.replace(old, new))
         print(f"edited {path}")
     git("add", "-u")
@@ -420,6 +439,8 @@ def main() -> None:
         die(f"old module names still in: {', '.join(leftovers)}")
     print(f"house_moves: {len(MOVES)} moves, {len(EXTRACTS)} extracts, {changed} files rewritten. "
           "Declined: " + " | ".join(DECLINED))
+    for warning in warnings:
+        print(warning, file=sys.stderr)
 
 
 if __name__ == "__main__":
