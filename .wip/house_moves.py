@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import ast
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -376,7 +377,10 @@ def main() -> None:
     for old, new in MOVES:
         if not Path(old).exists():
             die(f"source path missing: {old} (already moved, or renamed on main? fix the MOVES table)")
-        if Path(new).exists():
+        target = Path(new)
+        if target.is_dir() and all("__pycache__" in p.parts for p in target.rglob("*") if p.is_file()):
+            shutil.rmtree(target)  # only bytecode left behind by an earlier run that was reset
+        if target.exists():
             die(f"target exists: {new}")
     for old_mod, new_mod, names, _ in EXTRACTS:
         text = Path(before_moves(old_mod)).read_text()
