@@ -1,7 +1,7 @@
 # Tabletop pick-and-place (the LERa PyBullet tasks): blocks and bowls on a table.
 # The object vocabulary (e.g. "cyan block", "red bowl") comes from each episode.
-# Predicate syntax and type rules: lera_flow/schemas/predicates.py and
-# lera_flow/schemas/action_schema.py.
+# Predicate syntax and type rules: lera_flow/action_schemas/predicates.py and
+# lera_flow/action_schemas/action_schema.py.
 name: tabletop
 description: A robot arm moves coloured blocks onto other blocks or into bowls.
 version: 1

@@ -2,7 +2,7 @@
 # Every action the simulator executes (its Action enum, minus LOOKAT_SHORT and
 # LOOKAT_LONG, which it has no executor for), with the arity it demands and its
 # checks and effects written in the predicate language of
-# lera_flow/schemas/predicates.py. The simulator stays the authority on what
+# lera_flow/action_schemas/predicates.py. The simulator stays the authority on what
 # happens; these literals are what a symbolic check can see:
 # lera_flow.envs.virtualhome.facts turns a scene graph into the facts they
 # range over, and tests/envs/virtualhome/test_schema_semantics.py checks that

@@ -24,7 +24,7 @@ sys.path.insert(0, str(ROOT))
 
 from lera_flow.envs.remote.env import RemoteEnv  # noqa: E402
 from lera_flow.evaluation.harness import execute_run
-from lera_flow.evaluation.spec import RunSpec  # noqa: E402
+from lera_flow.evaluation.run_spec import RunSpec  # noqa: E402
 from tests.servers import ServerProcess  # noqa: E402
 
 IGNORED = ("env", "env_options", "wall_time_s", "latency_s")

@@ -23,8 +23,8 @@ import sys
 import time
 from pathlib import Path
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.tabletop import TASKS, TabletopEnv
-from lera_flow.schemas.plan import Action, Plan
 
 SCENARIOS = [(task.task_id, run) for task in TASKS for run in range(10)]
 MAX_REPLANS = 5
@@ -96,8 +96,8 @@ _RUNTIMES: dict[int, object] = {}
 
 def agent_episode(scenario: tuple[int, int]) -> Result:
     """The real agent loop: ``lera`` pipeline, ``reference`` model, no cache."""
+    from lera_flow.evaluation.run_spec import RunSpec
     from lera_flow.evaluation.runtime import Runtime
-    from lera_flow.evaluation.spec import RunSpec
 
     runtime = _RUNTIMES.get(os.getpid())
     if runtime is None:

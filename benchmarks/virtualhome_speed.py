@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 from lera_flow.evaluation.harness import execute_run
-from lera_flow.evaluation.spec import RunSpec
+from lera_flow.evaluation.run_spec import RunSpec
 
 TARGET_S = 30.0
 
@@ -27,10 +27,10 @@ TARGET_S = 30.0
 def suite_tasks(suite: str) -> list[tuple[int, bool]]:
     """(task id, unchanged?) for every episode of ``suite``, read from the task data alone."""
     if suite == "chaos":
-        from lera_flow.envs.virtualhome.dataset import load_dataset
+        from lera_flow.envs.virtualhome.chaos_dataset import load_dataset
 
         return [(e.episode_id, e.variant == "original") for e in load_dataset().episodes]
-    from lera_flow.envs.virtualhome.eai_suite import EaiSource
+    from lera_flow.envs.virtualhome.eai_tasks import EaiSource
 
     return [(t.task_id, t.info["variant"] == "original") for t in EaiSource().tasks()]
 

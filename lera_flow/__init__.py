@@ -13,14 +13,14 @@ from typing import TYPE_CHECKING, Any
 __version__ = "0.1.0"
 
 if TYPE_CHECKING:
-    from lera_flow.schemas.plan import Action, Plan
+    from lera_flow.action_schemas.plan import Action, Plan
 
 __all__ = ["Action", "Plan", "replan", "replan_result", "__version__"]
 
 
 def __getattr__(name: str) -> Any:
     if name in ("Action", "Plan"):
-        from lera_flow.schemas import plan
+        from lera_flow.action_schemas import plan
 
         return getattr(plan, name)
     if name in ("replan", "replan_result"):

@@ -53,7 +53,7 @@ def model_default(action: argparse.Action) -> object:
 
 
 ROUTER = "lera_flow.router.settings:RouterSettings"
-RUN = "lera_flow.evaluation.spec:RunSpec"
+RUN = "lera_flow.evaluation.run_spec:RunSpec"
 
 
 def _examples(*lines: str) -> str:

@@ -20,8 +20,9 @@ import httpx
 from pydantic import ValidationError
 
 from lera_flow.errors import LeraFlowError, ServiceError, ServiceUnavailable, error_from_name
+from lera_flow.http_common.error_body import ErrorBody
 from lera_flow.messages import Image
-from lera_flow.service.models import ErrorBody, Health, PipelinesResponse, ReplanRequest, ReplanResponse
+from lera_flow.service.models import Health, PipelinesResponse, ReplanRequest, ReplanResponse
 
 DEFAULT_URL = "http://127.0.0.1:8080"
 RETRY_STATUSES = frozenset({429, 503})

@@ -4,7 +4,7 @@
 stage specs, action schemas, environments, options, stages, request fields);
 ``not_found`` builds its error for a caller that looks the name up itself, and
 ``closest`` is the did-you-mean alone. Not for parsing plans: action names have
-their own, stricter matcher (``lera_flow.schemas.suggest``).
+their own, stricter matcher (``lera_flow.action_schemas.suggest``).
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ non-scalar keys, aliases, nesting deeper than ``MAX_DEPTH`` and files over
 anything recursive runs. Data files (``DATA_LIMITS``) may be larger and use
 aliases; their values are counted while parsing and what aliases expand to is
 counted on the composed nodes before anything is built (no "billion laughs").
-Turning the data into pydantic models is ``lera_flow.config_models``.
+Turning the data into pydantic models is ``lera_flow.located_validation``.
 """
 
 from __future__ import annotations

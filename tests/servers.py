@@ -113,7 +113,7 @@ class ThreadedServer:
     def __init__(self, app: Any) -> None:
         import uvicorn
 
-        from lera_flow.service.shutdown import bind
+        from lera_flow.http_common.shutdown import bind
 
         self.app = app
         self._sock = bind("127.0.0.1", 0)

@@ -8,7 +8,7 @@ Stable names (other test packages rely on them):
   tabletop names (at least ``min_blocks`` blocks).
 - ``tricky_names()`` / ``tricky_vocabularies()``: names with apostrophes,
   quotes, commas, brackets, backslashes and non-ASCII letters that are still
-  allowed by ``lera_flow.schemas.vocabulary.object_name_problem``.
+  allowed by ``lera_flow.action_schemas.vocabulary.object_name_problem``.
 - ``Scene`` + ``scenes()``: objects, blocks, bowls and acyclic goal pairs
   ``(object, support)``; ``ground_truth_plan(scene)`` is the LERa-style plan
   (``locate, pick, locate, place`` per pair, then ``done()``);
@@ -42,10 +42,10 @@ from dataclasses import dataclass
 
 from hypothesis import strategies as st
 
-from lera_flow.schemas.schema_file import load_action_schema
-from lera_flow.schemas.plan import Action, Plan
-from lera_flow.schemas.render import render_action, render_plan
-from lera_flow.schemas.vocabulary import object_name_problem
+from lera_flow.action_schemas.plan import Action, Plan
+from lera_flow.action_schemas.render import render_action, render_plan
+from lera_flow.action_schemas.schema_file import load_action_schema
+from lera_flow.action_schemas.vocabulary import object_name_problem
 
 TABLETOP = load_action_schema("tabletop")
 

@@ -11,9 +11,9 @@ import pytest
 
 from lera_flow import defaults
 from lera_flow.cli import build_parser, model_default
-from lera_flow.evaluation.spec import RunSpec
+from lera_flow.evaluation.run_spec import RunSpec
 from lera_flow.pipeline.api import replan, replan_result
-from lera_flow.router.limits import ConcurrencyLimits
+from lera_flow.router.provider_limits import ConcurrencyLimits
 from lera_flow.router.settings import RouterSettings
 from lera_flow.service.models import ReplanRequest
 from lera_flow.service.settings import ServiceSettings

@@ -6,7 +6,7 @@ import json
 import re
 from pathlib import Path
 
-from lera_flow.pipeline.spec import AGENT_INPUTS
+from lera_flow.pipeline.pipeline_spec import AGENT_INPUTS
 
 ROOT = Path(__file__).resolve().parent.parent
 GUIDE = ROOT / "docs" / "pipelines.md"

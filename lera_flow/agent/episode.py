@@ -21,9 +21,9 @@ from lera_flow.agent.options import AgentOptions
 from lera_flow.agent.records import EpisodeRecord, FailureCategory
 from lera_flow.envs.base import Environment
 from lera_flow.messages import Image
-from lera_flow.pipeline.spec import FrameHistory
+from lera_flow.pipeline.pipeline_spec import FrameHistory
 
-ORACLE = "none"
+ORACLE_PIPELINE = "none"
 """Pipeline name of the Oracle agent: no replanning (see ``AgentOptions.oracle_policy``)."""
 
 
@@ -43,7 +43,7 @@ class EpisodeIdentity(BaseModel):
 
     @property
     def is_oracle(self) -> bool:
-        return self.pipeline == ORACLE
+        return self.pipeline == ORACLE_PIPELINE
 
 
 class Replanning(NamedTuple):
@@ -62,7 +62,7 @@ def frame_writer(frames_dir: str | None) -> Callable[[Image], None] | None:
     directory = Path(frames_dir)
 
     def write(image: Image) -> None:
-        from lera_flow.storage import storage_error, write_atomic
+        from lera_flow.atomic_files import storage_error, write_atomic
 
         target = directory / f"{image.sha256}.png"
         if target.exists():

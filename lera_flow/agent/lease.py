@@ -17,9 +17,9 @@ import threading
 from contextlib import contextmanager
 from typing import Any, Callable, Iterator, Sequence
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.base import Environment, GoalStatus, Observation, StepOutcome, Task
 from lera_flow.messages import ReferenceHints
-from lera_flow.schemas.plan import Action, Plan
 
 
 class Simulator:

@@ -16,15 +16,15 @@ from contextlib import nullcontext
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.agent.checker import Checker
 from lera_flow.agent.lease import Lease
 from lera_flow.agent.records import EndReason, ReplanRecord, StepRecord
 from lera_flow.envs.base import Environment, GoalStatus, Task
 from lera_flow.errors import SimulationError
 from lera_flow.messages import Image, PrivilegedContext
+from lera_flow.pipeline.pipeline_spec import FrameHistory
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
-from lera_flow.pipeline.spec import FrameHistory
-from lera_flow.schemas.plan import Action, Plan
 
 Replanner = Callable[[ReplanInputs], ReplanResult]
 FrameSink = Callable[[Image], None]

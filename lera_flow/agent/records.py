@@ -11,9 +11,9 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.base import GoalStatus
 from lera_flow.pipeline.result import ReplanResult
-from lera_flow.schemas.plan import Action, Plan
 
 RECORD_VERSION = 1
 """Bump when a field changes meaning; readers accept every version they know."""

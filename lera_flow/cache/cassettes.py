@@ -20,7 +20,7 @@ from typing import Any, BinaryIO, Iterator
 
 from pydantic import ValidationError
 
-from lera_flow.cache.store import CachedResponse, ResponseCache
+from lera_flow.cache.response_store import CachedResponse, ResponseCache
 from lera_flow.errors import CacheError, StorageError, UsageError
 
 CASSETTE_FORMAT = "lera-flow-cassette"
@@ -33,7 +33,7 @@ _KEY = re.compile(r"[0-9a-f]{64}")
 
 def export_cassette(cache: ResponseCache, path: str | os.PathLike[str]) -> int:
     """Write every entry of ``cache`` to ``path``; returns the entry count."""
-    from lera_flow.storage import storage_error, write_atomic
+    from lera_flow.atomic_files import storage_error, write_atomic
 
     target = Path(path)
     lines = [json.dumps({"format": CASSETTE_FORMAT, "version": CASSETTE_VERSION})]

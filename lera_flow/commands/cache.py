@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 
 from lera_flow.cache.cassettes import export_cassette, import_cassette
-from lera_flow.cache.store import ResponseCache
+from lera_flow.cache.response_store import ResponseCache
 from lera_flow.units import human_bytes
 
 

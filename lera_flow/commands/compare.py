@@ -87,7 +87,7 @@ def row_keys(named) -> list[tuple[str, str | None]]:  # type: ignore[no-untyped-
 def _outcomes(run_dir: str, pipeline: str, model: str) -> dict[tuple[int, int], bool]:
     """(task, run) -> success of the row's finished episodes (those Table I counts)."""
     from lera_flow.agent.records import NOT_TASK_RESULTS
-    from lera_flow.evaluation.store import EpisodeStore
+    from lera_flow.evaluation.episode_log import EpisodeStore
 
     return {(r.task, r.run): r.success for r in EpisodeStore(run_dir).load()
             if r.pipeline == pipeline and r.model == model and r.failure not in NOT_TASK_RESULTS}

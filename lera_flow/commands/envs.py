@@ -11,7 +11,7 @@ from typing import Any
 
 from lera_flow.agent.options import AgentOptions
 from lera_flow.envs import environment_names, get_entry
-from lera_flow.options import OptionInfo, describe_options
+from lera_flow.option_assignments import OptionInfo, describe_options
 
 
 def listing() -> dict[str, Any]:

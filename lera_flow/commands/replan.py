@@ -30,11 +30,11 @@ def load_hints(path: str) -> ReferenceHints:
 
 
 def main(args: argparse.Namespace) -> int:
+    from lera_flow.action_schemas.render import render_plan
     from lera_flow.pipeline.api import replan_result
+    from lera_flow.router.build import build_router
     from lera_flow.router.model_ref import model_ref
     from lera_flow.router.settings import RouterSettings
-    from lera_flow.router.build import build_router
-    from lera_flow.schemas.render import render_plan
 
     from lera_flow.router.preflight import check_run
 

@@ -23,7 +23,7 @@ SHORTHAND_AGENT_FLAGS = {"checker_flip_p": "--checker-flip-p", "max_replans": "-
 def agent_options_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """``AgentOptions`` from ``--agent-opt`` and the shorthand flags (given twice is an error)."""
     from lera_flow.agent.options import AgentOptions
-    from lera_flow.options import parse_assignments
+    from lera_flow.option_assignments import parse_assignments
 
     base: dict[str, object] = {}
     labels: dict[str, str] = {}
@@ -40,8 +40,8 @@ def spec_from_args(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """The ``RunSpec`` of a ``lera-flow run`` command line; a flag left out keeps the
     field's default (the one place defaults live)."""
     from lera_flow.envs import get_entry
-    from lera_flow.evaluation.spec import RunSpec
-    from lera_flow.options import validate_flags
+    from lera_flow.evaluation.run_spec import RunSpec
+    from lera_flow.option_assignments import validate_flags
     from lera_flow.router.settings import RouterSettings
 
     given = {

@@ -22,14 +22,14 @@ _TITLES = {
 
 def model_for(kind: str) -> type[BaseModel]:
     if kind == "pipeline":
-        from lera_flow.pipeline.spec import PipelineSpec
+        from lera_flow.pipeline.pipeline_spec import PipelineSpec
 
         return PipelineSpec
     if kind == "stage":
-        from lera_flow.stages.spec import StageSpec
+        from lera_flow.stages.stage_spec import StageSpec
 
         return StageSpec
-    from lera_flow.schemas import action_schema
+    from lera_flow.action_schemas import action_schema
 
     return action_schema.ActionSchemaFields
 

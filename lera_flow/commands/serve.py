@@ -33,7 +33,7 @@ FLAGS: dict[str, str] = {
 
 def settings_from_args(args: argparse.Namespace, token: str | None):  # type: ignore[no-untyped-def]
     """``ServiceSettings`` from the parsed flags (a ``UsageError`` names a bad one)."""
-    from lera_flow.options import validate_flags
+    from lera_flow.option_assignments import validate_flags
     from lera_flow.service.settings import ServiceSettings
 
     router = RouterSettings.from_args(args)
@@ -68,8 +68,8 @@ def _megabytes(value: float) -> int:
 
 
 def main(args: argparse.Namespace) -> int:
+    from lera_flow.http_common.auth import check_exposure, load_token
     from lera_flow.service import require_serve_extra
-    from lera_flow.service.auth import check_exposure, load_token
 
     require_serve_extra()
     token = load_token(args.token_file)
@@ -85,8 +85,8 @@ def main(args: argparse.Namespace) -> int:
 
         return serve_workers(settings, workers=workers, token_required=token is not None, details=details)
 
+    from lera_flow.http_common.shutdown import serve_app
     from lera_flow.service.app import create_app
-    from lera_flow.service.shutdown import serve_app
 
     app = create_app(settings)
 

@@ -15,8 +15,8 @@ from lera_flow.errors import UsageError
 
 
 def main(args: argparse.Namespace) -> int:
+    from lera_flow.http_common.auth import check_exposure, load_token
     from lera_flow.service import require_serve_extra
-    from lera_flow.service.auth import check_exposure, load_token
 
     require_serve_extra()
     if args.env == "remote":
@@ -33,7 +33,7 @@ def main(args: argparse.Namespace) -> int:
     check_exposure(args.host, token, "serve-env")
     from lera_flow.envs import get_entry
     from lera_flow.envs.remote.server import create_env_app, info_of
-    from lera_flow.service.shutdown import serve_app
+    from lera_flow.http_common.shutdown import serve_app
 
     entry = get_entry(args.env)
     options = entry.options_from(args.env_options)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 
 from lera_flow.messages import Decoding
-from lera_flow.pipeline.spec import AGENT_INPUTS, Pipeline
+from lera_flow.pipeline.pipeline_spec import AGENT_INPUTS, Pipeline
 from lera_flow.pipeline.wiring import parse_ref
 from lera_flow.yaml_source import display_path
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from lera_flow.agent.records import EpisodeRecord
 from lera_flow.errors import UsageError
-from lera_flow.evaluation.store import EpisodeStore
+from lera_flow.evaluation.episode_log import EpisodeStore
 from lera_flow.terminal import printable
 
 PROMPT_LINES = 12

@@ -103,7 +103,7 @@ def validate_file(path: Path, search_path: list[str]) -> str:
         load_stage_spec_file(path)
     else:
         try:
-            from lera_flow.schemas.schema_file import load_action_schema
+            from lera_flow.action_schemas.schema_file import load_action_schema
         except ImportError as exc:  # the schema loader is an optional part of a partial install
             raise ConfigError(f"cannot check action schemas here: {exc}") from None
         load_action_schema(path, search_path)

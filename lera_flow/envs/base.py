@@ -18,12 +18,12 @@ from typing import TYPE_CHECKING, Any, Literal, Protocol, Sequence, runtime_chec
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.errors import SimulationError
 from lera_flow.messages import Image, ReferenceHints
-from lera_flow.schemas.plan import Action, Plan
 
 if TYPE_CHECKING:
-    from lera_flow.schemas.action_schema import ActionSchema
+    from lera_flow.action_schemas.action_schema import ActionSchema
 
 
 class EnvOptions(BaseModel):

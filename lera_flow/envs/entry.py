@@ -63,7 +63,7 @@ class EnvironmentEntry:
 
     def options_from(self, assignments: Sequence[str] = ()) -> EnvOptions:
         """The ``--env-opt KEY=VALUE`` values, validated by this environment's options model."""
-        from lera_flow.options import parse_assignments
+        from lera_flow.option_assignments import parse_assignments
 
         return parse_assignments(list(assignments), self.options, flag="--env-opt",
                                  owner=f"environment {self.name!r}")
@@ -72,7 +72,7 @@ class EnvironmentEntry:
         """``values`` validated as this environment's options (a ``UsageError`` if not)."""
         if isinstance(values, self.options):
             return values
-        from lera_flow.options import validate_options
+        from lera_flow.option_assignments import validate_options
 
         return validate_options(
             dict(values or {}), self.options, flag="--env-opt", owner=f"environment {self.name!r}"

@@ -7,10 +7,10 @@ send at that point: its instruction, frame, observation and plans.
 
 from __future__ import annotations
 
+from lera_flow.action_schemas.plan import Plan
 from lera_flow.envs import get_entry
 from lera_flow.errors import UsageError
 from lera_flow.pipeline.result import ReplanInputs
-from lera_flow.schemas.plan import Plan
 
 
 def failure_inputs(env_name: str) -> ReplanInputs:

@@ -21,7 +21,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from lera_flow.errors import RunConfigMismatch, UserError
-from lera_flow.evaluation.spec import RunSpec
+from lera_flow.evaluation.run_spec import RunSpec
 
 RUN_FILE = "run.json"
 CONFIG_VERSION = 2
@@ -81,7 +81,7 @@ def _git_commit() -> str | None:
 
 
 def load_run_config(run_dir: str | os.PathLike[str]) -> RunConfig | None:
-    from lera_flow.storage import storage_error
+    from lera_flow.atomic_files import storage_error
 
     path = Path(run_dir) / RUN_FILE
     if not path.exists():
@@ -107,7 +107,7 @@ def load_run_config(run_dir: str | os.PathLike[str]) -> RunConfig | None:
 
 
 def write_run_config(run_dir: str | os.PathLike[str], config: RunConfig) -> None:
-    from lera_flow.storage import write_atomic
+    from lera_flow.atomic_files import write_atomic
 
     write_atomic(Path(run_dir) / RUN_FILE, config.model_dump_json(indent=2) + "\n", fsync=True)
 

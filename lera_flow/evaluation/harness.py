@@ -21,7 +21,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterator
 
-from lera_flow.agent.episode import ORACLE
+from lera_flow.agent.episode import ORACLE_PIPELINE
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
 from lera_flow.envs.base import Environment, EnvTraits
 from lera_flow.errors import LeraFlowError, UsageError
@@ -30,22 +30,22 @@ from lera_flow.evaluation.progress import RunProgress
 from lera_flow.evaluation.report import FRAMES_DIR, render_report
 from lera_flow.evaluation.run_lock import RunLock
 from lera_flow.evaluation.runtime import (
-    RunPlan,
+    RunRecipe,
     action_schema_of,
     environment_traits,
     load_run_pipeline,
     resolved_agent,
 )
-from lera_flow.evaluation.spec import RunSpec
-from lera_flow.evaluation.store import EPISODES_FILE, RUN_AGAIN, EpisodeStore
+from lera_flow.atomic_files import check_directory, ensure_directory, remove_stale_temporaries
+from lera_flow.evaluation.episode_log import EPISODES_FILE, RUN_AGAIN, EpisodeStore
+from lera_flow.evaluation.run_spec import RunSpec
 from lera_flow.evaluation.suite import parse_tasks, scenario_keys
 from lera_flow.evaluation.summary import RunSummary, pipeline_names, summarize
 from lera_flow.evaluation.writers import write_summaries
 from lera_flow.router.model_ref import model_ref
-from lera_flow.storage import check_directory, ensure_directory, remove_stale_temporaries
 
 if TYPE_CHECKING:
-    from lera_flow.schemas.action_schema import ActionSchema
+    from lera_flow.action_schemas.action_schema import ActionSchema
 
 INFRASTRUCTURE_FAILURES = frozenset({"provider_error", "budget_exceeded", "env_error"})
 """Failure categories that say the run itself had trouble (exit code 1)."""
@@ -137,7 +137,7 @@ def resolve_pipelines(spec: RunSpec, action_schema: "str | ActionSchema") -> tup
     models: set[str] = set()
     loaded = []
     for name in spec.pipelines:
-        if name == ORACLE:
+        if name == ORACLE_PIPELINE:
             continue
         for model in spec.models:
             pipeline = load_run_pipeline(spec, name, model, action_schema)
@@ -280,7 +280,7 @@ def _execute(spec: RunSpec, run_dir: Path, todo: list[EpisodeKey], environment: 
     frames_dir = str(run_dir / FRAMES_DIR)
     warm = tuple({(p, m): (p, m, t, r) for p, m, t, r in todo}.values())
     threads = threads_per_worker(spec, remote)
-    plan = RunPlan(spec=spec, frames_dir=frames_dir, warm_keys=warm, remote=remote, threads=threads)
+    plan = RunRecipe(spec=spec, frames_dir=frames_dir, warm_keys=warm, remote=remote, threads=threads)
     router = spec.router
     if spec.executor == "ray":
         from lera_flow.evaluation.executors.ray import run_on_ray
@@ -289,7 +289,7 @@ def _execute(spec: RunSpec, run_dir: Path, todo: list[EpisodeKey], environment: 
                    on_record=on_record, on_ready=on_ready)
         return
     from lera_flow.evaluation.executors.local import context, run_local
-    from lera_flow.router.shared_limits import RunLimits
+    from lera_flow.router.run_limits import RunLimits
 
     if environment is not None:  # this process, with the environment we were given
         import multiprocessing as mp
@@ -300,7 +300,7 @@ def _execute(spec: RunSpec, run_dir: Path, todo: list[EpisodeKey], environment: 
                                          router.max_calls)
         runtime = Runtime(spec, limits=limits, environment=environment, frames_dir=frames_dir)
         runtime.warm_up(warm, remote=remote)
-        in_process = _PreparedPlan(runtime)
+        in_process = _PreparedRecipe(runtime)
         run_local(in_process, todo, jobs=1, threads=threads, limits=limits, ctx=None,
                   on_record=on_record, on_ready=on_ready)
         return
@@ -311,8 +311,8 @@ def _execute(spec: RunSpec, run_dir: Path, todo: list[EpisodeKey], environment: 
 
 
 @dataclass(frozen=True)
-class _PreparedPlan:
-    """A ``WorkerPlan`` whose runtime this process has already built."""
+class _PreparedRecipe:
+    """A ``WorkerRecipe`` whose runtime this process has already built."""
 
     runtime: Any
 

@@ -15,11 +15,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
+from lera_flow.action_schemas.plan import Plan
 from lera_flow.agent.records import EpisodeRecord
+from lera_flow.atomic_files import write_atomic
 from lera_flow.evaluation.summary import RowSummary, RunSummary, agent_label, model_label
 from lera_flow.evaluation.writers import SREP_LINE, SREP_NOTE, fmt_cost, fmt_estimate, fmt_rate, fmt_tokens, fmt_value
-from lera_flow.schemas.plan import Plan
-from lera_flow.storage import write_atomic
 
 REPORT_FILE = "report.html"
 FRAMES_DIR = "frames"

@@ -13,8 +13,8 @@ import os
 from pathlib import Path
 from types import TracebackType
 
+from lera_flow.atomic_files import storage_error
 from lera_flow.errors import UsageError
-from lera_flow.storage import storage_error
 
 LOCK_FILE = ".lock"
 

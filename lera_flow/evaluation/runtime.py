@@ -5,7 +5,7 @@ A worker (the calling process, a worker process, a Ray actor) builds one
 concurrent episodes through leases), each pipeline x model loaded and
 resolved, one router with its response cache and the run's shared limits. It
 is the only place where these are composed; there are no process-wide
-registries. ``RunPlan`` is the picklable recipe an executor hands each worker.
+registries. ``RunRecipe`` is the picklable recipe an executor hands each worker.
 """
 
 from __future__ import annotations
@@ -14,19 +14,19 @@ import threading
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Sequence
 
-from lera_flow.agent.episode import ORACLE, EpisodeIdentity, Replanning, frame_writer, run_episode
+from lera_flow.agent.episode import ORACLE_PIPELINE, EpisodeIdentity, Replanning, frame_writer, run_episode
 from lera_flow.agent.lease import SharedEnvironment
 from lera_flow.agent.options import AgentOptions
-from lera_flow.cache.keys import EpisodeCalls
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
+from lera_flow.cache.keys import EpisodeCalls
 from lera_flow.envs.base import Environment, EnvTraits
-from lera_flow.evaluation.spec import RunSpec
+from lera_flow.evaluation.run_spec import RunSpec
+from lera_flow.pipeline.pipeline_spec import Pipeline
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
-from lera_flow.pipeline.spec import Pipeline
-from lera_flow.router.shared_limits import RunLimits
+from lera_flow.router.run_limits import RunLimits
 
 if TYPE_CHECKING:
-    from lera_flow.schemas.action_schema import ActionSchema
+    from lera_flow.action_schemas.action_schema import ActionSchema
 
 SIMULATOR_ALLOWANCE_MB = 256.0
 """Memory a worker may spend on extra environments, one per episode in flight (see
@@ -145,7 +145,7 @@ class Runtime:
     def replanner(self, pipeline_name: str, model: str, calls: EpisodeCalls | None = None) -> Replanning:
         """How a pipeline x model replans: the runner bound to this router, and what it reads.
         ``calls`` counts one episode's calls, so each call is its own sample in the cache."""
-        if pipeline_name == ORACLE:
+        if pipeline_name == ORACLE_PIPELINE:
             return Replanning(None)
         from lera_flow.pipeline.runner import run_pipeline
 
@@ -198,8 +198,8 @@ class Runtime:
 
 
 @dataclass(frozen=True)
-class RunPlan:
-    """The picklable recipe each worker turns into its ``Runtime`` (a ``WorkerPlan``)."""
+class RunRecipe:
+    """The picklable recipe each worker turns into its ``Runtime`` (a ``WorkerRecipe``)."""
 
     spec: RunSpec
     frames_dir: str | None

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from lera_flow.agent.episode import ORACLE
+from lera_flow.agent.episode import ORACLE_PIPELINE
 from lera_flow.agent.records import EpisodeKey
 from lera_flow.errors import UsageError
 
@@ -54,7 +54,7 @@ def scenario_keys(
     runs once, under the first model, however many models are given."""
     if runs < 1:
         raise UsageError(f"--runs must be at least 1 (got {runs})")
-    per_model = sum(1 if p == ORACLE else len(models) for p in pipelines)
+    per_model = sum(1 if p == ORACLE_PIPELINE else len(models) for p in pipelines)
     total = per_model * len(tasks) * runs
     if total > MAX_EPISODES:
         raise UsageError(
@@ -65,7 +65,7 @@ def scenario_keys(
     return [
         (p, m, t, r)
         for p in pipelines
-        for m in (models[:1] if p == ORACLE else models)
+        for m in (models[:1] if p == ORACLE_PIPELINE else models)
         for t in tasks
         for r in range(runs)
     ]

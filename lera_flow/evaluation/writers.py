@@ -11,10 +11,10 @@ import io
 import os
 from pathlib import Path
 
+from lera_flow.atomic_files import write_atomic
+from lera_flow.evaluation.causes import no_answer_sentence
 from lera_flow.evaluation.metrics import Estimate, MetricSet
 from lera_flow.evaluation.summary import RowSummary, RunSummary, Usage
-from lera_flow.evaluation.causes import no_answer_sentence
-from lera_flow.storage import write_atomic
 
 SUMMARY_FILES = ("summary.md", "summary.csv", "summary.json")
 

@@ -13,12 +13,12 @@ import os
 import re
 from typing import Any, Mapping, Sequence, Union
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.defaults import DEFAULT_MODEL, DEFAULT_PIPELINE
 from lera_flow.errors import PlanError, UsageError
 from lera_flow.messages import Image, ReferenceHints
+from lera_flow.pipeline.pipeline_spec import Pipeline
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
-from lera_flow.pipeline.spec import Pipeline
-from lera_flow.schemas.plan import Action, Plan
 
 ImageLike = Union[Image, bytes, str, os.PathLike]
 PlanLike = Union[Plan, str, Sequence[Action]]
@@ -78,7 +78,7 @@ def as_plan(value: PlanLike | None, schema: Any, objects: Sequence[str], what: s
     if isinstance(value, str):
         if not value.strip():
             return Plan()
-        from lera_flow.schemas.parser import parse_plan
+        from lera_flow.action_schemas.parser import parse_plan
 
         try:
             return parse_plan(value, schema, objects, require_end=False)

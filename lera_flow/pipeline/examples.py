@@ -15,11 +15,11 @@ import io
 from functools import lru_cache
 from typing import Any, Iterable
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.messages import ChatMessage, Image
+from lera_flow.pipeline.pipeline_spec import Pipeline
 from lera_flow.pipeline.result import ReplanInputs
-from lera_flow.pipeline.spec import Pipeline
 from lera_flow.pipeline.wiring import agent_values, stage_variables
-from lera_flow.schemas.plan import Action, Plan
 
 
 _PLAN = Plan.of(
@@ -90,9 +90,9 @@ def example_variables(
 ) -> dict[str, Any]:
     """Template variables for ``stage_id`` with ``inputs`` (default: the tabletop example) and
     canned earlier outputs; ``action_schema`` (default: the pipeline's) renders the schema texts."""
-    from lera_flow.schemas.calls import render_calls
-    from lera_flow.schemas.prompting import prompt_texts
-    from lera_flow.schemas.schema_file import load_action_schema
+    from lera_flow.action_schemas.calls import render_calls
+    from lera_flow.action_schemas.prompting import prompt_texts
+    from lera_flow.action_schemas.schema_file import load_action_schema
 
     stage = next(s for s in pipeline.stages if s.id == stage_id)
     inputs = inputs if inputs is not None else example_inputs()

@@ -15,19 +15,19 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Iterable, Sequence
 
 from lera_flow import resources
-from lera_flow.config_models import parse_model
 from lera_flow.errors import PipelineError
+from lera_flow.located_validation import parse_model
 from lera_flow.lookup import closest, not_found
 from lera_flow.messages import Decoding
 from lera_flow.pipeline.overrides import apply_overrides
-from lera_flow.pipeline.spec import AGENT_INPUTS, Pipeline, PipelineSpec, ResolvedStage, StageNode
+from lera_flow.pipeline.pipeline_spec import AGENT_INPUTS, Pipeline, PipelineSpec, ResolvedStage, StageNode
 from lera_flow.pipeline.wiring import Ref, accepted_kinds, accepts, parse_ref
 from lera_flow.stages.loader import find_stage_spec, load_stage_spec_file
-from lera_flow.stages.spec import StageSpec
+from lera_flow.stages.stage_spec import StageSpec
 from lera_flow.yaml_source import YamlSource, load_yaml_source
 
 if TYPE_CHECKING:
-    from lera_flow.schemas.action_schema import ActionSchema
+    from lera_flow.action_schemas.action_schema import ActionSchema
 
 SearchPath = Iterable[str | os.PathLike[str]]
 RUN_MODEL = "${model}"
@@ -114,8 +114,8 @@ class _Validator:
         order = self._order(edges)
         self._check_unused(edges, output_stage)
         stages = tuple(self._resolve(sid) for sid in order)
-        from lera_flow.schemas.prompting import prompt_texts
-        from lera_flow.schemas.schema_file import load_action_schema
+        from lera_flow.action_schemas.prompting import prompt_texts
+        from lera_flow.action_schemas.schema_file import load_action_schema
 
         schema = self.schema or load_action_schema(self.spec.action_schema, self.search)
         return Pipeline(spec=self.spec, stages=stages, output_stage=output_stage, source=path.resolve(),

@@ -12,10 +12,10 @@ from typing import Any, Iterable
 
 import yaml
 
-from lera_flow.config_models import fields_at, type_at
 from lera_flow.errors import PipelineError, SourceLocation, UsageError
+from lera_flow.located_validation import fields_at, type_at
 from lera_flow.lookup import closest
-from lera_flow.pipeline.spec import PipelineSpec
+from lera_flow.pipeline.pipeline_spec import PipelineSpec
 from lera_flow.yaml_source import DataPath, Span, YamlSource, check_structure
 
 

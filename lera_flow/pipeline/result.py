@@ -12,8 +12,8 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_serializer
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.messages import Image, PrivilegedContext
-from lera_flow.schemas.plan import Action, Plan
 
 
 class ReplanInputs(BaseModel):

@@ -23,12 +23,12 @@ from lera_flow.messages import ChatMessage, ImagePart
 from lera_flow.pipeline.result import (
     ReplanFailure, ReplanInputs, ReplanResult, SampleRecord, StageRecord, VoteRecord,
 )
+from lera_flow.action_schemas.plan import Plan
+from lera_flow.pipeline.pipeline_spec import Pipeline, ResolvedStage
 from lera_flow.pipeline.schedule import Raised, run_all, run_graph
-from lera_flow.pipeline.spec import Pipeline, ResolvedStage
 from lera_flow.pipeline.voting import believed_prefix, choose, violations_after
 from lera_flow.pipeline.wiring import agent_values, parse_ref, stage_variables
 from lera_flow.router.request import Completion, CompletionRequest
-from lera_flow.schemas.plan import Plan
 
 
 def prompt_text(messages: Sequence[ChatMessage]) -> str:
@@ -145,8 +145,8 @@ def _attempts(
     """Ask for one answer and re-ask on parse errors (or on the outcomes the stage re-asks
     on): (text or plan, None) or (None, the ``ProviderError``, ``NoAnswer`` or ``PlanError``
     that ended it)."""
+    from lera_flow.action_schemas.parser import read_plan
     from lera_flow.pipeline.answers import answer_outcome
-    from lera_flow.schemas.parser import read_plan
 
     stage, messages = call.stage, call.first_messages
     decoding = stage.decoding
@@ -292,7 +292,7 @@ def run_pipeline(
     of their models run); the result is the one the stages would give run one by one
     in pipeline order.
     """
-    from lera_flow.schemas.calls import render_calls
+    from lera_flow.action_schemas.calls import render_calls
 
     schema = pipeline.action_schema
     calls = render_calls(schema, inputs.objects) if schema.list_calls else None

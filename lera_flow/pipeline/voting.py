@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections import Counter
 from typing import Literal, Sequence
 
-from lera_flow.schemas.plan import Action, Plan
+from lera_flow.action_schemas.plan import Action, Plan
 
 VoteRule = Literal["majority", "first_valid", "majority_valid"]
 VOTE_RULES: tuple[str, ...] = ("majority", "first_valid", "majority_valid")
@@ -29,7 +29,7 @@ def believed_prefix(executed: Plan, failed: Action | None) -> Plan:
 def violations_after(plan: Plan, prefix: Plan, schema: object) -> tuple[str, ...]:
     """The schema's violations of ``plan`` when it starts after ``prefix`` (whose own
     violations are ignored; its effects still apply). Empty: the plan is valid."""
-    from lera_flow.schemas.validator import validate_plan
+    from lera_flow.action_schemas.validator import validate_plan
 
     start = len(prefix)
     joined = Plan.of(list(prefix.actions) + list(plan.actions))

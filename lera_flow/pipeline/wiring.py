@@ -13,8 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Literal, Mapping
 
-from lera_flow.pipeline.spec import AGENT_INPUTS, ResolvedStage
-from lera_flow.stages.spec import InputKind
+from lera_flow.pipeline.pipeline_spec import AGENT_INPUTS, ResolvedStage
+from lera_flow.stages.stage_spec import InputKind
 
 INPUT_PREFIX = "input."
 OUTPUT_SUFFIX = ".output"

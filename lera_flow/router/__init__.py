@@ -6,11 +6,11 @@
 provider is called.
 """
 
-from lera_flow.router.accounting import Accounting, AccountingTotals, ModelTotals
 from lera_flow.router import registry
+from lera_flow.router.accounting import Accounting, AccountingTotals, ModelTotals
 from lera_flow.router.build import build_router
-from lera_flow.router.limits import ConcurrencyLimits
 from lera_flow.router.model_ref import ModelRef, model_ref
+from lera_flow.router.provider_limits import ConcurrencyLimits
 from lera_flow.router.reference import REFERENCE_LABEL, ReferenceProvider, is_reference
 from lera_flow.router.request import Completion, CompletionRequest, ProviderReply
 from lera_flow.router.router import Router, provider_of

@@ -11,9 +11,9 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from lera_flow.cache.store import ResponseCache
+from lera_flow.cache.response_store import ResponseCache
 from lera_flow.router.accounting import Accounting
-from lera_flow.router.limits import ConcurrencyLimits
+from lera_flow.router.provider_limits import ConcurrencyLimits
 from lera_flow.router.router import Router
 from lera_flow.router.settings import RouterSettings
 

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from lera_flow.cache.keys import SampleIdentity
 from lera_flow.messages import ChatMessage, Decoding, PrivilegedContext
-from lera_flow.stages.spec import OutputKind
+from lera_flow.stages.stage_spec import OutputKind
 
 
 Outcome = Literal["answer", "refusal", "blocked", "empty"]

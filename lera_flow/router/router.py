@@ -20,15 +20,15 @@ from typing import Any, Mapping
 
 from lera_flow.cache.keys import CallIdentity, call_identity
 from lera_flow.cache.modes import may_call, reads, writes
-from lera_flow.cache.store import CachedResponse, ResponseCache
+from lera_flow.cache.response_store import CachedResponse, ResponseCache
 from lera_flow.errors import CacheMiss, ProviderError, UsageError
 from lera_flow.messages import ReferenceHints
 from lera_flow.redaction import mask_secrets
 from lera_flow.router.accounting import Accounting, AccountingTotals
 from lera_flow.router.address import call_address
-from lera_flow.router.limits import ConcurrencyLimits
 from lera_flow.router.model_ref import SCRIPTED, model_ref
 from lera_flow.router.provider import Provider
+from lera_flow.router.provider_limits import ConcurrencyLimits
 from lera_flow.router.registry import provider_factory
 from lera_flow.router.request import Completion, CompletionRequest, ProviderReply
 from lera_flow.router.settings import RouterSettings

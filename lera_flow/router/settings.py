@@ -114,7 +114,7 @@ class RouterSettings(BaseModel):
         if getattr(args, "price", None):
             values["prices"] = parse_prices(args.price)
         values.update(overrides)
-        from lera_flow.options import validate_flags
+        from lera_flow.option_assignments import validate_flags
 
         return validate_flags(values, cls, FLAGS)
 

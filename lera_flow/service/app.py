@@ -27,11 +27,11 @@ from starlette.requests import ClientDisconnect
 
 from lera_flow import __version__
 from lera_flow.errors import RequestTimeout, ServiceUnavailable, UsageError
-from lera_flow.service.auth import BearerCheck
+from lera_flow.http_common.admission import DRAIN_RETRY_AFTER_S, BodyLimit, Gate
+from lera_flow.http_common.auth import BearerCheck
+from lera_flow.http_common.error_body import ErrorBody
 from lera_flow.service.catalog import Catalog
-from lera_flow.service.limits import DRAIN_RETRY_AFTER_S, BodyLimit, Gate
 from lera_flow.service.models import (
-    ErrorBody,
     Health,
     HintsBody,
     PipelinesResponse,
@@ -39,10 +39,10 @@ from lera_flow.service.models import (
     ReplanRequest,
     ReplanResponse,
 )
+from lera_flow.http_common.responses import error_response, install_error_handlers, token_dependency
+from lera_flow.http_common.shutdown import DrainMiddleware
 from lera_flow.service.replanning import Failure, Payload, Replanner
-from lera_flow.service.responses import error_response, install_error_handlers, token_dependency
 from lera_flow.service.settings import ServiceSettings
-from lera_flow.service.shutdown import DrainMiddleware
 from lera_flow.service.traces import TraceLog, TraceMiddleware
 
 log = logging.getLogger("lera_flow.service")

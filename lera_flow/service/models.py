@@ -1,8 +1,8 @@
 """The bodies of the replanning service's HTTP API, as pydantic models.
 
 ``ReplanRequest`` is what a robot sends to ``POST /v1/replan``;
-``ReplanResponse`` what it gets back; ``ErrorBody`` every refusal or failure
-(its ``type`` is the library's exception class name). The client
+``ReplanResponse`` what it gets back; an error is an ``ErrorBody``
+(``lera_flow.http_common.error_body``). The client
 (``lera_flow.client``) and the server share them, and the OpenAPI page is
 generated from them. This module imports neither FastAPI nor httpx.
 """
@@ -13,15 +13,14 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.messages import ReferenceHints
 from lera_flow.pipeline.result import StageRecord
-from lera_flow.schemas.plan import Action, Plan
 
 API_VERSION = "v1"
 MAX_PLAN_CHARS = 100_000
 MAX_ACTIONS = 1_000
 MAX_OBJECTS = 5_000
-Scalar = Union[str, int, float, bool, None]
 
 
 class HintsBody(BaseModel):
@@ -127,29 +126,6 @@ class ReplanResponse(BaseModel):
         return Plan.of(self.actions)
 
 
-class ErrorDetail(BaseModel):
-    """Why a request got no new plan."""
-
-    model_config = ConfigDict(frozen=True)
-
-    type: str = Field(description="the library's exception class name, e.g. PlanError, ImageError")
-    message: str
-    status: int
-    retryable: bool = False
-    retry_after_s: Union[float, None] = None
-    request_id: Union[str, None] = None
-    attributes: dict[str, Scalar] = Field(
-        default_factory=dict, description="the exception's fields (step, reason, provider, suggestion, ...)"
-    )
-    stages: list[StageRecord] = Field(default_factory=list, description="stages run before the failure")
-
-
-class ErrorBody(BaseModel):
-    model_config = ConfigDict(frozen=True)
-
-    error: ErrorDetail
-
-
 class PipelineInfo(BaseModel):
     """A pipeline a request may name."""
 
@@ -178,16 +154,3 @@ class Health(BaseModel):
     version: str
     in_flight: int
     max_in_flight: int
-
-
-def error_attributes(exc: BaseException) -> dict[str, Any]:
-    """The simple public fields of an exception (what ``ErrorDetail.attributes`` carries)."""
-    out: dict[str, Any] = {}
-    for key, value in vars(exc).items():
-        if key.startswith("_") or key == "http_status":
-            continue
-        if value is None or isinstance(value, (str, int, float, bool)):
-            out[key] = value
-        elif key == "location":
-            out[key] = str(value)
-    return out

@@ -228,7 +228,7 @@ class Replanner:
     @staticmethod
     def response(result: ReplanResult, *, request_id: str, model: str, latency_s: float,
                  trace: dict[str, Any]) -> ReplanResponse:
-        from lera_flow.schemas.render import render_plan
+        from lera_flow.action_schemas.render import render_plan
 
         assert result.plan is not None
         stages = result.stages

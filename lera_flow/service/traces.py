@@ -20,9 +20,9 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Iterable
 
+from lera_flow.atomic_files import storage_error
+from lera_flow.http_common.admission import Receive, Scope, Send
 from lera_flow.redaction import redact
-from lera_flow.service.limits import Receive, Scope, Send
-from lera_flow.storage import storage_error
 
 TRACE_VERSION = 1
 MAX_FIELD_CHARS = 500

@@ -21,7 +21,7 @@ from types import FrameType
 from typing import Any, Callable
 
 from lera_flow.errors import ServiceBusy, ServiceUnavailable, UsageError
-from lera_flow.service.limits import DRAIN_RETRY_AFTER_S, Gate
+from lera_flow.http_common.admission import DRAIN_RETRY_AFTER_S, Gate
 from lera_flow.service.settings import ServiceSettings
 
 
@@ -77,8 +77,8 @@ def serve_workers(settings: ServiceSettings, *, workers: int, token_required: bo
     """Serve ``settings`` from ``workers`` forked processes until a signal drains them all."""
     import uvicorn
 
-    from lera_flow.router.shared_limits import RunLimits
-    from lera_flow.service.shutdown import DrainingServer
+    from lera_flow.http_common.shutdown import DrainingServer
+    from lera_flow.router.run_limits import RunLimits
 
     ctx = mp.get_context("fork")
     router_settings = settings.router

@@ -13,10 +13,10 @@ from pathlib import Path
 from typing import Iterable
 
 from lera_flow import resources
-from lera_flow.config_models import parse_model
 from lera_flow.errors import StageSpecError
+from lera_flow.located_validation import parse_model
 from lera_flow.lookup import not_found
-from lera_flow.stages.spec import StageSpec
+from lera_flow.stages.stage_spec import StageSpec
 from lera_flow.stages.templates import compile_stage_template, template_path
 from lera_flow.yaml_source import display_path, load_yaml_source
 

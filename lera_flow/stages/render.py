@@ -19,12 +19,12 @@ from typing import Any, Mapping
 import jinja2
 from jinja2.exceptions import SecurityError, UndefinedError
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.errors import SourceLocation, TemplateError
 from lera_flow.lookup import closest
 from lera_flow.messages import ChatMessage, ContentPart, Image, ImagePart, TextPart
-from lera_flow.schemas.plan import Action, Plan
 from lera_flow.stages.sandbox import GUARD_NAME, LoopGuard, RenderLimitExceeded, collect
-from lera_flow.stages.spec import StageSpec
+from lera_flow.stages.stage_spec import StageSpec
 from lera_flow.stages.templates import (
     IMAGE_FUNCTION,
     CompiledTemplate,

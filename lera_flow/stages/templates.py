@@ -18,11 +18,11 @@ from typing import Any, Iterator
 import jinja2
 from jinja2 import meta, nodes
 
+from lera_flow.action_schemas.plan import Plan
 from lera_flow.errors import SourceLocation, TemplateError
 from lera_flow.lookup import closest
-from lera_flow.schemas.plan import Plan
 from lera_flow.stages.sandbox import BoundedSandbox, guard_loops, make_sandbox
-from lera_flow.stages.spec import StageSpec
+from lera_flow.stages.stage_spec import StageSpec
 from lera_flow.yaml_source import display_path
 
 BLOCKS = ("system", "user")
@@ -60,7 +60,7 @@ def numbered(plan: Any, start: int = 1) -> str:
 
 def as_list(plan: Any) -> str:
     """Jinja filter: a plan in the Replan output format, ``[locate('cyan block'), done()]``."""
-    from lera_flow.schemas.render import render_plan
+    from lera_flow.action_schemas.render import render_plan
 
     return render_plan(plan if isinstance(plan, Plan) else Plan.of(list(plan)))
 
@@ -183,7 +183,7 @@ def check_template_text(path: Path) -> None:
     """Check a template file that no stage spec names: syntax, blocks, tags, filters,
     private access (its variables cannot be checked without the spec's inputs)."""
     from lera_flow.errors import ConfigError
-    from lera_flow.stages.spec import StageSpec
+    from lera_flow.stages.stage_spec import StageSpec
     from lera_flow.yaml_source import read_config_text
 
     shown = display_path(path)

@@ -14,10 +14,10 @@ from typing import Sequence
 import numpy as np
 from PIL import Image as PILImage
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.base import EnvOptions, GoalStatus, Observation, StepOutcome, Task
 from lera_flow.envs.entry import EnvironmentEntry
 from lera_flow.messages import Image, ReferenceHints
-from lera_flow.schemas.plan import Action, Plan
 
 # task id -> (instruction, objects, goal pairs in build order)
 TASKS: dict[int, tuple[str, tuple[str, ...], tuple[tuple[str, str], ...]]] = {

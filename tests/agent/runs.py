@@ -6,8 +6,8 @@ from typing import Any
 
 from lera_flow.agent.records import EpisodeRecord
 from lera_flow.envs.base import Environment
+from lera_flow.evaluation.run_spec import RunSpec
 from lera_flow.evaluation.runtime import Runtime
-from lera_flow.evaluation.spec import RunSpec
 
 
 def runtime(env: str = "fake", environment: Environment | None = None, **spec: Any) -> Runtime:

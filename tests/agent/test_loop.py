@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.agent.checker import Checker
 from lera_flow.agent.loop import Agent
 from lera_flow.errors import SimulationError
+from lera_flow.pipeline.pipeline_spec import FrameHistory
 from lera_flow.pipeline.result import ReplanFailure, ReplanInputs, ReplanResult
-from lera_flow.pipeline.spec import FrameHistory
-from lera_flow.schemas.plan import Action, Plan
 
 from tests.agent.fake_env import FakeEnv
 

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.agent.records import EpisodeRecord, ReplanRecord, StepRecord
 from lera_flow.pipeline.result import ReplanResult
-from lera_flow.schemas.plan import Action, Plan
 
 PLACE = Action.of("place", "red bowl")
 DONE = Action.of("done")

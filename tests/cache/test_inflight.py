@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 from lera_flow.cache.inflight import LOCK_PREFIX, store_lock
-from lera_flow.cache.store import ResponseCache
+from lera_flow.cache.response_store import ResponseCache
 
 KEY = "a" * 64
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.base import EnvironmentBase, GoalStatus, StepOutcome, Task
 from lera_flow.errors import SimulationError
-from lera_flow.schemas.plan import Action, Plan
 
 
 class _Lamp(EnvironmentBase):

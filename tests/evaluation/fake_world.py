@@ -14,8 +14,8 @@ from typing import Any
 
 from lera_flow.agent.episode import Replanning
 from lera_flow.evaluation import harness
+from lera_flow.evaluation.run_spec import RunSpec
 from lera_flow.evaluation.runtime import Runtime
-from lera_flow.evaluation.spec import RunSpec
 from lera_flow.pipeline.result import ReplanFailure, ReplanInputs, ReplanResult, StageRecord
 
 from tests.agent import fake_env as fake_env_module

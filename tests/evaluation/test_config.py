@@ -9,7 +9,7 @@ import pytest
 from lera_flow.agent.options import AgentOptions
 from lera_flow.errors import RunConfigMismatch, UserError
 from lera_flow.evaluation.config import RunConfig, check_same_experiment, load_run_config, write_run_config
-from lera_flow.evaluation.spec import RunSpec
+from lera_flow.evaluation.run_spec import RunSpec
 
 
 def config(spec: dict | None = None, **changes) -> RunConfig:  # type: ignore[type-arg]

@@ -19,7 +19,7 @@ import pytest
 from lera_flow.agent.records import NOT_TASK_RESULTS
 from lera_flow.envs.tabletop.tasks import TASKS
 from lera_flow.evaluation.harness import execute_run
-from lera_flow.evaluation.spec import RunSpec
+from lera_flow.evaluation.run_spec import RunSpec
 
 from tests.fakeserver import FakeReply, ReceivedRequest
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from lera_flow.evaluation.harness import execute_run
-from lera_flow.evaluation.spec import RunSpec
+from lera_flow.evaluation.run_spec import RunSpec
 
 from tests.evaluation.independent import (
     assert_close, comparable_episodes, comparable_summary, recompute, summary_numbers,

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from lera_flow.cache.store import ResponseCache
+from lera_flow.cache.response_store import ResponseCache
 from lera_flow.cli import main
 from tests.fakeserver import FakeOpenAIServer, FakeReply, stochastic
 from tests.regression.expected import CACHE_KEYS, first_difference, run_episodes, run_summary

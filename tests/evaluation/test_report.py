@@ -10,9 +10,9 @@ import re
 
 from PIL import Image as PILImage
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.evaluation.harness import execute_run
 from lera_flow.evaluation.report import plan_diff
-from lera_flow.schemas.plan import Action, Plan
 
 from tests.evaluation import fake_world
 

@@ -7,11 +7,11 @@ from pathlib import Path
 import pytest
 
 import lera_flow
+from lera_flow.action_schemas.plan import Action, Plan
+from lera_flow.action_schemas.schema_file import load_action_schema
 from lera_flow.errors import AuthenticationError, PlanError, UsageError
 from lera_flow.pipeline.api import objects_in, replan_inputs, replan_result
 from lera_flow.pipeline.examples import example_image
-from lera_flow.schemas.schema_file import load_action_schema
-from lera_flow.schemas.plan import Action, Plan
 from tests.fakeserver import FakeOpenAIServer, FakeReply
 from tests.pipeline.test_runner import EXPECTED, GOOD_PLAN, HINTS, vlm_reply
 

@@ -293,7 +293,7 @@ def test_a_pipeline_that_names_no_schema_takes_the_environment_s(tmp_path: Path)
 
 def test_the_fallback_schema_is_the_default_environment_s() -> None:
     from lera_flow.envs import get_entry
-    from lera_flow.evaluation.spec import RunSpec
+    from lera_flow.evaluation.run_spec import RunSpec
     from lera_flow.pipeline.loader import DEFAULT_ACTION_SCHEMA
 
     assert DEFAULT_ACTION_SCHEMA == get_entry(RunSpec.model_fields["env"].default).action_schema

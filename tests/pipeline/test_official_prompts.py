@@ -16,16 +16,16 @@ from typing import Callable
 
 import pytest
 
+from lera_flow.action_schemas.calls import render_calls
+from lera_flow.action_schemas.plan import Action, Plan
+from lera_flow.action_schemas.prompting import prompt_texts
+from lera_flow.action_schemas.schema_file import load_action_schema
+from lera_flow.pipeline.examples import example_image
 from lera_flow.pipeline.loader import load_pipeline
 from lera_flow.pipeline.result import ReplanInputs
 from lera_flow.pipeline.runner import run_pipeline
-from lera_flow.pipeline.examples import example_image
 from lera_flow.router import Router, ScriptedProvider
 from lera_flow.router.request import CompletionRequest
-from lera_flow.schemas.prompting import prompt_texts
-from lera_flow.schemas.schema_file import load_action_schema
-from lera_flow.schemas.calls import render_calls
-from lera_flow.schemas.plan import Action, Plan
 
 SCHEMA = load_action_schema("tabletop")
 TEXTS = prompt_texts(SCHEMA)

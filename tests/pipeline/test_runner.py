@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from lera_flow import resources
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.cache import ResponseCache, export_cassette, import_cassette
 from lera_flow.errors import CacheMiss, PlanError, ProviderUnavailable
 from lera_flow.messages import Image, PrivilegedContext, ReferenceHints
@@ -16,7 +17,6 @@ from lera_flow.pipeline.loader import load_pipeline
 from lera_flow.pipeline.result import ReplanInputs
 from lera_flow.pipeline.runner import run_pipeline
 from lera_flow.router import Router, RouterSettings, ScriptedProvider
-from lera_flow.schemas.plan import Action, Plan
 from tests.fakeserver import FakeOpenAIServer, FakeReply
 
 GOOD_PLAN = "locate('cyan block'), pick('cyan block'), locate('red bowl'), place('red bowl'), done()"

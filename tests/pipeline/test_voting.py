@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from hypothesis import given, strategies as st
 
+from lera_flow.action_schemas.plan import Action, Plan
+from lera_flow.action_schemas.schema_file import load_action_schema
 from lera_flow.pipeline.voting import believed_prefix, choose, violations_after
-from lera_flow.schemas.plan import Action, Plan
-from lera_flow.schemas.schema_file import load_action_schema
 
 SCHEMA = load_action_schema("tabletop")
 RIGHT = Plan.of([Action.of("locate", "cyan block"), Action.of("pick", "cyan block"),

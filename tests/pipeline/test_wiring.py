@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
+from lera_flow.action_schemas.plan import Plan
 from lera_flow.pipeline.examples import example_inputs
 from lera_flow.pipeline.loader import load_pipeline
 from lera_flow.pipeline.wiring import Ref, accepts, agent_values, parse_ref, stage_variables
-from lera_flow.schemas.plan import Plan
 
 
 @pytest.mark.parametrize(
@@ -50,6 +50,6 @@ def test_stage_variables_follow_the_wiring() -> None:
 
 
 def test_agent_values_cover_every_pipeline_input() -> None:
-    from lera_flow.pipeline.spec import AGENT_INPUTS
+    from lera_flow.pipeline.pipeline_spec import AGENT_INPUTS
 
     assert set(agent_values(example_inputs())) == set(AGENT_INPUTS)

@@ -15,7 +15,7 @@ from typing import Any
 import pytest
 
 from lera_flow.cache.cassettes import import_cassette
-from lera_flow.cache.store import ResponseCache
+from lera_flow.cache.response_store import ResponseCache
 from lera_flow.cli import main as lera_flow
 from tests.regression import expected
 from tests.regression.recordings import FAKE_API_KEY, RECORDINGS, Recording, recorded_api_base

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import pytest
 
+from lera_flow.action_schemas.calls import render_calls
+from lera_flow.action_schemas.parser import parse_plan
+from lera_flow.action_schemas.plan import Action, Plan
+from lera_flow.action_schemas.prompting import prompt_texts
+from lera_flow.action_schemas.schema_file import load_action_schema
 from lera_flow.errors import PlanError
 from lera_flow.messages import Image
 from lera_flow.router.litellm_provider import to_openai_messages
-from lera_flow.schemas.prompting import prompt_texts
-from lera_flow.schemas.schema_file import load_action_schema
-from lera_flow.schemas.calls import render_calls
-from lera_flow.schemas.parser import parse_plan
-from lera_flow.schemas.plan import Action, Plan
 from lera_flow.stages.loader import load_stage_spec
 from lera_flow.stages.render import render_reask, render_stage
 from tests.fakeserver import FakeOpenAIServer, ReceivedRequest

@@ -15,7 +15,7 @@ import pytest
 
 from lera_flow.agent.records import EpisodeRecord
 from lera_flow.cache.cassettes import import_cassette
-from lera_flow.cache.store import ResponseCache
+from lera_flow.cache.response_store import ResponseCache
 from lera_flow.cli import main as lera_flow
 from lera_flow.errors import CacheMiss
 from lera_flow.resources import find

@@ -57,7 +57,7 @@ def test_local_calls_do_not_spend_the_call_budget() -> None:
 
 
 def test_negative_usage_from_a_provider_is_recorded_as_unknown_with_a_note(tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    from lera_flow.cache.store import ResponseCache
+    from lera_flow.cache.response_store import ResponseCache
     from lera_flow.router.router import Router
     from lera_flow.router.settings import RouterSettings
     from tests.fakeserver import FakeOpenAIServer, FakeReply

@@ -14,7 +14,7 @@ from typing import Any, Iterator
 
 import pytest
 
-from lera_flow.cache.store import ResponseCache
+from lera_flow.cache.response_store import ResponseCache
 from lera_flow.router.router import Router
 from lera_flow.router.settings import RouterSettings
 from tests.fakeserver import FakeOpenAIServer, FakeReply

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from lera_flow.cache.keys import SampleIdentity
-from lera_flow.cache.store import ResponseCache
+from lera_flow.cache.response_store import ResponseCache
 from lera_flow.router.router import Router
 from lera_flow.router.settings import RouterSettings
 from tests.fakeserver import FakeOpenAIServer, FakeReply

@@ -20,10 +20,10 @@ import pytest
 
 import lera_flow
 import lera_flow.images
+from lera_flow.action_schemas.plan import Action
 from lera_flow.client import ReplanClient
 from lera_flow.errors import CacheMiss, ImageError, PipelineError, ServiceAuthError, UsageError
 from lera_flow.pipeline.api import replan_result
-from lera_flow.schemas.plan import Action
 from tests.fakeserver import FakeOpenAIServer
 from tests.pipeline.test_runner import vlm_reply
 from tests.servers import ROOT, ServerProcess

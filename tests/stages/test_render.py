@@ -7,13 +7,13 @@ from pathlib import Path
 
 import pytest
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.errors import TemplateError
 from lera_flow.messages import ImagePart, TextPart
 from lera_flow.pipeline.examples import example_image, example_inputs
-from lera_flow.schemas.plan import Action, Plan
 from lera_flow.stages.loader import load_stage_spec
 from lera_flow.stages.render import render_reask, render_stage, template_hash
-from lera_flow.stages.spec import StageSpec
+from lera_flow.stages.stage_spec import StageSpec
 from lera_flow.stages.templates import compiled
 
 INPUTS = example_inputs()

@@ -34,13 +34,13 @@ from lera_flow.envs.remote.protocol import (
     SessionCreated,
     TaskList,
 )
+from lera_flow.action_schemas.action_schema import ActionSchema
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.remote.schema import served_schema
 from lera_flow.errors import ImageError, RemoteEnvError
+from lera_flow.http_common.error_body import ErrorBody
 from lera_flow.messages import ReferenceHints
 from lera_flow.router.deadline import AnswerRefused, BoundedTransport, call_within
-from lera_flow.schemas.action_schema import ActionSchema
-from lera_flow.schemas.plan import Action, Plan
-from lera_flow.service.models import ErrorBody
 
 M = TypeVar("M", bound=BaseModel)
 CONNECT_BACKOFF_S = 0.5

@@ -14,10 +14,10 @@ from typing import NamedTuple, Union
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.base import EnvTraits, GoalStatus, StepOutcome, Task
+from lera_flow.http_common.error_body import ErrorBody
 from lera_flow.messages import Image, ReferenceHints
-from lera_flow.schemas.plan import Action, Plan
-from lera_flow.service.models import ErrorBody
 
 PROTOCOL_VERSION = 1
 MAX_SCHEMA_CHARS = 1024 * 1024

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import sys
 
+from lera_flow.action_schemas.action_schema import ActionSchema
 from lera_flow.envs.remote.protocol import EnvInfo
 from lera_flow.errors import ActionSchemaError, RemoteEnvError
-from lera_flow.schemas.action_schema import ActionSchema
 
 ORIGIN = "action_schema_yaml"
 """How messages name the text the server sent (the field of ``EnvInfo``)."""
@@ -23,7 +23,7 @@ _NOTED: set[str] = set()
 
 def served_schema(info: EnvInfo, url: str) -> ActionSchema:
     """The action schema of the server at ``url`` that described itself as ``info``."""
-    from lera_flow.schemas.schema_file import parse_action_schema
+    from lera_flow.action_schemas.schema_file import parse_action_schema
 
     if info.action_schema_yaml is None:
         return _built_in(info.action_schema, url)
@@ -41,7 +41,7 @@ def served_schema(info: EnvInfo, url: str) -> ActionSchema:
 def _built_in(name: str, url: str) -> ActionSchema:
     """The schema shipped with lera-flow as ``name`` (an old server's only way to say it)."""
     from lera_flow import resources
-    from lera_flow.schemas.schema_file import load_action_schema
+    from lera_flow.action_schemas.schema_file import load_action_schema
 
     shipped = resources.shipped_dir("action_schemas")
     built_in = sorted(p.stem for p in shipped.glob("*.yaml"))

@@ -34,12 +34,12 @@ from lera_flow.envs.remote.protocol import (
 )
 from lera_flow.envs.remote.sessions import Sessions
 from lera_flow.errors import ActionSchemaError, ServiceError, UsageError
+from lera_flow.http_common.admission import BodyLimit, Gate
+from lera_flow.http_common.auth import BearerCheck
+from lera_flow.http_common.error_body import ErrorBody
+from lera_flow.http_common.responses import install_error_handlers, token_dependency
+from lera_flow.http_common.shutdown import DrainMiddleware
 from lera_flow.messages import ReferenceHints
-from lera_flow.service.auth import BearerCheck
-from lera_flow.service.limits import BodyLimit, Gate
-from lera_flow.service.models import ErrorBody
-from lera_flow.service.responses import install_error_handlers, token_dependency
-from lera_flow.service.shutdown import DrainMiddleware
 
 MAX_REQUEST_BYTES = 1024 * 1024
 """Environment calls are small (an action, a task id)."""
@@ -58,7 +58,7 @@ def info_of(entry: EnvironmentEntry) -> EnvInfo:
 
 def schema_text(name: str) -> str:
     """The text of action schema ``name`` as this server finds it, checked whole first."""
-    from lera_flow.schemas.schema_file import load_action_schema
+    from lera_flow.action_schemas.schema_file import load_action_schema
     from lera_flow.yaml_source import read_config_text
 
     schema = load_action_schema(name)
@@ -79,8 +79,8 @@ def create_env_app(
     """Serve environments from ``factory`` (one per session) over the remote-env protocol.
     An action schema in ``info`` is checked here, so a wrong one stops the server, not a client."""
     if info.action_schema_yaml is not None:
+        from lera_flow.action_schemas.schema_file import parse_action_schema
         from lera_flow.envs.remote.schema import ORIGIN
-        from lera_flow.schemas.schema_file import parse_action_schema
 
         sent = parse_action_schema(info.action_schema_yaml, ORIGIN).name
         if sent != info.action_schema:

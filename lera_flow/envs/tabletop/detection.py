@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Callable
 
-from lera_flow.schemas.plan import Action
+from lera_flow.action_schemas.plan import Action
 
 
 class OfficialDetector:

@@ -19,6 +19,7 @@ from typing import Sequence
 
 import numpy as np
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.base import EnvironmentBase, GoalStatus, Observation, StepOutcome, Task
 from lera_flow.envs.tabletop import hints, motions
 from lera_flow.envs.tabletop.camera import OFFICIAL_CAMERA, CameraSpec, add_noise, encode_png, render_rgb
@@ -34,7 +35,6 @@ from lera_flow.envs.tabletop.tasks import TASK_SPECS, tasks_worded
 from lera_flow.envs.tabletop.world import BelievedPose, Position, World, build_scene_and_arm, put
 from lera_flow.errors import SimulationError, UsageError
 from lera_flow.messages import Image, ReferenceHints
-from lera_flow.schemas.plan import Action, Plan
 
 __all__ = ["BelievedPose", "DropRecord", "TabletopEnv", "scenario_seed"]
 
@@ -64,7 +64,7 @@ class TabletopEnv(EnvironmentBase):
     ) -> None:
         """``options`` (or its fields as keywords, e.g. ``TabletopEnv(drops=False)``)."""
         if options is None or values:
-            from lera_flow.options import validate_options
+            from lera_flow.option_assignments import validate_options
 
             base = options.model_dump() if options is not None else {}
             options = validate_options({**base, **values}, TabletopOptions, flag="--env-opt",

@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import math
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.base import StepOutcome
 from lera_flow.envs.tabletop.planner import TABLE, Move, SymbolicState, plan_moves
 from lera_flow.envs.tabletop.scene import kind_of
 from lera_flow.envs.tabletop.world import World
 from lera_flow.messages import ReferenceHints
-from lera_flow.schemas.plan import Action, Plan
 
 STALE_DISTANCE = 0.01
 """A belief this far from the true position counts as stale (for the reference hints' facts)."""
@@ -77,7 +77,7 @@ def facts(world: World, state: SymbolicState) -> tuple[str, ...]:
 
 def _render_action(action: Action) -> str:
     try:
-        from lera_flow.schemas.render import render_action
+        from lera_flow.action_schemas.render import render_action
     except ImportError:  # the schemas package may not provide it yet
         return str(action)
     return render_action(action)

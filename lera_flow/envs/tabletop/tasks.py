@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.base import Task
 from lera_flow.envs.tabletop.options import TaskText
-from lera_flow.schemas.plan import Action, Plan
 
 
 class GoalPair(BaseModel):

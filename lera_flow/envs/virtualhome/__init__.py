@@ -10,8 +10,8 @@ or ``dataset=PATH``; ``describe_tasks(options)`` is what ``lera-flow tasks
 from __future__ import annotations
 
 from lera_flow.envs.entry import EnvironmentEntry
-from lera_flow.envs.virtualhome.dataset import DATASET_VERSION, load_dataset
-from lera_flow.envs.virtualhome.env import VirtualHomeEnv, build_env
+from lera_flow.envs.virtualhome.chaos_dataset import DATASET_VERSION, load_dataset
+from lera_flow.envs.virtualhome.env_chaos import VirtualHomeEnv, build_env
 from lera_flow.envs.virtualhome.options import VirtualHomeOptions
 from lera_flow.envs.virtualhome.schema import ACTION_SCHEMA
 from lera_flow.envs.virtualhome.simulator import INSTALL_COMMAND
@@ -36,7 +36,7 @@ def describe_tasks(options: VirtualHomeOptions | None = None) -> str:
     if options.tasks_from == "chaos":
         return summary.summary_text(load_dataset())
     if options.tasks_from == "eai":
-        from lera_flow.envs.virtualhome.eai_suite import CHANGE_KINDS, EaiSource, load_variants
+        from lera_flow.envs.virtualhome.eai_tasks import CHANGE_KINDS, EaiSource, load_variants
 
         text = summary.graph_summary_text("VirtualHome EAI (eai-eval 1.0.5, TrimmedTestScene1)",
                                           EaiSource().tasks(), CHANGE_KINDS)
@@ -51,7 +51,7 @@ ENTRY = EnvironmentEntry(
     name="virtualhome",
     description="VirtualHome household tasks on the evolving-graph simulator (eai-eval): "
     "the ChaOS suite, eai-eval's real tasks (suite=eai), or your own (dataset=PATH)",
-    factory="lera_flow.envs.virtualhome.env:build_env",
+    factory="lera_flow.envs.virtualhome.env_chaos:build_env",
     options=VirtualHomeOptions,
     action_schema=ACTION_SCHEMA,
     runs_per_task=1,

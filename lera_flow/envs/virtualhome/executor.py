@@ -11,10 +11,10 @@ from __future__ import annotations
 
 from typing import Any
 
+from lera_flow.action_schemas.plan import Action
 from lera_flow.envs.base import StepOutcome
 from lera_flow.envs.virtualhome.script import ObjectRef, line_from_refs, parse_arg
 from lera_flow.envs.virtualhome.simulator import name_equivalence, simulator
-from lera_flow.schemas.plan import Action
 
 NOT_EXECUTED = frozenset({"lookat_short", "lookat_long"})
 """Members of the simulator's ``Action`` enum it has no executor for."""

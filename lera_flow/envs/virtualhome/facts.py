@@ -13,9 +13,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from lera_flow.action_schemas.predicates import Fact
 from lera_flow.envs.virtualhome.script import canonical_name
 from lera_flow.envs.virtualhome.simulator import simulator
-from lera_flow.schemas.predicates import Fact
 
 STATE_PREDICATES = {
     "OPEN": "open",

@@ -13,7 +13,7 @@ from typing import Any, Protocol
 
 from pydantic import BaseModel, ConfigDict
 
-from lera_flow.envs.virtualhome.dataset import GraphChanges
+from lera_flow.envs.virtualhome.chaos_dataset import GraphChanges
 from lera_flow.envs.virtualhome.goals import TaskGoal
 
 

@@ -15,10 +15,10 @@ from __future__ import annotations
 
 from typing import Any, Sequence
 
+from lera_flow.action_schemas.plan import Action
 from lera_flow.envs.virtualhome.executor import CheckedExecutor
 from lera_flow.envs.virtualhome.script import parse_arg
 from lera_flow.envs.virtualhome.state_view import NodeInfo, StateView
-from lera_flow.schemas.plan import Action
 
 
 def _act(name: str, *nodes: NodeInfo) -> Action:

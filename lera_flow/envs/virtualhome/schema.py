@@ -7,13 +7,13 @@ loader's cached copy, rather than reading the file again.
 
 from __future__ import annotations
 
-from lera_flow.schemas.action_schema import ActionSchema
+from lera_flow.action_schemas.action_schema import ActionSchema
 
 ACTION_SCHEMA = "virtualhome"
 
 
 def action_schema() -> ActionSchema:
     """The shipped VirtualHome schema (read and checked once per process, then cached)."""
-    from lera_flow.schemas.schema_file import load_action_schema
+    from lera_flow.action_schemas.schema_file import load_action_schema
 
     return load_action_schema(ACTION_SCHEMA)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from lera_flow.schemas.plan import Action, Plan
+from lera_flow.action_schemas.plan import Action, Plan
 
 _LINE = re.compile(r"^\s*\[(?P<action>[A-Za-z_]+)\]\s*(?P<rest>.*?)\s*$")
 _OBJECT = re.compile(r"<(?P<name>[^<>]+)>\s*\(\s*(?P<id>-?\d+)\s*\)")

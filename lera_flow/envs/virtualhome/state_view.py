@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from lera_flow.envs.virtualhome.dataset import GoalCondition
+from lera_flow.envs.virtualhome.chaos_dataset import GoalCondition
 from lera_flow.envs.virtualhome.script import canonical_name
 from lera_flow.envs.virtualhome.simulator import simulator
 

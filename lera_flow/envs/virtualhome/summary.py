@@ -9,7 +9,7 @@ from __future__ import annotations
 import collections
 from typing import Sequence
 
-from lera_flow.envs.virtualhome.dataset import ChaosDataset
+from lera_flow.envs.virtualhome.chaos_dataset import ChaosDataset
 from lera_flow.envs.virtualhome.graph_tasks import GraphTask
 
 

@@ -20,11 +20,11 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from lera_flow.config_models import located_error
 from lera_flow.envs.virtualhome.goals import SimulatorName, TaskGoal
 from lera_flow.envs.virtualhome.graph_tasks import GraphTask
 from lera_flow.envs.virtualhome.vocabulary import graph_names, name_table
 from lera_flow.errors import PlanError, SourceLocation, TaskFileError
+from lera_flow.located_validation import located_error
 from lera_flow.lookup import closest
 from lera_flow.yaml_source import (
     DATA_LIMITS,
@@ -256,8 +256,8 @@ class FileSource:
         return graph, document, prefix
 
     def _checked_tasks(self) -> tuple[GraphTask, ...]:
+        from lera_flow.action_schemas.parser import parse_plan
         from lera_flow.envs.virtualhome.schema import action_schema
-        from lera_flow.schemas.parser import parse_plan
 
         schema = action_schema()
         names = _simulator_names()

@@ -4,7 +4,7 @@ Canonical names are ``class (id)`` (``microwave (297)``). ``object_names`` (a
 ChaOS episode) and ``graph_names`` hold every node of the graph and add the
 everyday alias ``fridge (289)`` and unique bare class names;
 ``name_table`` maps every surface name to its canonical names (several =
-ambiguous), the mapping form ``lera_flow.schemas.parser.parse_plan`` accepts.
+ambiguous), the mapping form ``lera_flow.action_schemas.parser.parse_plan`` accepts.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 import collections
 from typing import Iterable
 
-from lera_flow.envs.virtualhome.dataset import Episode, SceneGraph
+from lera_flow.envs.virtualhome.chaos_dataset import Episode, SceneGraph
 from lera_flow.envs.virtualhome.script import canonical_name
 
 EVERYDAY_NAMES = {"freezer": "fridge"}

@@ -1,4 +1,4 @@
-"""What every executor runs: a picklable ``WorkerPlan`` that a worker turns into an ``EpisodeRunner``.
+"""What every executor runs: a picklable ``WorkerRecipe`` that a worker turns into an ``EpisodeRunner``.
 
 A worker (a process, a Ray actor, or the calling process) calls
 ``plan.start(limits)`` once, which builds and warms what its episodes share,
@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Callable, Protocol, Sequence
 
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
-from lera_flow.router.shared_limits import RunLimits
+from lera_flow.router.run_limits import RunLimits
 
 OnRecord = Callable[[EpisodeRecord], None]
 
@@ -22,7 +22,7 @@ class EpisodeRunner(Protocol):
     def close(self) -> None: ...
 
 
-class WorkerPlan(Protocol):
+class WorkerRecipe(Protocol):
     """Picklable description of a worker's shared parts."""
 
     def preload(self) -> Sequence[str]:

@@ -24,8 +24,8 @@ from typing import Any, Iterable, Sequence
 
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
 from lera_flow.errors import LeraFlowError
-from lera_flow.evaluation.executors.base import EpisodeRunner, OnRecord, WorkerPlan
-from lera_flow.router.shared_limits import RunLimits
+from lera_flow.evaluation.executors.base import EpisodeRunner, OnRecord, WorkerRecipe
+from lera_flow.router.run_limits import RunLimits
 
 STOP_GRACE_S = 2.0
 """How long stopped workers get to exit before they are killed."""
@@ -36,7 +36,7 @@ class WorkerCrashed(RuntimeError):
     """A worker failed outside any episode's own error handling (a bug)."""
 
 
-def context(plan: WorkerPlan) -> Any:
+def context(plan: WorkerRecipe) -> Any:
     """``forkserver`` with the plan's heavy modules preloaded (``spawn`` where it does not exist)."""
     if "forkserver" not in mp.get_all_start_methods():
         return mp.get_context("spawn")
@@ -49,7 +49,7 @@ def context(plan: WorkerPlan) -> Any:
 
 
 def run_local(
-    plan: WorkerPlan,
+    plan: WorkerRecipe,
     keys: Sequence[EpisodeKey],
     *,
     jobs: int,
@@ -76,7 +76,7 @@ def run_local(
 
 # -- in this process ------------------------------------------------------------
 
-def _run_in_process(plan: WorkerPlan, keys: Sequence[EpisodeKey], threads: int, limits: RunLimits,
+def _run_in_process(plan: WorkerRecipe, keys: Sequence[EpisodeKey], threads: int, limits: RunLimits,
                     on_record: OnRecord, on_ready: Any) -> None:
     runner = plan.start(limits)
     try:
@@ -141,7 +141,7 @@ def _thread_loop(runner: EpisodeRunner, tasks: Any, put: Any, stop: threading.Ev
 
 # -- in worker processes ----------------------------------------------------------
 
-def _run_in_workers(plan: WorkerPlan, keys: Sequence[EpisodeKey], jobs: int, threads: int, limits: RunLimits,
+def _run_in_workers(plan: WorkerRecipe, keys: Sequence[EpisodeKey], jobs: int, threads: int, limits: RunLimits,
                     ctx: Any, on_record: OnRecord, on_ready: Any) -> None:
     tasks = ctx.Queue()
     results = ctx.Queue()
@@ -213,7 +213,7 @@ def stop_workers(workers: Sequence[Any]) -> None:
             worker.join(1.0)
 
 
-def worker_main(plan: WorkerPlan, tasks: Any, results: Any, threads: int, limits: RunLimits,
+def worker_main(plan: WorkerRecipe, tasks: Any, results: Any, threads: int, limits: RunLimits,
                 parent_pid: int, environ: dict[str, str]) -> None:
     """A worker process: build the runner once, then run episodes on ``threads`` threads.
 

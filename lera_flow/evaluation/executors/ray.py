@@ -1,6 +1,6 @@
 """The Ray executor (``--executor ray``): the same episodes on Ray actors, for sweeps that outgrow one machine.
 
-Each of ``jobs`` actors builds one ``Runtime`` from the run's ``RunPlan`` and
+Each of ``jobs`` actors builds one ``Runtime`` from the run's ``RunRecipe`` and
 runs up to ``threads`` episodes at once (a threaded actor). One ``LimitsActor``
 holds the run's semaphore and budget ledger, so ``--max-concurrency`` and
 ``--budget``/``max_calls`` hold across the cluster. Records come back to this
@@ -21,8 +21,8 @@ from typing import Any, Sequence
 
 from lera_flow.agent.records import EpisodeKey, EpisodeRecord
 from lera_flow.errors import BudgetExceeded, UsageError
-from lera_flow.evaluation.executors.base import OnRecord, WorkerPlan
-from lera_flow.router.shared_limits import RunLimits, budget_error
+from lera_flow.evaluation.executors.base import OnRecord, WorkerRecipe
+from lera_flow.router.run_limits import RunLimits, budget_error
 
 INSTALL_HINT = "pip install 'lera-flow[ray]'"
 SHUTDOWN_THREAD = "lera-flow-ray-shutdown"
@@ -116,7 +116,7 @@ class RayLedger:
 class EpisodeWorker:
     """The body of each Ray actor: one ``Runtime``, many episodes at once."""
 
-    def __init__(self, plan: WorkerPlan, limits_actor: Any, max_concurrency: int, budget_usd: float | None,
+    def __init__(self, plan: WorkerRecipe, limits_actor: Any, max_concurrency: int, budget_usd: float | None,
                  max_calls: int | None) -> None:
         limits = RunLimits(max_concurrency, budget_usd, max_calls, semaphore=RaySemaphore(limits_actor),
                            ledger=RayLedger(limits_actor))

@@ -3,7 +3,7 @@
 #   plan: the exact render_plan text, and violations: validator findings "step:rule"
 # or
 #   error: a fragment of PlanError.reason, and step: PlanError.step (null = whole text).
-# No file may be evaluated: tests/schemas/test_model_output_corpus.py checks that.
+# No file may be evaluated: tests/action_schemas/test_model_output_corpus.py checks that.
 schema: tabletop
 objects:
 - cyan block

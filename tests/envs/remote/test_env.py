@@ -13,14 +13,14 @@ from typing import Iterator
 
 import pytest
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs import get_entry
 from lera_flow.envs.remote.env import RemoteEnv
 from lera_flow.envs.remote.options import RemoteOptions
 from lera_flow.envs.remote.protocol import EnvInfo
 from lera_flow.envs.remote.server import create_env_app
 from lera_flow.errors import RemoteEnvError, SimulationError, UsageError
-from lera_flow.schemas.plan import Action, Plan
-from lera_flow.service.shutdown import bind
+from lera_flow.http_common.shutdown import bind
 from tests.agent.fake_env import FakeEnv
 from tests.servers import ThreadedServer
 

@@ -9,12 +9,12 @@ import time
 
 import pytest
 
+from lera_flow.action_schemas.plan import Action
 from lera_flow.envs.remote.env import MAX_ANSWER_BYTES, RemoteEnv
 from lera_flow.envs.remote.options import RemoteOptions
 from lera_flow.envs.remote.protocol import EnvInfo
 from lera_flow.envs.remote.server import create_env_app
 from lera_flow.errors import RemoteEnvError
-from lera_flow.schemas.plan import Action
 from tests.agent.fake_env import FakeEnv
 from tests.envs.remote.hostile import HostileEnvServer
 from tests.servers import ThreadedServer

@@ -13,6 +13,7 @@ import time
 import httpx
 import pytest
 
+from lera_flow.action_schemas.plan import Action
 from lera_flow.cli import main
 from lera_flow.envs.remote.env import RemoteEnv
 from lera_flow.envs.remote.heartbeat import Heartbeat
@@ -20,7 +21,6 @@ from lera_flow.envs.remote.options import RemoteOptions
 from lera_flow.envs.remote.protocol import EnvInfo
 from lera_flow.envs.remote.server import create_env_app
 from lera_flow.errors import UsageError
-from lera_flow.schemas.plan import Action
 from tests.agent.fake_env import FakeEnv
 from tests.envs.remote.hostile import HostileEnvServer
 from tests.servers import ROOT, ServerProcess, ThreadedServer

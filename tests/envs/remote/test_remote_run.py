@@ -17,9 +17,9 @@ import pytest
 
 from lera_flow.cli import main
 from lera_flow.envs.remote.env import RemoteEnv
+from lera_flow.evaluation.episode_log import EpisodeStore
 from lera_flow.evaluation.harness import execute_run
-from lera_flow.evaluation.spec import RunSpec
-from lera_flow.evaluation.store import EpisodeStore
+from lera_flow.evaluation.run_spec import RunSpec
 from tests.evaluation.independent import strip_timing
 from tests.servers import ServerProcess
 

@@ -14,7 +14,7 @@ from lera_flow.envs.remote.options import RemoteOptions
 from lera_flow.envs.remote.protocol import EnvInfo
 from lera_flow.envs.remote.server import create_env_app
 from lera_flow.evaluation.harness import execute_run
-from lera_flow.evaluation.spec import RunSpec
+from lera_flow.evaluation.run_spec import RunSpec
 from tests.agent.fake_env import FakeEnv
 from tests.servers import ThreadedServer
 

@@ -13,15 +13,15 @@ from typing import Iterator
 import pytest
 
 from lera_flow import resources
+from lera_flow.action_schemas.schema_file import load_action_schema, parse_action_schema
 from lera_flow.envs.remote.env import RemoteEnv
 from lera_flow.envs.remote.options import RemoteOptions
 from lera_flow.envs.remote.protocol import MAX_SCHEMA_CHARS, EnvInfo
 from lera_flow.envs.remote.server import create_env_app, info_of
 from lera_flow.errors import ActionSchemaError, RemoteEnvError, UsageError
 from lera_flow.evaluation.harness import execute_run
+from lera_flow.evaluation.run_spec import RunSpec
 from lera_flow.evaluation.runtime import load_run_pipeline
-from lera_flow.evaluation.spec import RunSpec
-from lera_flow.schemas.schema_file import load_action_schema, parse_action_schema
 from tests.agent.fake_env import FakeEnv
 from tests.envs.remote.hostile import HostileEnvServer
 from tests.servers import ThreadedServer

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from lera_flow.action_schemas.plan import Action
 from lera_flow.envs.tabletop.detection import OfficialDetector
-from lera_flow.schemas.plan import Action
 
 
 def report(detector: OfficialDetector, action: Action, *, on: set[tuple[str, str]] = frozenset(),

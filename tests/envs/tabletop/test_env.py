@@ -7,9 +7,9 @@ from typing import Iterator
 
 import pytest
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.base import Environment
 from lera_flow.envs.tabletop import ENTRY, TASKS, TabletopEnv
-from lera_flow.schemas.plan import Action, Plan
 
 TABLE_Z = 0.02  # a cube's centre when it lies on the table
 

@@ -7,10 +7,10 @@ from typing import Iterator
 
 import pytest
 
+from lera_flow.action_schemas.plan import Action
 from lera_flow.envs.tabletop import TabletopEnv
 from lera_flow.envs.tabletop import friction
 from lera_flow.envs.tabletop.bullet import pb
-from lera_flow.schemas.plan import Action
 
 
 @pytest.fixture(scope="module")

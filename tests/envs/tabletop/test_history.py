@@ -15,13 +15,13 @@ from __future__ import annotations
 import re
 import threading
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.agent.checker import Checker
 from lera_flow.agent.lease import SharedEnvironment
 from lera_flow.agent.loop import Agent
 from lera_flow.envs.base import Environment
 from lera_flow.envs.tabletop import TabletopEnv
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
-from lera_flow.schemas.plan import Action, Plan
 
 SCENARIOS = [(1, 0), (4, 1), (8, 0), (10, 1)]
 """Each drops at least once under the defaults (friction grasp, official scene and noise)."""

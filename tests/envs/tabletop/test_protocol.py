@@ -34,14 +34,14 @@ import pytest
 
 from lera_flow.agent.checker import Checker
 from tests.agent.runs import runtime
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.agent.loop import Agent, LoopResult
 from lera_flow.envs.tabletop import TASK_SPECS, TASKS, TabletopEnv, TabletopOptions
 from lera_flow.envs.tabletop.env import DropRecord
 from lera_flow.envs.tabletop.grasp import GRASP_TOLERANCE_XY
 from lera_flow.evaluation.metrics import macro_metrics
-from lera_flow.options import parse_assignments
+from lera_flow.option_assignments import parse_assignments
 from lera_flow.pipeline.result import ReplanInputs, ReplanResult
-from lera_flow.schemas.plan import Action, Plan
 
 PAPER_ORACLE_SR = 0.19
 PAPER_ORACLE_GCR = 0.325

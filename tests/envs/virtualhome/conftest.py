@@ -8,13 +8,13 @@ from dataclasses import dataclass
 
 import pytest
 
+from lera_flow.action_schemas.schema_file import load_action_schema
+from lera_flow.action_schemas.validator import Violation, validate_plan
 from lera_flow.envs.base import GoalStatus, StepOutcome, Task
-from lera_flow.envs.virtualhome import VirtualHomeEnv, eai
-from lera_flow.envs.virtualhome.graph_env import GraphTasksEnv
+from lera_flow.envs.virtualhome import VirtualHomeEnv, eai_material
+from lera_flow.envs.virtualhome.env_graph_tasks import GraphTasksEnv
 from lera_flow.envs.virtualhome.options import VirtualHomeOptions
 from lera_flow.envs.virtualhome.simulator import name_equivalence, simulator
-from lera_flow.schemas.schema_file import load_action_schema
-from lera_flow.schemas.validator import Violation, validate_plan
 
 
 @dataclass(frozen=True)
@@ -63,7 +63,7 @@ def raw_simulator_run(env: GraphTasksEnv, task: Task) -> dict | None:
     """The graph the shipped simulator alone (no wrapper checks) ends in, running the whole
     script step by step from the shipped graph; None if a step fails."""
     sim = simulator()
-    script = eai.programs()[task.info["program_id"]].script
+    script = eai_material.programs()[task.info["program_id"]].script
     lines = [re.sub(r"\((\d+)\.(\d+)\)", r"(\2)", line) for line in script]
     graph = env.scene_graph(task.task_id)
     state = sim.environment.EnvironmentState(graph, name_equivalence(), instance_selection=True)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from lera_flow.action_schemas.plan import Action
 from lera_flow.envs.virtualhome.executor import CheckedExecutor, names_match
-from lera_flow.schemas.plan import Action
 
 
 def _heat_episode(vh_env, kind=None):

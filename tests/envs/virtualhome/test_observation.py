@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from lera_flow.schemas.plan import Action
+from lera_flow.action_schemas.plan import Action
 
 
 def _episode(vh_env, task_type, kind):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from lera_flow.envs.virtualhome import ENTRY, VirtualHomeEnv, build_env
-from lera_flow.envs.virtualhome.graph_env import GraphTasksEnv
+from lera_flow.envs.virtualhome.env_graph_tasks import GraphTasksEnv
 from lera_flow.envs.virtualhome.options import VirtualHomeOptions
 from lera_flow.errors import UsageError
 

@@ -6,9 +6,9 @@ import collections
 
 import pytest
 
-from lera_flow.envs.virtualhome.dataset import load_dataset
-from lera_flow.schemas.schema_file import load_action_schema
-from lera_flow.schemas.parser import parse_plan
+from lera_flow.action_schemas.parser import parse_plan
+from lera_flow.action_schemas.schema_file import load_action_schema
+from lera_flow.envs.virtualhome.chaos_dataset import load_dataset
 
 
 def _sample() -> list[int]:
@@ -72,7 +72,7 @@ def test_the_repair_matches_the_change(vh_env) -> None:
 
 
 def test_the_reference_plan_at_the_start_of_an_original_episode_is_the_ground_truth(vh_env) -> None:
-    from lera_flow.schemas.render import render_action
+    from lera_flow.action_schemas.render import render_action
 
     for episode in load_dataset().episodes[:12]:
         if episode.variant != "original":
@@ -83,7 +83,7 @@ def test_the_reference_plan_at_the_start_of_an_original_episode_is_the_ground_tr
 
 
 def test_an_already_open_container_is_not_opened_again(vh_env, schema) -> None:
-    from lera_flow.schemas.plan import Action
+    from lera_flow.action_schemas.plan import Action
 
     task = vh_env.reset(1, 0)
     for action in task.plan[:4]:  # walk, grab, walk, open
@@ -104,8 +104,8 @@ EXAMPLE = __import__("pathlib").Path(__file__).resolve().parents[3] / "docs" / "
 
 
 def _changed_env(task_id: int, **changes):  # type: ignore[no-untyped-def]
-    from lera_flow.envs.virtualhome.dataset import GraphChanges
-    from lera_flow.envs.virtualhome.graph_env import GraphTasksEnv
+    from lera_flow.envs.virtualhome.chaos_dataset import GraphChanges
+    from lera_flow.envs.virtualhome.env_graph_tasks import GraphTasksEnv
     from lera_flow.envs.virtualhome.options import VirtualHomeOptions
 
     env = GraphTasksEnv(VirtualHomeOptions(dataset=str(EXAMPLE)))
@@ -114,7 +114,7 @@ def _changed_env(task_id: int, **changes):  # type: ignore[no-untyped-def]
 
 
 def _repair_after_first_failure(env):  # type: ignore[no-untyped-def]
-    from lera_flow.schemas.plan import Plan
+    from lera_flow.action_schemas.plan import Plan
 
     task = env.reset(9, 0)
     index = _run_until_failure(env, task)
@@ -147,9 +147,9 @@ def test_repair_plan_inserts_what_the_true_state_lacks(task_id: int, changes: di
 
 
 def test_repair_plan_leaves_what_it_cannot_fix() -> None:
+    from lera_flow.action_schemas.plan import Action
     from lera_flow.envs.virtualhome.executor import CheckedExecutor
     from lera_flow.envs.virtualhome.reference import repair_plan
-    from lera_flow.schemas.plan import Action
 
     env = _changed_env(1)
     env.reset(9, 0)

@@ -12,10 +12,10 @@ import collections
 
 import pytest
 
+from lera_flow.action_schemas.plan import Action, Plan
+from lera_flow.action_schemas.schema_file import load_action_schema
+from lera_flow.action_schemas.validator import validate_plan
 from lera_flow.envs.virtualhome.facts import STATE_PREDICATES
-from lera_flow.schemas.schema_file import load_action_schema
-from lera_flow.schemas.plan import Action, Plan
-from lera_flow.schemas.validator import validate_plan
 from tests.envs.virtualhome.conftest import SkipRun
 
 EXACT_KINDS = {"switched_on", "unplugged", "inside_closed_container"}

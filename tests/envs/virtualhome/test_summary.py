@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 
 from lera_flow.envs.virtualhome import describe_tasks
-from lera_flow.envs.virtualhome.dataset import load_dataset
+from lera_flow.envs.virtualhome.chaos_dataset import load_dataset
 from lera_flow.envs.virtualhome.summary import count_table
 
 
@@ -26,7 +26,7 @@ def test_describe_tasks_lists_every_episode() -> None:
 
 
 def test_the_eai_suite_is_listed_by_category_and_change_kind() -> None:
-    from lera_flow.envs.virtualhome.eai_suite import EaiSource, load_variants
+    from lera_flow.envs.virtualhome.eai_tasks import EaiSource, load_variants
     from lera_flow.envs.virtualhome.options import VirtualHomeOptions
 
     text = describe_tasks(VirtualHomeOptions(suite="eai"))

@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from lera_flow.envs import make_env
-from lera_flow.envs.virtualhome import eai
+from lera_flow.envs.virtualhome import eai_material
 from lera_flow.envs.virtualhome.task_file import FileSource
 from lera_flow.errors import TaskFileError, UsageError
 
@@ -34,8 +34,8 @@ def test_the_documented_example_runs() -> None:
 
 @pytest.mark.parametrize("wrapped", [True, False])
 def test_a_real_graph_file_as_virtualhome_writes_it(tmp_path: Path, wrapped: bool) -> None:
-    program = eai.programs()["1004_2"]
-    graph = eai.initial_graph("1004_2")
+    program = eai_material.programs()["1004_2"]
+    graph = eai_material.initial_graph("1004_2")
     assert "prefab_name" in graph["nodes"][0]
     (tmp_path / "scene.json").write_text(json.dumps({"init_graph": graph, "final_graph": graph} if wrapped else graph))
     tasks = {"tasks": [{"instruction": program.title, "graph_file": "scene.json", "plan": list(program.script),

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from lera_flow.action_schemas.parser import parse_plan
+from lera_flow.action_schemas.schema_file import load_action_schema
 from lera_flow.envs.virtualhome.vocabulary import name_table
-from lera_flow.schemas.schema_file import load_action_schema
-from lera_flow.schemas.parser import parse_plan
 
 
 def test_name_table_is_deterministic_and_maps_aliases() -> None:

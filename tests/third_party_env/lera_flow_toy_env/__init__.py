@@ -9,10 +9,10 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from lera_flow.action_schemas.plan import Action, Plan
 from lera_flow.envs.base import EnvironmentBase, EnvOptions, GoalStatus, Observation, StepOutcome, Task
 from lera_flow.envs.entry import EnvironmentEntry
 from lera_flow.messages import ReferenceHints
-from lera_flow.schemas.plan import Action, Plan
 
 BLOCK, BOWL = "toy block", "toy bowl"
 PLAN = Plan.of([Action.of("locate", BLOCK), Action.of("pick", BLOCK), Action.of("locate", BOWL),
