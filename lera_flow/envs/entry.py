@@ -1,8 +1,9 @@
 """``EnvironmentEntry``: what lera-flow knows about an environment before building it.
 
-An entry names the adapter class (imported only when an environment is built),
-its options model (``--env-opt KEY=VALUE`` is read here, ``options_from``) and its
-traits (``traits()``: action schema, runs per task, Oracle policy, text or images,
+An entry names the factory of the adapter (``module:name`` of a class or a
+function, imported only when an environment is built), its options model
+(``--env-opt KEY=VALUE`` is read here, ``options_from``) and its traits
+(``traits()``: action schema, runs per task, Oracle policy, text or images,
 privileged hints), which a built instance may refine through ``info()``. So the CLI
 validates options and lists tasks without importing a simulator. Built-in and
 third-party environments are found through the ``lera_flow.environments``
@@ -25,7 +26,7 @@ class EnvironmentEntry:
     name: str
     description: str
     factory: str
-    """``'module:Class'`` of the adapter; the class takes one ``options`` argument."""
+    """``'module:name'`` of the adapter class, or of a function building one; it takes one ``options`` argument."""
     options: type[EnvOptions]
     action_schema: str
     """Name of the action schema its plans are written in."""
