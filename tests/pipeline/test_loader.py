@@ -201,15 +201,7 @@ def test_a_broken_template_in_a_user_stage_spec_fails_at_load(tmp_path: Path) ->
 
 
 def test_a_pipeline_file_finds_stage_specs_next_to_it(tmp_path: Path) -> None:
-    (tmp_path / "pipelines").mkdir()
-    (tmp_path / "stages").mkdir()
-    (tmp_path / "stages" / "mine.yaml").write_text(
-        "name: mine\ninputs: {instruction: {kind: text}}\noutput: plan\ntemplate: mine.j2\n"
-    )
-    (tmp_path / "stages" / "mine.j2").write_text("{% block user %}{{ instruction }}{% endblock %}")
-    path = tmp_path / "pipelines" / "p.yaml"
-    path.write_text("name: x\nstages:\n  m: {uses: mine, inputs: {instruction: input.instruction}}\noutput: m.output\n")
-    assert load_pipeline(path).stages[0].spec.name == "mine"
+    assert load_pipeline(_schema_free_pipeline(tmp_path)).stages[0].spec.name == "mine"
 
 
 VOTE_PIPELINE = """\
