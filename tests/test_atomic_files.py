@@ -101,13 +101,13 @@ def test_bad_cassettes(tmp_path: Path, capsys, content: bytes, problem: str) -> 
 
 
 def test_a_full_disk_is_a_clear_error_and_the_run_resumes(tmp_path: Path) -> None:
-    """RLIMIT_FSIZE makes every write past 12 kB fail as a full disk would (frames, under 9 kB,
-    still fit: the episode log is what fills up)."""
+    """RLIMIT_FSIZE makes every write past 12 kB fail as a full disk would (clean frames, under
+    9 kB, still fit: the episode log is what fills up; noisy frames would not compress so far)."""
     out = tmp_path / "run"
     limited = ("import resource, signal\nsignal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n"
                "resource.setrlimit(resource.RLIMIT_FSIZE, (12_000, 12_000))")
     done = run_cli(*ORACLE_RUN[:-3], "--tasks", "1,2", "--runs", "4", "--no-progress", "--out", str(out),
-                   cwd=tmp_path, preamble=limited)
+                   "--env-opt", "render_noise=0", cwd=tmp_path, preamble=limited)
     assert done.returncode == 2, done.stderr[-2000:]
     last = done.stderr.strip().splitlines()[-1]
     assert "file size limit" in last and "--resume" in last and "Traceback" not in done.stderr
@@ -115,7 +115,7 @@ def test_a_full_disk_is_a_clear_error_and_the_run_resumes(tmp_path: Path) -> Non
     assert lines.endswith(b"\n") and len(lines.splitlines()) < 8  # some episodes kept, whole lines only
     assert not list(out.rglob("*.tmp"))
     resumed = run_cli(*ORACLE_RUN[:-3], "--tasks", "1,2", "--runs", "4", "--no-progress", "--out", str(out),
-                      "--resume", cwd=tmp_path)
+                      "--env-opt", "render_noise=0", "--resume", cwd=tmp_path)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     records = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
     assert sorted((r["task"], r["run"]) for r in records) == [(t, r) for t in (1, 2) for r in range(4)]

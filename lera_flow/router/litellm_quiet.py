@@ -50,10 +50,16 @@ def _skipped_when_quiet(litellm: Any, method: Any) -> Any:
     return wrapper
 
 
+_CALLBACK_LISTS = ("callbacks", "success_callback", "_async_success_callback", "input_callback", "service_callback")
+
+
 def listened(litellm: Any) -> bool:
-    """Whether a litellm callback is configured (someone reads its logs and costs)."""
-    return any(getattr(litellm, name, None) for name in (
-        "callbacks", "success_callback", "_async_success_callback", "input_callback", "service_callback"))
+    """Whether a litellm callback is configured (someone reads its logs and costs). litellm's
+    own ``"cache"`` entry counts only while a litellm cache is set: building a ``litellm.Cache``
+    leaves that entry in the lists for good, even after the cache is gone."""
+    inert = {"cache"} if getattr(litellm, "cache", None) is None else set()
+    return any(not (isinstance(callback, str) and callback in inert)
+               for name in _CALLBACK_LISTS for callback in (getattr(litellm, name, None) or ()))
 
 
 def is_quiet(litellm: Any) -> bool:

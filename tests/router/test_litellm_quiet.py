@@ -77,3 +77,17 @@ def test_a_model_litellm_cannot_price_is_looked_up_once(fake_openai: FakeOpenAIS
     outs = [router.complete(request("openai/quiet-local-model", text=f"call {n}")) for n in range(3)]
     assert [o.cost_usd for o in outs] == [None, None, None]  # unknown, not 0
     assert lookups == ["openai/quiet-local-model"]
+
+
+def test_the_cache_entry_a_gone_litellm_cache_leaves_is_no_listener(monkeypatch: pytest.MonkeyPatch) -> None:
+    litellm = import_litellm()
+    for name in ("callbacks", "service_callback"):
+        monkeypatch.setattr(litellm, name, [])
+    for name in ("success_callback", "_async_success_callback", "input_callback"):
+        monkeypatch.setattr(litellm, name, ["cache"])  # what building a litellm.Cache leaves behind
+    monkeypatch.setattr(litellm, "cache", None)
+    with quiet_call():
+        assert is_quiet(litellm)
+    monkeypatch.setattr(litellm, "cache", object())  # a litellm cache in use: its callback must run
+    with quiet_call():
+        assert not is_quiet(litellm)
