@@ -44,7 +44,7 @@ def settings_from_args(args: argparse.Namespace, token: str | None):  # type: ig
         "default_pipeline": args.pipeline,
         "default_model": args.model,
         "allow_models": tuple(args.allow_models),
-        "max_in_flight": args.max_in_flight if args.max_in_flight is not None else router.max_concurrency,
+        "max_in_flight": args.max_in_flight,  # None: the router's max_concurrency (ServiceSettings)
         "request_timeout_s": args.request_timeout,
         "body_timeout_s": args.body_timeout,
         "max_request_bytes": _megabytes(args.max_request_mb),

@@ -9,15 +9,10 @@ from __future__ import annotations
 
 from typing import Protocol
 
-from lera_flow.router.model_ref import IN_PROCESS_PROVIDERS, model_ref
+from lera_flow.router.model_ref import IN_PROCESS_PROVIDERS
 from lera_flow.router.request import CompletionRequest, ProviderReply
 
-__all__ = ["IN_PROCESS_PROVIDERS", "Provider", "in_process"]
-
-
-def in_process(model: str) -> bool:
-    """Whether ``model`` (``reference``, ``reference/...``, ``scripted/...``) is answered here."""
-    return model_ref(model).in_process
+__all__ = ["IN_PROCESS_PROVIDERS", "Provider"]
 
 
 class Provider(Protocol):

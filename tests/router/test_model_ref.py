@@ -9,7 +9,6 @@ import pytest
 
 from lera_flow.router import registry
 from lera_flow.router.model_ref import ModelRef, model_ref
-from lera_flow.router.provider import in_process
 from lera_flow.router.reference import REFERENCE_LABEL, is_reference
 from lera_flow.router.router import provider_of
 
@@ -35,7 +34,7 @@ def test_what_a_model_string_says() -> None:
     assert not model_ref("referenced/x").is_reference and not is_reference("openai/reference")
     assert model_ref("reference").label == REFERENCE_LABEL and model_ref("openai/gpt-4o").label == "openai/gpt-4o"
     assert model_ref("scripted/a.yaml").reads_a_file and not model_ref("scripted").reads_a_file
-    assert [in_process(m) for m in ("reference", "scripted/a.yaml", "openai/gpt-4o", "ollama/llava")] == \
+    assert [model_ref(m).in_process for m in ("reference", "scripted/a.yaml", "openai/gpt-4o", "ollama/llava")] == \
         [True, True, False, False]
     assert model_ref("openai/gpt-4o").served_by_litellm and not model_ref("reference").served_by_litellm
 
